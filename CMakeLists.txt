@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+project(sltune VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+option(SLTUNE_WERROR "Treat warnings as errors" OFF)
+option(SLTUNE_BUILD_TESTS "Build the tests" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(yaml-cpp 0.7 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+if(TARGET yaml-cpp AND NOT TARGET yaml-cpp::yaml-cpp)
+  add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)
+endif()
+
+set(SLTUNE_WARNINGS -Wall -Wextra -Wpedantic)
+if(SLTUNE_WERROR)
+  list(APPEND SLTUNE_WARNINGS -Werror)
+endif()
+
+add_library(sltune
+  src/sim/rollout.cpp
+  src/sim/problem.cpp
+  src/io/yaml_reader.cpp
+  src/io/problem_file.cpp
+  src/io/gains_file.cpp
+  src/io/outputs.cpp
+)
+add_library(sltune::sltune ALIAS sltune)
+target_include_directories(sltune PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(sltune
+  PUBLIC Eigen3::Eigen Ceres::ceres
+  PRIVATE yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(sltune PRIVATE ${SLTUNE_WARNINGS})
+
+add_executable(sltune_cli tools/sltune/main.cpp)
+set_target_properties(sltune_cli PROPERTIES OUTPUT_NAME sltune RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(sltune_cli PRIVATE sltune CLI11::CLI11)
+target_compile_options(sltune_cli PRIVATE ${SLTUNE_WARNINGS})
+
+if(SLTUNE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,74 @@
+// The simple-learning (SL) controller of the paper: the feedback-linearising law (8) on the
+// nominal model, the gradient-descent update rules (13)-(14) for k1, k2 and d-hat, and the
+// Routh-Hurwitz stability condition (21).
+#pragma once
+
+#include <array>
+#include <string_view>
+
+#include "sltune/model/plant.hpp"
+#include "sltune/scalar.hpp"
+
+namespace sltune::control {
+
+/// The SL design parameters: desired error dynamics (k1d, k2d), learning rates
+/// (alpha1, alpha2, alpha_d) and initial gains (k1_0, k2_0).
+template <typename T>
+struct Design {
+  static constexpr int kSize = 7;
+  static constexpr std::array<std::string_view, kSize> kNames{"k1d",     "k2d",     "alpha1",
+                                                              "alpha2",  "alpha_d", "k1_0",
+                                                              "k2_0"};
+  T k1d{1}, k2d{1}, alpha1{0}, alpha2{0}, alpha_d{0}, k1_0{1}, k2_0{1};
+  static constexpr std::array<T Design::*, kSize> kMembers{
+      &Design::k1d,     &Design::k2d,  &Design::alpha1, &Design::alpha2,
+      &Design::alpha_d, &Design::k1_0, &Design::k2_0};
+
+  T& operator[](int i) { return this->*kMembers[i]; }
+  const T& operator[](int i) const { return this->*kMembers[i]; }
+
+  template <typename U>
+  Design<U> cast() const {
+    Design<U> out;
+    for (int i = 0; i < kSize; ++i) out[i] = U((*this)[i]);
+    return out;
+  }
+};
+
+/// Margin of condition (21): (k2 + alpha_d)(k1 + alpha_d k2d) - k1d alpha_d. The error system
+/// (20) is Hurwitz at gains (k1, k2) exactly when the margin is positive (gains and rates > 0).
+template <typename T>
+T condition21_margin(const Design<T>& d, const T& k1, const T& k2) {
+  return (k2 + d.alpha_d) * (k1 + d.alpha_d * d.k2d) - d.k1d * d.alpha_d;
+}
+
+/// Control law (8) u = g^-1(-f + k1 e1 + k2 e2 + r'' - d_hat) on the nominal model, computed as
+/// B^ u = F^ + M^ v with v = k1 e1 + k2 e2 + r'' - d_hat, which needs no inverse of M^.
+template <class Plant, typename T, int N = Plant::kDof>
+Vec<T, N> sl_control(const Plant& nominal, const Vec<T, N>& q, const Vec<T, N>& qd,
+                     const Vec<T, N>& e1, const Vec<T, N>& e2, const Vec<double, N>& rdd,
+                     const T& k1, const T& k2, const Vec<T, N>& dhat) {
+  static_assert(Plant::kIdentityInput, "plants with B(q) != I need an input-matrix solve here");
+  Mat<T, N> M;
+  Vec<T, N> F;
+  nominal.dynamics(q, qd, M, F);
+  const Vec<T, N> v = k1 * e1 + k2 * e2 + rdd.template cast<T>() - dhat;
+  return F + M * v;
+}
+
+/// Time derivatives of the learned quantities (eqs. 11, 13, 14).
+template <typename T, int N>
+struct LearningRates {
+  T k1dot, k2dot;
+  Vec<T, N> dhatdot;
+};
+
+/// Eq. (11) c = e2' + k2d e2 + k1d e1, then (13) k_i' = alpha_i c^T e_i and (14) d_hat' = -alpha_d c.
+template <typename T, int N>
+LearningRates<T, N> learning_rates(const Design<T>& d, const Vec<T, N>& e1, const Vec<T, N>& e2,
+                                   const Vec<T, N>& e2dot) {
+  const Vec<T, N> c = e2dot + d.k2d * e2 + d.k1d * e1;
+  return {d.alpha1 * c.dot(e1), d.alpha2 * c.dot(e2), -d.alpha_d * c};
+}
+
+}  // namespace sltune::control

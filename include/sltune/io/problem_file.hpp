@@ -1,0 +1,21 @@
+// Problem files (problems/*.yaml): the plant and its nominal model, the time grid and the cases.
+// The format is described in README.md; every mistake is reported as FILE:LINE:COL.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sltune/sim/problem.hpp"
+
+namespace sltune::io {
+
+/// Loads and validates a problem file. Throws ConfigError on any mistake.
+sim::Problem load_problem(const std::string& path);
+/// Same, from text; `name` stands for the file name in messages.
+sim::Problem load_problem_text(const std::string& text, const std::string& name);
+
+/// The cases called `names` (all cases when `names` is empty); an unknown name is a ConfigError.
+std::vector<const sim::Scenario*> select_cases(const sim::Problem& problem,
+                                               const std::vector<std::string>& names);
+
+}  // namespace sltune::io

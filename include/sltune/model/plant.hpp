@@ -1,0 +1,90 @@
+// The class of plants sltune controls (paper eqs. 3-6): M(q) q'' + F(q, q') = B(q) u + M(q) d,
+// with d an acceleration-level disturbance. A plant type supplies, templated on the scalar:
+//   static constexpr int kDof;  kName;  kCoords (names);  kAngular (per coordinate);
+//   kParams (name, unit, domain);  kIdentityInput (B = I);
+//   void dynamics(q, qdot, M&, F&) const;   T potential(q) const;
+// and holds its physical parameters as `std::array<double, kParams.size()> p`.
+#pragma once
+
+#include <array>
+#include <string_view>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "sltune/scalar.hpp"
+
+namespace sltune::model {
+
+/// What values a physical parameter may take.
+enum class Domain { kPositive, kNonNegative, kAny };
+
+struct ParamSpec {
+  std::string_view name;
+  std::string_view unit;
+  Domain domain;
+};
+
+/// Solves M x = b for a symmetric positive definite M by an unpivoted Cholesky factorisation.
+/// Fixed size, no heap, and it works for any scalar (double, ceres::Jet).
+template <typename T, int N>
+Vec<T, N> solve_spd(const Mat<T, N>& M, const Vec<T, N>& b) {
+  using std::sqrt;
+  Mat<T, N> L = Mat<T, N>::Zero();
+  for (int j = 0; j < N; ++j) {
+    T s = M(j, j);
+    for (int k = 0; k < j; ++k) s -= L(j, k) * L(j, k);
+    L(j, j) = sqrt(s);
+    for (int i = j + 1; i < N; ++i) {
+      T r = M(i, j);
+      for (int k = 0; k < j; ++k) r -= L(i, k) * L(j, k);
+      L(i, j) = r / L(j, j);
+    }
+  }
+  Vec<T, N> y;
+  for (int i = 0; i < N; ++i) {
+    T r = b(i);
+    for (int k = 0; k < i; ++k) r -= L(i, k) * y(k);
+    y(i) = r / L(i, i);
+  }
+  Vec<T, N> x;
+  for (int i = N - 1; i >= 0; --i) {
+    T r = y(i);
+    for (int k = i + 1; k < N; ++k) r -= L(k, i) * x(k);
+    x(i) = r / L(i, i);
+  }
+  return x;
+}
+
+/// Kinetic energy 1/2 q'^T M(q) q'.
+template <class Plant, typename T, int N = Plant::kDof>
+T kinetic_energy(const Plant& plant, const Vec<T, N>& q, const Vec<T, N>& qd) {
+  Mat<T, N> M;
+  Vec<T, N> F;
+  plant.dynamics(q, qd, M, F);
+  return T(0.5) * qd.dot(M * qd);
+}
+
+/// Smallest eigenvalue of M(q) over a grid of configurations (every coordinate at 8 values in
+/// [-pi, pi)). Positive means M is positive definite wherever the plant can be.
+template <class Plant>
+double min_inertia_eigenvalue(const Plant& plant) {
+  constexpr int N = Plant::kDof;
+  constexpr int kGrid = 8;
+  int total = 1;
+  for (int i = 0; i < N; ++i) total *= kGrid;
+  double lowest = INFINITY;
+  for (int idx = 0; idx < total; ++idx) {
+    Vec<double, N> q;
+    for (int i = 0, r = idx; i < N; ++i, r /= kGrid) q(i) = -M_PI + 2.0 * M_PI * (r % kGrid) / kGrid;
+    Mat<double, N> M;
+    Vec<double, N> F;
+    plant.dynamics(q, Vec<double, N>::Zero().eval(), M, F);
+    Eigen::SelfAdjointEigenSolver<Mat<double, N>> eig(M, Eigen::EigenvaluesOnly);
+    lowest = std::min(lowest, eig.eigenvalues()(0));
+  }
+  return lowest;
+}
+
+}  // namespace sltune::model

@@ -1,0 +1,49 @@
+// Planar PPR robot of the paper (Fig. 1, eq. 24): prismatic x, y and revolute theta on a
+// horizontal plane (no gravity). Parameters m1 m2 m3 J3 l as in Tables 1 and 2.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string_view>
+
+#include "sltune/model/plant.hpp"
+
+namespace sltune::model {
+
+struct PprRobot {
+  static constexpr int kDof = 3;
+  static constexpr std::string_view kName = "ppr";
+  static constexpr std::array<std::string_view, kDof> kCoords{"x", "y", "theta"};
+  static constexpr std::array<bool, kDof> kAngular{false, false, true};
+  static constexpr std::array<ParamSpec, 5> kParams{{{"m1", "kg", Domain::kPositive},
+                                                     {"m2", "kg", Domain::kPositive},
+                                                     {"m3", "kg", Domain::kPositive},
+                                                     {"J3", "kg m^2", Domain::kNonNegative},
+                                                     {"l", "m", Domain::kNonNegative}}};
+  static constexpr bool kIdentityInput = true;
+
+  std::array<double, kParams.size()> p{};
+
+  /// Eq. (24): M(q) and F(q, q') with M q'' + F = u.
+  template <typename T>
+  void dynamics(const Vec<T, 3>& q, const Vec<T, 3>& qd, Mat<T, 3>& M, Vec<T, 3>& F) const {
+    using std::cos;
+    using std::sin;
+    const double m1 = p[0], m2 = p[1], m3 = p[2], J3 = p[3], l = p[4];
+    const double mx = m1 + m2 + m3, my = m2 + m3, J = J3 + m3 * l * l;
+    const T s = sin(q(2)), c = cos(q(2));
+    const T a = m3 * l * s, b = m3 * l * c;
+    M << T(mx), T(0), -a,  //
+        T(0), T(my), b,    //
+        -a, b, T(J);
+    const T w2 = qd(2) * qd(2);
+    F << -b * w2, -a * w2, T(0);
+  }
+
+  template <typename T>
+  T potential(const Vec<T, 3>&) const {
+    return T(0);
+  }
+};
+
+}  // namespace sltune::model

@@ -1,0 +1,60 @@
+// Planar two-link revolute arm in a vertical plane with gravity (textbook model, e.g. Spong,
+// Robot Modeling and Control, sec. 7.4): joint angles q1 (from horizontal) and q2 (relative).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string_view>
+
+#include "sltune/model/plant.hpp"
+
+namespace sltune::model {
+
+struct TwoLinkArm {
+  static constexpr int kDof = 2;
+  static constexpr std::string_view kName = "arm2";
+  static constexpr std::array<std::string_view, kDof> kCoords{"q1", "q2"};
+  static constexpr std::array<bool, kDof> kAngular{true, true};
+  static constexpr std::array<ParamSpec, 9> kParams{{{"m1", "kg", Domain::kPositive},
+                                                     {"m2", "kg", Domain::kPositive},
+                                                     {"l1", "m", Domain::kPositive},
+                                                     {"l2", "m", Domain::kPositive},
+                                                     {"lc1", "m", Domain::kAny},
+                                                     {"lc2", "m", Domain::kAny},
+                                                     {"I1", "kg m^2", Domain::kNonNegative},
+                                                     {"I2", "kg m^2", Domain::kNonNegative},
+                                                     {"g", "m/s^2", Domain::kNonNegative}}};
+  static constexpr bool kIdentityInput = true;
+
+  std::array<double, kParams.size()> p{};
+
+  /// M(q) q'' + C(q, q') q' + G(q) = u, returned as M and F = C q' + G.
+  template <typename T>
+  void dynamics(const Vec<T, 2>& q, const Vec<T, 2>& qd, Mat<T, 2>& M, Vec<T, 2>& F) const {
+    using std::cos;
+    using std::sin;
+    const double m1 = p[0], m2 = p[1], l1 = p[2], lc1 = p[4], lc2 = p[5], I1 = p[6], I2 = p[7],
+                 g = p[8];
+    const double a = I1 + I2 + m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2);
+    const double b = m2 * l1 * lc2;
+    const double d = I2 + m2 * lc2 * lc2;
+    const T c2 = cos(q(1)), s2 = sin(q(1));
+    const T c1 = cos(q(0)), c12 = cos(q(0) + q(1));
+    M << a + 2.0 * b * c2, d + b * c2,  //
+        d + b * c2, T(d);
+    const T h = b * s2;
+    F << -h * (2.0 * qd(0) * qd(1) + qd(1) * qd(1)) + (m1 * lc1 + m2 * l1) * g * c1 +
+             m2 * lc2 * g * c12,
+        h * qd(0) * qd(0) + m2 * lc2 * g * c12;
+  }
+
+  /// Gravitational potential energy, zero with both links horizontal at the base height.
+  template <typename T>
+  T potential(const Vec<T, 2>& q) const {
+    using std::sin;
+    const double m1 = p[0], m2 = p[1], l1 = p[2], lc1 = p[4], lc2 = p[5], g = p[8];
+    return g * ((m1 * lc1 + m2 * l1) * sin(q(0)) + m2 * lc2 * sin(q(0) + q(1)));
+  }
+};
+
+}  // namespace sltune::model

@@ -1,0 +1,100 @@
+// One closed-loop simulation ("rollout") of the SL controller on a plant: the hot loop of sltune.
+// Two readings of the paper's "RK4, sampling time 0.05 s": `continuous` integrates plant and
+// learning together; `sampled` runs the controller at the samples with a zero-order hold.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <string_view>
+
+#include "sltune/control/sl_controller.hpp"
+#include "sltune/model/any_plant.hpp"
+#include "sltune/scalar.hpp"
+#include "sltune/sim/scenario.hpp"
+
+namespace ceres {
+template <typename T, int N>
+struct Jet;
+}
+
+namespace sltune::sim {
+
+enum class Mode {
+  /// Plant state, k1, k2 and d-hat integrated together by RK4; e2' = r'' - q'' from the plant's
+  /// acceleration at each stage.
+  kContinuous,
+  /// Controller at the samples: e2' by backward difference, u held over the sample (ZOH),
+  /// k1, k2, d-hat updated by explicit Euler; RK4 integrates the plant between samples.
+  kSampled,
+};
+
+std::string_view to_string(Mode m);
+
+/// Time grid and divergence rule shared by every case of a problem.
+struct SimSettings {
+  double step = 0.05;           ///< RK4 step and sampling time [s]
+  int steps = 1400;             ///< horizon = steps * step
+  double settling_time = 0;     ///< start of the "settled" statistics window [s]
+  double max_abs_state = 1e3;   ///< a run diverges when any |q_i| or |q'_i| exceeds this
+  Mode mode = Mode::kContinuous;
+
+  double horizon() const { return step * steps; }
+};
+
+/// Error statistics over a window of samples (ISE by the trapezoidal rule on the sample grid).
+template <typename T>
+struct ErrorStats {
+  VecX<T> ise;      ///< integral of e_i^2 dt per coordinate
+  VecX<T> sum_sq;   ///< sum of e_i^2 over the window's samples
+  VecX<T> max_abs;  ///< max |e_i|
+  int samples = 0;
+};
+
+/// What a rollout reports. A diverged run is data: `diverged`, `t_fail`, and statistics over the
+/// samples before the failure (all finite).
+template <typename T>
+struct RolloutResult {
+  bool diverged = false;
+  double t_fail = std::numeric_limits<double>::quiet_NaN();
+  int samples = 0;  ///< samples recorded (steps + 1 unless diverged)
+  ErrorStats<T> whole, settled;
+  VecX<T> peak_u;   ///< max |u_i| over the samples
+  VecX<T> effort;   ///< integral of u_i^2 dt (trapezoidal)
+  VecX<T> final_error;
+  T final_k1{}, final_k2{};
+  VecX<T> final_dhat;
+  T margin0{}, margin_min{};  ///< condition (21) margin at the initial gains, and its minimum
+};
+
+/// Optional per-sample record, allocated before the run. Row k holds
+/// t, q(n), q'(n), r(n), u(n), k1, k2, d_hat(n).
+struct Trace {
+  int dof = 0;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows;
+  int used = 0;
+
+  Trace(int n, int capacity) : dof(n), rows(capacity, 1 + 5 * n + 2) {}
+  static int columns(int n) { return 1 + 5 * n + 2; }
+};
+
+/// Runs one case. `truth` is the plant simulated, `nominal` the model inside the controller.
+/// Never throws, never allocates inside the time loop; `trace` (if given) needs
+/// settings.steps + 1 rows.
+template <class Plant, typename T>
+RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenario& scenario,
+                         const SimSettings& settings, const control::Design<T>& design,
+                         Trace* trace = nullptr);
+
+using Jet7 = ceres::Jet<double, 7>;
+
+#define SLTUNE_ROLLOUT_EXTERN(P, T)                                                            \
+  extern template RolloutResult<T> rollout<P, T>(const P&, const P&, const Scenario&,          \
+                                                 const SimSettings&, const control::Design<T>&, \
+                                                 Trace*);
+SLTUNE_ROLLOUT_EXTERN(model::PprRobot, double)
+SLTUNE_ROLLOUT_EXTERN(model::TwoLinkArm, double)
+SLTUNE_ROLLOUT_EXTERN(model::PprRobot, Jet7)
+SLTUNE_ROLLOUT_EXTERN(model::TwoLinkArm, Jet7)
+#undef SLTUNE_ROLLOUT_EXTERN
+
+}  // namespace sltune::sim

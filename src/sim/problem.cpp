@@ -1,0 +1,54 @@
+#include "sltune/sim/problem.hpp"
+
+namespace sltune::sim {
+
+int Problem::dof() const {
+  return std::visit([](const auto& p) { return std::decay_t<decltype(p)>::kDof; }, truth);
+}
+
+std::vector<std::string> Problem::coordinates() const {
+  return std::visit(
+      [](const auto& p) {
+        const auto& c = std::decay_t<decltype(p)>::kCoords;
+        return std::vector<std::string>(c.begin(), c.end());
+      },
+      truth);
+}
+
+std::vector<bool> Problem::angular() const {
+  return std::visit(
+      [](const auto& p) {
+        const auto& a = std::decay_t<decltype(p)>::kAngular;
+        return std::vector<bool>(a.begin(), a.end());
+      },
+      truth);
+}
+
+int Problem::find_case(const std::string& case_name) const {
+  for (size_t i = 0; i < cases.size(); ++i)
+    if (cases[i].name == case_name) return static_cast<int>(i);
+  return -1;
+}
+
+RolloutResult<double> simulate(const Problem& problem, const Scenario& scenario,
+                               const control::Design<double>& design, Mode mode, Trace* trace) {
+  SimSettings settings = problem.settings;
+  settings.mode = mode;
+  if (trace != nullptr) *trace = Trace(problem.dof(), settings.steps + 1);
+  return visit_plants(problem, [&](const auto& truth, const auto& nominal) {
+    return rollout(truth, nominal, scenario, settings, design, trace);
+  });
+}
+
+std::vector<std::string> trace_columns(const Problem& problem) {
+  const std::vector<std::string> c = problem.coordinates();
+  std::vector<std::string> cols{"t"};
+  for (const char* prefix : {"q:", "qdot:", "ref:", "u:"})
+    for (const auto& n : c) cols.push_back(prefix + n);
+  cols.push_back("k1");
+  cols.push_back("k2");
+  for (const auto& n : c) cols.push_back("dhat:" + n);
+  return cols;
+}
+
+}  // namespace sltune::sim
