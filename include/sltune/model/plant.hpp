@@ -57,6 +57,17 @@ Vec<T, N> solve_spd(const Mat<T, N>& M, const Vec<T, N>& b) {
   return x;
 }
 
+/// Acceleration of the plant (eq. 5 with B = I): q'' = M(q)^-1 (u - F(q, q')) + d.
+template <class Plant, typename T, int N = Plant::kDof>
+Vec<T, N> acceleration(const Plant& plant, const Vec<T, N>& q, const Vec<T, N>& qd,
+                       const Vec<T, N>& u, const Vec<double, N>& d) {
+  static_assert(Plant::kIdentityInput, "plants with B(q) != I need an input-matrix product here");
+  Mat<T, N> M;
+  Vec<T, N> F;
+  plant.dynamics(q, qd, M, F);
+  return solve_spd<T, N>(M, u - F) + d.template cast<T>();
+}
+
 /// Kinetic energy 1/2 q'^T M(q) q'.
 template <class Plant, typename T, int N = Plant::kDof>
 T kinetic_energy(const Plant& plant, const Vec<T, N>& q, const Vec<T, N>& qd) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sltune/sim/rk4.hpp"
 #include "sltune/sim/rollout.hpp"
 
 namespace sltune::sim {
@@ -92,16 +93,6 @@ void reference_at(const Scenario& sc, double t, Vec<double, N>& r, Vec<double, N
   for (int i = 0; i < N; ++i) sc.reference[i].eval(t, r(i), rd(i), rdd(i));
 }
 
-/// q'' of the true plant: M^-1 (u - F) + d (B = I).
-template <class Plant, typename T, int N>
-Vec<T, N> plant_acceleration(const Plant& plant, const Vec<T, N>& q, const Vec<T, N>& qd,
-                             const Vec<T, N>& u, const Vec<double, N>& d) {
-  Mat<T, N> M;
-  Vec<T, N> F;
-  plant.dynamics(q, qd, M, F);
-  return model::solve_spd<T, N>(M, u - F) + d.template cast<T>();
-}
-
 }  // namespace detail
 
 template <class Plant, typename T>
@@ -132,7 +123,7 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
     using Z = Vec<T, S>;
     Z z;
     z << q, qd, k1, k2, dhat;
-    auto f = [&](double t, const Z& x, V* u_out) {
+    auto f = [&](double t, const Z& x, V* u_out = nullptr) {
       const V qx = x.template segment<N>(0), qdx = x.template segment<N>(N);
       const T k1x = x(2 * N), k2x = x(2 * N + 1);
       const V dhx = x.template segment<N>(2 * N + 2);
@@ -140,7 +131,7 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
       detail::reference_at<N>(sc, t, rx, rdx, rddx);
       const V e1 = rx.template cast<T>() - qx, e2 = rdx.template cast<T>() - qdx;
       const V u = control::sl_control(nominal, qx, qdx, e1, e2, rddx, k1x, k2x, dhx);
-      const V qdd = detail::plant_acceleration(truth, qx, qdx, u, sc.disturbance.at<N>(t));
+      const V qdd = model::acceleration(truth, qx, qdx, u, sc.disturbance.at<N>(t));
       const auto rates = control::learning_rates<T, N>(d, e1, e2, rddx.template cast<T>() - qdd);
       if (u_out != nullptr) *u_out = u;
       Z dz;
@@ -157,10 +148,7 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
               z(2 * N + 1), z.template segment<N>(2 * N + 2),
               control::condition21_margin(d, z(2 * N), z(2 * N + 1)));
       if (k == K) break;
-      const Z s2 = f(t + 0.5 * h, z + (0.5 * h) * s1, nullptr);
-      const Z s3 = f(t + 0.5 * h, z + (0.5 * h) * s2, nullptr);
-      const Z s4 = f(t + h, z + h * s3, nullptr);
-      z += (h / 6.0) * (s1 + 2.0 * s2 + 2.0 * s3 + s4);
+      z = rk4_step([&](double ts, const Z& zs) { return f(ts, zs); }, t, z, h, s1);
       if (!detail::state_ok(z, 2 * N, set.max_abs_state)) {
         out.diverged = true;
         out.t_fail = (k + 1) * h;
@@ -192,15 +180,11 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
     auto f = [&](double ts, const X& xs) {
       X dx;
       dx << xs.template segment<N>(N),
-          detail::plant_acceleration(truth, V(xs.template segment<N>(0)),
+          model::acceleration(truth, V(xs.template segment<N>(0)),
                                      V(xs.template segment<N>(N)), u, sc.disturbance.at<N>(ts));
       return dx;
     };
-    const X s1 = f(t, x);
-    const X s2 = f(t + 0.5 * h, x + (0.5 * h) * s1);
-    const X s3 = f(t + 0.5 * h, x + (0.5 * h) * s2);
-    const X s4 = f(t + h, x + h * s3);
-    x += (h / 6.0) * (s1 + 2.0 * s2 + 2.0 * s3 + s4);
+    x = rk4_step(f, t, x, h);
     Vec<T, 2 * N + 2 + N> all;
     all << x, k1, k2, dhat;
     if (!detail::state_ok(all, 2 * N, set.max_abs_state)) {
