@@ -15,6 +15,9 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(NLopt 2.7 REQUIRED)
+find_package(Boost 1.74 REQUIRED)
 if(TARGET yaml-cpp AND NOT TARGET yaml-cpp::yaml-cpp)
   add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)
 endif()
@@ -27,6 +30,9 @@ endif()
 add_library(sltune
   src/sim/rollout.cpp
   src/sim/problem.cpp
+  src/eval/sampling.cpp
+  src/eval/objective.cpp
+  src/eval/evaluator.cpp
   src/io/yaml_reader.cpp
   src/io/problem_file.cpp
   src/io/gains_file.cpp
@@ -37,8 +43,8 @@ target_include_directories(sltune PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(sltune
-  PUBLIC Eigen3::Eigen Ceres::ceres
-  PRIVATE yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json)
+  PUBLIC Eigen3::Eigen Ceres::ceres OpenMP::OpenMP_CXX
+  PRIVATE yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt Boost::headers)
 target_compile_options(sltune PRIVATE ${SLTUNE_WARNINGS})
 
 add_executable(sltune_cli tools/sltune/main.cpp)

@@ -1,6 +1,7 @@
 #include "sltune/io/gains_file.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <sstream>
 
 #include "design_yaml.hpp"
@@ -21,9 +22,17 @@ std::string ros_double(double x) {
 
 std::string quoted(const std::string& s) {
   std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
+  for (unsigned char ch : s) {
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += static_cast<char>(ch);
+    } else if (ch < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", ch);
+      out += buf;
+    } else {
+      out += static_cast<char>(ch);
+    }
   }
   return out + "\"";
 }
@@ -69,7 +78,7 @@ GainSet load_gains(const std::string& path, const sim::Problem& problem) {
     }
   }
   if (auto meta = params.find("sltune"))
-    for (const auto& [k, v] : meta->entries()) g.metadata[k] = v.string();
+    for (const auto& [k, v] : meta->entries()) g.metadata[k] = v.string();  // entries() checks keys
   for (const auto& c : problem.cases)
     if (g.for_case(c.name) == nullptr)
       params.fail("no gains for case '" + c.name + "'; expected k1d ... k2_0 for all cases or under cases." + c.name);
@@ -84,13 +93,13 @@ void write_gains(const std::string& path, const GainSet& g) {
   if (!g.per_case.empty()) {
     o << "    cases:\n";
     for (const auto& [name, d] : g.per_case) {
-      o << "      " << name << ":\n";
+      o << "      " << quoted(name) << ":\n";
       write_design(o, d, "        ");
     }
   }
   if (!g.metadata.empty()) {
     o << "    sltune:\n";
-    for (const auto& [k, v] : g.metadata) o << "      " << k << ": " << quoted(v) << "\n";
+    for (const auto& [k, v] : g.metadata) o << "      " << quoted(k) << ": " << quoted(v) << "\n";
   }
   write_file_atomic(path, o.str());
 }

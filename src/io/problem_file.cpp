@@ -1,5 +1,6 @@
 #include "sltune/io/problem_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -149,6 +150,9 @@ sim::Problem read_problem(const YamlNode& root) {
   p.settings.step = sim.at("step", "the RK4 step and sampling time in s").positive();
   const YamlNode horizon = sim.at("horizon", "the simulated time in s");
   const double ratio = horizon.positive() / p.settings.step;
+  constexpr double kMaxSteps = 1e8;
+  if (ratio > kMaxSteps)
+    horizon.fail("expected at most 1e8 steps; horizon / step is " + std::to_string(ratio));
   if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
     horizon.fail("expected a horizon that is a whole number of steps; " + horizon.string() +
                  " s is " + std::to_string(ratio) + " steps");
@@ -209,6 +213,8 @@ std::vector<const sim::Scenario*> select_cases(const sim::Problem& problem,
   for (const auto& s : problem.cases) known.push_back(s.name);
   for (const auto& name : names) {
     const int i = problem.find_case(name);
+    if (std::find(names.begin(), names.end(), name) != names.begin() + (&name - names.data()))
+      throw ConfigError(problem.source, "case '" + name + "' is named twice; name each case once");
     if (i < 0) {
       std::string all;
       for (const auto& k : known) all += (all.empty() ? "" : ", ") + k;

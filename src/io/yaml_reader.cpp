@@ -48,23 +48,30 @@ std::string suggestion(const std::string& word, const std::vector<std::string>& 
 }
 
 YamlNode::YamlNode(const YAML::Node& node, std::shared_ptr<const std::string> file,
-                   std::string path)
-    : node_(std::make_unique<YAML::Node>(node)), file_(std::move(file)), path_(std::move(path)) {}
+                   std::string path, const YAML::Node* key)
+    : node_(std::make_unique<YAML::Node>(node)), file_(std::move(file)), path_(std::move(path)) {
+  const YAML::Mark m = key != nullptr && (node.IsNull() || node.Mark().line < 0) ? key->Mark()
+                                                                                  : node.Mark();
+  line_ = m.line;
+  col_ = m.column;
+}
 YamlNode::YamlNode(const YamlNode& o)
-    : node_(std::make_unique<YAML::Node>(*o.node_)), file_(o.file_), path_(o.path_) {}
+    : node_(std::make_unique<YAML::Node>(*o.node_)), file_(o.file_), path_(o.path_),
+      line_(o.line_), col_(o.col_) {}
 YamlNode& YamlNode::operator=(const YamlNode& o) {
   node_ = std::make_unique<YAML::Node>(*o.node_);
   file_ = o.file_;
   path_ = o.path_;
+  line_ = o.line_;
+  col_ = o.col_;
   return *this;
 }
 YamlNode::~YamlNode() = default;
 
 void YamlNode::fail(const std::string& message) const {
-  const YAML::Mark m = node_->Mark();
   const std::string where = path_.empty() ? "" : path_ + ": ";
-  if (m.line < 0) throw ConfigError(*file_, where + message);
-  throw ConfigError(*file_, m.line + 1, m.column + 1, where + message);
+  if (line_ < 0) throw ConfigError(*file_, where + message);
+  throw ConfigError(*file_, line_ + 1, col_ + 1, where + message);
 }
 
 bool YamlNode::is_map() const { return node_->IsMap(); }
@@ -106,7 +113,7 @@ void YamlNode::check_keys(const std::vector<std::string>* allowed,
   }
 }
 
-bool YamlNode::has(const std::string& key) const { return node_->IsMap() && (*node_)[key]; }
+bool YamlNode::has(const std::string& key) const { return node_->IsMap() && find(key); }
 
 YamlNode YamlNode::at(const std::string& key, const char* expected) const {
   auto v = find(key);
@@ -116,16 +123,18 @@ YamlNode YamlNode::at(const std::string& key, const char* expected) const {
 
 std::optional<YamlNode> YamlNode::find(const std::string& key) const {
   if (!node_->IsMap()) fail("expected a mapping, got " + describe_kind());
-  const YAML::Node v = (*node_)[key];
-  if (!v) return std::nullopt;
-  return YamlNode(v, file_, path_.empty() ? key : path_ + "." + key);
+  for (const auto& kv : *node_)
+    if (kv.first.IsScalar() && kv.first.Scalar() == key)
+      return YamlNode(kv.second, file_, path_.empty() ? key : path_ + "." + key, &kv.first);
+  return std::nullopt;
 }
 
 std::vector<std::pair<std::string, YamlNode>> YamlNode::entries() const {
+  expect_unique_keys();
   std::vector<std::pair<std::string, YamlNode>> out;
   for (const auto& kv : *node_) {
     const std::string k = kv.first.Scalar();
-    out.emplace_back(k, YamlNode(kv.second, file_, path_.empty() ? k : path_ + "." + k));
+    out.emplace_back(k, YamlNode(kv.second, file_, path_.empty() ? k : path_ + "." + k, &kv.first));
   }
   return out;
 }

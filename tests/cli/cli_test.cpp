@@ -1,1 +1,350 @@
+// End-to-end tests of the sltune program: exit codes (0 ok, 1 a check failed, 2 bad input),
+// the files `simulate` writes and the one-line FILE:LINE:COL message for bad input.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sltune/control/sl_controller.hpp"
+#include "sltune/io/gains_file.hpp"
+#include "sltune/io/problem_file.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Design = sltune::control::Design<double>;
+
+constexpr const char* kPaper = "problems/ppr_paper.yaml";  // relative to SLTUNE_SOURCE_DIR
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+std::vector<std::string> Split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, sep)) out.push_back(field);
+  if (!line.empty() && line.back() == sep) out.emplace_back();
+  return out;
+}
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+// 1-based line and column of the first match of `marker` in `text`, plus `skip` characters.
+std::string LineColOf(const std::string& text, const std::string& marker, size_t skip = 0) {
+  size_t at = text.find(marker);
+  if (at == std::string::npos) {
+    ADD_FAILURE() << "marker '" << marker << "' is not in the text";
+    return "?:?";
+  }
+  at += skip;
+  int line = 1;
+  size_t line_start = 0;
+  for (size_t i = 0; i < at; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(at - line_start + 1);
+}
+
+std::set<std::string> FilesIn(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+Design MakeDesign(std::initializer_list<double> values) {
+  Design d;
+  int i = 0;
+  for (double v : values) d[i++] = v;
+  EXPECT_EQ(i, Design::kSize);
+  return d;
+}
+
+// Condition (21) written out here: (k2 + ad)(k1 + ad k2d) - k1d ad at k1 = k1_0, k2 = k2_0.
+double Margin21(const Design& d) {
+  return (d.k2_0 + d.alpha_d) * (d.k1_0 + d.alpha_d * d.k2d) - d.k1d * d.alpha_d;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("sltune_cli_test_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    ASSERT_TRUE(fs::create_directories(dir_));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `sltune ARGS` in the source folder; stdout and stderr go to files in dir_.
+  RunResult Run(const std::string& args) const {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = "cd " + Quote(SLTUNE_SOURCE_DIR) + " && " + Quote(SLTUNE_CLI) + " " +
+                            args + " >" + Quote(out.string()) + " 2>" + Quote(err.string());
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = ReadFile(out);
+    r.err = ReadFile(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+
+  std::string Write(const std::string& name, const std::string& text) const {
+    const fs::path path = dir_ / name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path.string();
+  }
+
+  static sltune::sim::Problem Paper() {
+    return sltune::io::load_problem(SLTUNE_SOURCE_DIR "/problems/ppr_paper.yaml");
+  }
+
+  fs::path dir_;
+};
+
+// stderr is exactly one line "PREFIX...".
+::testing::AssertionResult OneErrorLine(const std::string& err, const std::string& prefix) {
+  if (err.empty() || err.back() != '\n' || err.find('\n') != err.size() - 1)
+    return ::testing::AssertionFailure() << "stderr is not exactly one line: \"" << err << "\"";
+  if (err.rfind(prefix, 0) != 0)
+    return ::testing::AssertionFailure()
+           << "stderr \"" << err << "\" does not start with \"" << prefix << "\"";
+  return ::testing::AssertionSuccess();
+}
+
+TEST_F(Cli, SimulatePaperWritesEveryCase) {
+  const fs::path out = dir_ / "out";
+  const RunResult r = Run(std::string("simulate ") + kPaper + " --out " + Quote(out.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(FilesIn(out),
+            (std::set<std::string>{"case_I.csv", "case_II.csv", "case_III.csv", "summary.json"}));
+
+  const sltune::sim::Problem paper = Paper();
+  const std::string header =
+      "t,q:x,q:y,q:theta,qdot:x,qdot:y,qdot:theta,ref:x,ref:y,ref:theta,u:x,u:y,u:theta,k1,k2,"
+      "dhat:x,dhat:y,dhat:theta";
+  const size_t columns = Split(header, ',').size();
+  for (const char* name : {"case_I", "case_II", "case_III"}) {
+    SCOPED_TRACE(name);
+    const std::vector<std::string> lines = Lines(ReadFile(out / (std::string(name) + ".csv")));
+    ASSERT_FALSE(lines.empty());
+    EXPECT_EQ(lines[0], header);
+    ASSERT_EQ(lines.size(), 1u + 1401u);  // the header and samples t = 0, 0.05, ..., 70
+    const auto& scenario = paper.cases[paper.find_case(name)];
+    for (size_t i = 1; i < lines.size(); ++i) {
+      const std::vector<std::string> f = Split(lines[i], ',');
+      ASSERT_EQ(f.size(), columns) << "row " << i;
+      const double t = std::stod(f[0]);
+      ASSERT_NEAR(t, 0.05 * static_cast<double>(i - 1), 1e-9) << "row " << i;
+      // The reference columns are the problem's reference at t.
+      for (int c = 0; c < 3; ++c) {
+        double ref = 0, rd = 0, rdd = 0;
+        scenario.reference[c].eval(t, ref, rd, rdd);
+        ASSERT_NEAR(std::stod(f[7 + c]), ref, 1e-12) << "row " << i << " ref " << c;
+      }
+    }
+    const std::vector<std::string> first = Split(lines[1], ',');
+    EXPECT_EQ(std::stod(first[0]), 0.0);
+    for (int c = 1; c <= 6; ++c) EXPECT_EQ(std::stod(first[c]), 0.0) << "initial state " << c;
+    EXPECT_EQ(std::stod(first[13]), scenario.design.k1_0);
+    EXPECT_EQ(std::stod(first[14]), scenario.design.k2_0);
+    EXPECT_NEAR(std::stod(Split(lines.back(), ',')[0]), 70.0, 1e-9);
+  }
+
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
+  ASSERT_EQ(summary.at("cases").size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    const auto& c = summary.at("cases")[i];
+    EXPECT_EQ(c.at("case"), paper.cases[i].name);
+    EXPECT_EQ(c.at("mode"), "continuous");
+    for (int k = 0; k < Design::kSize; ++k)
+      EXPECT_EQ(c.at("gains").at(std::string(Design::kNames[k])).get<double>(),
+                paper.cases[i].design[k]);
+  }
+}
+
+TEST_F(Cli, SimulateOneCase) {
+  const fs::path out = dir_ / "out";
+  const RunResult r =
+      Run(std::string("simulate ") + kPaper + " --case case_II --out " + Quote(out.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(FilesIn(out), (std::set<std::string>{"case_II.csv", "summary.json"}));
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
+  ASSERT_EQ(summary.at("cases").size(), 1u);
+  EXPECT_EQ(summary.at("cases")[0].at("case"), "case_II");
+}
+
+TEST_F(Cli, SimulateSampledMode) {
+  const fs::path out = dir_ / "out";
+  const RunResult r = Run(std::string("simulate ") + kPaper +
+                          " --case case_I --mode sampled --out " + Quote(out.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
+  ASSERT_EQ(summary.at("cases").size(), 1u);
+  EXPECT_EQ(summary.at("cases")[0].at("mode"), "sampled");
+}
+
+TEST_F(Cli, BadProblemFileIsOneLineAndExitCode2) {
+  const std::string text = ReadFile(fs::path(SLTUNE_SOURCE_DIR) / kPaper);
+  const size_t at = text.find("step: 0.05");
+  ASSERT_NE(at, std::string::npos);
+  std::string bad = text;
+  bad.replace(at, 10, "step: -0.05");
+  const std::string path = Write("bad.yaml", bad);
+  const fs::path out = dir_ / "out";
+  const RunResult r = Run("simulate " + Quote(path) + " --out " + Quote(out.string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, path + ":" + LineColOf(bad, "-0.05") + ": "));
+  EXPECT_NE(r.err.find("expected a positive number"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, MissingProblemFileExitCode2) {
+  const fs::path out = dir_ / "out";
+  const std::string path = (dir_ / "absent.yaml").string();
+  const RunResult r = Run("simulate " + Quote(path) + " --out " + Quote(out.string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, path + ": "));
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, UnknownCaseExitCode2) {
+  const fs::path out = dir_ / "out";
+  const RunResult r =
+      Run(std::string("simulate ") + kPaper + " --case case_IV --out " + Quote(out.string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, kPaper));
+  EXPECT_NE(r.err.find("no case 'case_IV'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, UnknownModeExitCode2) {
+  const fs::path out = dir_ / "out";
+  const RunResult r =
+      Run(std::string("simulate ") + kPaper + " --mode bogus --out " + Quote(out.string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bogus"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, CheckPaperProblemPasses) {
+  // The paper's gains satisfy condition (21) in every case.
+  for (const auto& c : Paper().cases) EXPECT_GT(Margin21(c.design), 0) << c.name;
+  const RunResult r = Run(std::string("check ") + kPaper);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+}
+
+TEST_F(Cli, CheckFailsWhenConditionFails) {
+  sltune::io::GainSet g;
+  // A large k1d with a large alpha_d: (1 + 10)(1 + 10 * 1) = 121 < 100 * 10.
+  g.all = MakeDesign({100.0, 1.0, 0.5, 0.5, 10.0, 1.0, 1.0});
+  ASSERT_LT(Margin21(*g.all), 0);
+  EXPECT_EQ(sltune::control::condition21_margin(*g.all, g.all->k1_0, g.all->k2_0),
+            Margin21(*g.all));
+  const std::string path = (dir_ / "gains.yaml").string();
+  sltune::io::write_gains(path, g);
+  const RunResult r = Run(std::string("check ") + kPaper + " --gains " + Quote(path));
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+}
+
+TEST_F(Cli, CheckFailsWhenOneCaseFails) {
+  sltune::io::GainSet g;
+  g.all = MakeDesign({1.0, 2.0, 0.5, 0.5, 1.0, 1.0, 1.0});
+  g.per_case["case_III"] = MakeDesign({50.0, 0.5, 0.5, 0.5, 20.0, 0.5, 0.5});
+  ASSERT_GT(Margin21(*g.all), 0);
+  ASSERT_LT(Margin21(g.per_case["case_III"]), 0);
+  const std::string path = (dir_ / "gains.yaml").string();
+  sltune::io::write_gains(path, g);
+  EXPECT_EQ(Run(std::string("check ") + kPaper + " --gains " + Quote(path)).code, 1);
+  // The same file without the failing case passes.
+  g.per_case.clear();
+  sltune::io::write_gains(path, g);
+  EXPECT_EQ(Run(std::string("check ") + kPaper + " --gains " + Quote(path)).code, 0);
+}
+
+TEST_F(Cli, SimulateUsesGainFile) {
+  sltune::io::GainSet g;
+  g.all = MakeDesign({1.0, 1.5, 0.1, 1 / 3.0, 1.25, 2.0, 3.0});
+  g.per_case["case_III"] = MakeDesign({0.7, 2.0, 0.2, 0.1, 1.5, 1.0, 1e-7});
+  const std::string path = (dir_ / "gains.yaml").string();
+  sltune::io::write_gains(path, g);
+  const fs::path out = dir_ / "out";
+  const RunResult r = Run(std::string("simulate ") + kPaper + " --gains " + Quote(path) +
+                          " --out " + Quote(out.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
+  ASSERT_EQ(summary.at("cases").size(), 3u);
+  for (const auto& c : summary.at("cases")) {
+    const std::string name = c.at("case");
+    const Design& want = *g.for_case(name);
+    for (int k = 0; k < Design::kSize; ++k)
+      EXPECT_EQ(c.at("gains").at(std::string(Design::kNames[k])).get<double>(), want[k])
+          << name << " " << Design::kNames[k];
+  }
+  // The trace starts from the file's initial gains.
+  const auto row = Split(Lines(ReadFile(out / "case_III.csv")).at(1), ',');
+  EXPECT_EQ(std::stod(row.at(13)), 1.0);
+  EXPECT_EQ(std::stod(row.at(14)), 1e-7);
+}
+
+TEST_F(Cli, BadGainFileIsOneLineAndExitCode2) {
+  const std::string text =
+      "sl_controller:\n  ros__parameters:\n    k1d: 1.0\n    k2d: 2.0\n    alpha1: 0.5\n"
+      "    alpha2: 0.25\n    alpha_d: -1.0\n    k1_0: 1.0\n    k2_0: 1.5\n";
+  const std::string path = Write("gains.yaml", text);
+  const fs::path out = dir_ / "out";
+  const RunResult r = Run(std::string("simulate ") + kPaper + " --gains " + Quote(path) +
+                          " --out " + Quote(out.string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, path + ":" + LineColOf(text, "-1.0") + ": "));
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(Run(std::string("check ") + kPaper + " --gains " + Quote(path)).code, 2);
+}
+
+TEST_F(Cli, GainFileWithListMetadataExitCode2) {
+  const std::string text =
+      "sl_controller:\n  ros__parameters:\n    k1d: 1.0\n    k2d: 2.0\n    alpha1: 0.5\n"
+      "    alpha2: 0.25\n    alpha_d: 1.0\n    k1_0: 1.0\n    k2_0: 1.5\n    sltune: [a, b]\n";
+  const std::string path = Write("gains.yaml", text);
+  const RunResult r = Run(std::string("check ") + kPaper + " --gains " + Quote(path));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(OneErrorLine(r.err, path + ":" + LineColOf(text, "[a, b]") + ": "));
+}
+
+TEST_F(Cli, NoSubcommandExitCode2) {
+  EXPECT_EQ(Run("").code, 2);
+  EXPECT_EQ(Run("simulate").code, 2);  // no problem, no --out
+}
+
+}  // namespace

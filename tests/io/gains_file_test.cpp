@@ -1,1 +1,444 @@
+#include "sltune/io/gains_file.hpp"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sltune/error.hpp"
+#include "sltune/io/problem_file.hpp"
+
+namespace {
+
+using Design = sltune::control::Design<double>;
+
+// A valid PPR problem with two cases, wave and hold.
+constexpr const char* kProblem = R"(name: two_cases
+plant:
+  model: ppr
+  true:    {m1: 5, m2: 10, m3: 15, J3: 1.5, l: 0.5}
+  nominal: {m1: 4, m2: 8, m3: 12, J3: 1.7, l: 0.8}
+simulation: {step: 0.05, horizon: 70}
+cases:
+  - name: wave
+    reference:
+      x: {cos: {amplitude: 1, omega: 1}}
+      y: {sin: {amplitude: 1, omega: 0.25}}
+      theta: {unit: deg, cos: {amplitude: 45, omega: 0.5}}
+    gains: {k1d: 1, k2d: 2, alpha1: 10.5, alpha2: 0.2, alpha_d: 10.5, k1_0: 1, k2_0: 1}
+  - name: hold
+    reference:
+      x: {constant: 1}
+      y: {constant: 2}
+      theta: {unit: deg, constant: 90}
+    gains: {k1d: 1, k2d: 1.2, alpha1: 1.5, alpha2: 0.2, alpha_d: 1.5, k1_0: 1, k2_0: 1}
+)";
+
+// A valid gain file for kProblem: one design for all cases and one of hold's own.
+constexpr const char* kGains = R"(# hand-written gains
+sl_controller:
+  ros__parameters:
+    k1d: 1.0
+    k2d: 2.0
+    alpha1: 0.5
+    alpha2: 0.25
+    alpha_d: 1.0
+    k1_0: 1.0
+    k2_0: 1.5
+    cases:
+      hold:
+        k1d: 3.0
+        k2d: 4.0
+        alpha1: 0.0
+        alpha2: 0.125
+        alpha_d: 2.0
+        k1_0: 5.0
+        k2_0: 6.0
+    sltune:
+      objective: "ise"
+)";
+
+struct Pos {
+  int line = 0;
+  int col = 0;
+};
+
+// 1-based line and column of character `skip` of the first match of `marker`.
+Pos PositionOf(const std::string& text, const std::string& marker, size_t skip = 0) {
+  size_t at = text.find(marker);
+  if (at == std::string::npos) {
+    ADD_FAILURE() << "marker '" << marker << "' is not in the text";
+    return {};
+  }
+  at += skip;
+  Pos p;
+  p.line = 1;
+  size_t line_start = 0;
+  for (size_t i = 0; i < at; ++i) {
+    if (text[i] == '\n') {
+      ++p.line;
+      line_start = i + 1;
+    }
+  }
+  p.col = static_cast<int>(at - line_start) + 1;
+  return p;
+}
+
+// `text` with its only occurrence of `from` replaced by `to`.
+std::string Replace(const std::string& text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
+    ADD_FAILURE() << "'" << from << "' does not occur exactly once in the text";
+    return text;
+  }
+  std::string out = text;
+  out.replace(at, from.size(), to);
+  return out;
+}
+
+std::uint64_t Bits(double x) {
+  std::uint64_t b = 0;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Design MakeDesign(std::initializer_list<double> values) {
+  Design d;
+  int i = 0;
+  for (double v : values) d[i++] = v;
+  EXPECT_EQ(i, Design::kSize);
+  return d;
+}
+
+void ExpectSameBits(const Design& got, const Design& want) {
+  for (int i = 0; i < Design::kSize; ++i)
+    EXPECT_EQ(Bits(got[i]), Bits(want[i]))
+        << Design::kNames[i] << ": got " << got[i] << ", want " << want[i];
+}
+
+class GainsFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() /
+           ("sltune_gains_test_" + std::to_string(::getpid()) + "_" + info->name());
+    std::filesystem::remove_all(dir_);
+    ASSERT_TRUE(std::filesystem::create_directories(dir_));
+    problem_ = sltune::io::load_problem_text(kProblem, "problem.yaml");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string Write(const std::string& name, const std::string& text) const {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  // Loading `text` as a gain file throws ConfigError "PATH:LINE:COL: ..." naming `phrases`.
+  ::testing::AssertionResult FailsAt(const std::string& text, Pos where,
+                                     const std::vector<std::string>& phrases) const {
+    const std::string path = Write("bad_gains.yaml", text);
+    try {
+      sltune::io::load_gains(path, problem_);
+    } catch (const sltune::ConfigError& e) {
+      const std::string what = e.what();
+      const std::string prefix =
+          path + ":" + std::to_string(where.line) + ":" + std::to_string(where.col) + ": ";
+      if (what.rfind(prefix, 0) != 0)
+        return ::testing::AssertionFailure()
+               << "message \"" << what << "\" does not start with \"" << prefix << "\"";
+      for (const std::string& phrase : phrases)
+        if (what.find(phrase) == std::string::npos)
+          return ::testing::AssertionFailure()
+                 << "message \"" << what << "\" does not contain \"" << phrase << "\"";
+      if (what.find('\n') != std::string::npos)
+        return ::testing::AssertionFailure() << "message \"" << what << "\" is not one line";
+      return ::testing::AssertionSuccess();
+    } catch (const std::exception& e) {
+      return ::testing::AssertionFailure()
+             << "threw something other than ConfigError: " << e.what();
+    }
+    return ::testing::AssertionFailure() << "the gain file loaded without error";
+  }
+
+  std::filesystem::path dir_;
+  sltune::sim::Problem problem_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Writing and reading back.
+
+TEST_F(GainsFile, RoundTripIsBitwiseExact) {
+  sltune::io::GainSet g;
+  g.node = "my_controller";
+  // Gains > 0, learning rates >= 0; values chosen to need all 17 significant digits, to be
+  // whole numbers (which ROS 2 would read as integers if written as "7"), tiny or huge.
+  g.all = MakeDesign({0.1, 1 / 3.0, 1e-7, 0.0, 7.0, 1e22, std::nextafter(1.0, 2.0)});
+  g.per_case["hold"] =
+      MakeDesign({M_PI, std::sqrt(2.0), 1e-300, 2.5, 1e5 / 3, 123456789.0, 0.30000000000000004});
+  g.metadata["objective"] = "ise";
+  g.metadata["note"] = "a \"quoted\" \\ value: # not a comment";
+  g.metadata["when"] = "2024-01-01T00:00:00Z";
+  const std::string path = (dir_ / "gains.yaml").string();
+  sltune::io::write_gains(path, g);
+
+  const sltune::io::GainSet back = sltune::io::load_gains(path, problem_);
+  EXPECT_EQ(back.node, g.node);
+  ASSERT_TRUE(back.all.has_value());
+  ExpectSameBits(*back.all, *g.all);
+  ASSERT_EQ(back.per_case.size(), 1u);
+  ASSERT_EQ(back.per_case.count("hold"), 1u);
+  ExpectSameBits(back.per_case.at("hold"), g.per_case.at("hold"));
+  EXPECT_EQ(back.metadata, g.metadata);
+
+  // The folder holds the file and nothing else (no temporary left behind).
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir_))
+    names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"gains.yaml"});
+}
+
+TEST_F(GainsFile, EveryWrittenNumberIsADouble) {
+  sltune::io::GainSet g;
+  g.all = MakeDesign({1.0, 2.0, 0.0, 10.0, 100.0, 1e22, 1e-7});
+  g.per_case["wave"] = MakeDesign({3.0, 1e20, 5.0, 0.0, 12345678901234.0, 1.0, 2.0});
+  g.metadata["iterations"] = "12";
+  const std::string path = (dir_ / "gains.yaml").string();
+  sltune::io::write_gains(path, g);
+
+  // Every `key: value` line whose value is not quoted text nor a nested mapping is a number;
+  // ROS 2 reads a number without a decimal point or exponent as an integer.
+  std::istringstream lines(ReadFile(path));
+  std::string line;
+  int numbers = 0;
+  while (std::getline(lines, line)) {
+    const size_t first = line.find_first_not_of(' ');
+    if (first == std::string::npos || line[first] == '#') continue;
+    const size_t colon = line.find(": ");
+    if (colon == std::string::npos) continue;
+    const std::string value = line.substr(colon + 2);
+    if (value.empty() || value[0] == '"') continue;
+    ++numbers;
+    EXPECT_NE(value.find_first_of(".eE"), std::string::npos) << "integer-looking: " << line;
+    size_t used = 0;
+    EXPECT_NO_THROW(std::stod(value, &used)) << line;
+    EXPECT_EQ(used, value.size()) << line;
+  }
+  EXPECT_EQ(numbers, 2 * Design::kSize);
+  // And the metadata, though it looks like a number, stays text.
+  EXPECT_EQ(sltune::io::load_gains(path, problem_).metadata.at("iterations"), "12");
+}
+
+TEST_F(GainsFile, MetadataWithLineBreakRoundTrips) {
+  sltune::io::GainSet g;
+  g.all = MakeDesign({1.0, 2.0, 0.5, 0.25, 1.0, 1.0, 1.5});
+  g.metadata["command"] = "line one\nline two\ttabbed";
+  const std::string path = (dir_ / "gains.yaml").string();
+  sltune::io::write_gains(path, g);
+  EXPECT_EQ(sltune::io::load_gains(path, problem_).metadata, g.metadata);
+}
+
+TEST_F(GainsFile, HandWrittenFileLoadsAndApplies) {
+  const std::string path = Write("gains.yaml", kGains);
+  const sltune::io::GainSet g = sltune::io::load_gains(path, problem_);
+  EXPECT_EQ(g.node, "sl_controller");
+  ASSERT_TRUE(g.all.has_value());
+  ExpectSameBits(*g.all, MakeDesign({1.0, 2.0, 0.5, 0.25, 1.0, 1.0, 1.5}));
+  const Design hold = MakeDesign({3.0, 4.0, 0.0, 0.125, 2.0, 5.0, 6.0});
+  ASSERT_EQ(g.per_case.count("hold"), 1u);
+  ExpectSameBits(g.per_case.at("hold"), hold);
+  EXPECT_EQ(g.metadata.at("objective"), "ise");
+  EXPECT_EQ(g.for_case("wave"), &*g.all);
+  EXPECT_EQ(g.for_case("hold"), &g.per_case.at("hold"));
+
+  sltune::sim::Problem p = problem_;
+  sltune::io::apply_gains(p, g);
+  ExpectSameBits(p.cases[0].design, *g.all);
+  ExpectSameBits(p.cases[1].design, hold);
+}
+
+TEST_F(GainsFile, PerCaseDesignsAloneCoverEveryCase) {
+  sltune::io::GainSet g;
+  g.per_case["wave"] = MakeDesign({1.0, 2.0, 0.5, 0.25, 1.0, 1.0, 1.5});
+  g.per_case["hold"] = MakeDesign({2.0, 3.0, 0.5, 0.25, 1.0, 1.0, 1.5});
+  const std::string path = (dir_ / "gains.yaml").string();
+  sltune::io::write_gains(path, g);
+  const sltune::io::GainSet back = sltune::io::load_gains(path, problem_);
+  EXPECT_FALSE(back.all.has_value());
+  ASSERT_EQ(back.per_case.size(), 2u);
+  ExpectSameBits(back.per_case.at("wave"), g.per_case.at("wave"));
+  ExpectSameBits(back.per_case.at("hold"), g.per_case.at("hold"));
+  EXPECT_EQ(back.for_case("nope"), nullptr);
+}
+
+TEST_F(GainsFile, WriteIntoMissingFolderIsAConfigError) {
+  sltune::io::GainSet g;
+  g.all = MakeDesign({1.0, 2.0, 0.5, 0.25, 1.0, 1.0, 1.5});
+  const std::string path = (dir_ / "no_such_folder" / "gains.yaml").string();
+  try {
+    sltune::io::write_gains(path, g);
+    ADD_FAILURE() << "wrote into a missing folder";
+  } catch (const sltune::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ": ", 0), 0u) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "no_such_folder"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad gain files: one mistake each, reported as PATH:LINE:COL.
+
+TEST_F(GainsFile, BaseGainFileIsValid) {
+  EXPECT_NO_THROW(sltune::io::load_gains(Write("gains.yaml", kGains), problem_));
+}
+
+TEST_F(GainsFile, TwoNodes) {
+  const std::string text = std::string(kGains) + "other_node:\n  ros__parameters: {}\n";
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "sl_controller"),
+                      {"expected a ROS 2 parameters file with one node"}));
+}
+
+TEST_F(GainsFile, ListInsteadOfNode) {
+  const std::string text = "# gains\n- k1d: 1.0\n- k2d: 2.0\n";
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "- k1d"), {"with one node"}));
+}
+
+TEST_F(GainsFile, EmptyFile) {
+  const std::string path = Write("empty.yaml", "");
+  try {
+    sltune::io::load_gains(path, problem_);
+    ADD_FAILURE() << "an empty gain file loaded";
+  } catch (const sltune::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(path + ":", 0), 0u) << what;
+    EXPECT_NE(what.find("with one node"), std::string::npos) << what;
+  }
+}
+
+TEST_F(GainsFile, MissingFile) {
+  const std::string path = (dir_ / "absent.yaml").string();
+  try {
+    sltune::io::load_gains(path, problem_);
+    ADD_FAILURE() << "a missing gain file loaded";
+  } catch (const sltune::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+    EXPECT_NE(what.find("cannot open"), std::string::npos) << what;
+  }
+}
+
+TEST_F(GainsFile, MissingRosParameters) {
+  const std::string text = "sl_controller: {}\n";
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "{}"), {"missing key 'ros__parameters'"}));
+}
+
+TEST_F(GainsFile, MisnamedRosParameters) {
+  const std::string text = Replace(kGains, "  ros__parameters:", "  parameters:");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "parameters:"),
+                      {"unknown key 'parameters'", "expected one of ros__parameters"}));
+}
+
+TEST_F(GainsFile, UnknownKey) {
+  const std::string text = Replace(kGains, "    k2d: 2.0\n", "    k2d: 2.0\n    k3d: 1.0\n");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "k3d"), {"unknown key 'k3d'"}));
+}
+
+TEST_F(GainsFile, UnknownKeyInCase) {
+  const std::string text =
+      Replace(kGains, "        k2d: 4.0\n", "        k2d: 4.0\n        kd: 1.0\n");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "kd: 1.0"), {"unknown key 'kd'"}));
+}
+
+TEST_F(GainsFile, DuplicateKey) {
+  const std::string text = Replace(kGains, "    k2d: 2.0\n", "    k2d: 2.0\n    k1d: 9.0\n");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "k1d: 9.0"), {"duplicate key 'k1d'"}));
+}
+
+TEST_F(GainsFile, CaseNotInProblem) {
+  const std::string text = Replace(kGains, "      hold:\n", "      hodl:\n");
+  // Reported at the case's design (its first key), naming the problem and the near miss.
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "k1d: 3.0"),
+                      {"case 'hodl' is not in problem two_cases", "did you mean 'hold'"}));
+}
+
+TEST_F(GainsFile, IncompleteDesign) {
+  const std::string text = Replace(kGains, "    k2_0: 1.5\n", "");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "k1d: 1.0"), {"missing key 'k2_0'"}));
+}
+
+TEST_F(GainsFile, IncompleteCaseDesign) {
+  const std::string text = Replace(kGains, "        k2_0: 6.0\n", "");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "k1d: 3.0"), {"missing key 'k2_0'"}));
+}
+
+TEST_F(GainsFile, CaseWithoutGains) {
+  // Only hold has a design: wave has none.
+  std::string text = kGains;
+  const size_t from = text.find("    k1d: 1.0\n");
+  const size_t to = text.find("    cases:\n");
+  text.erase(from, to - from);
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "cases:"), {"no gains for case 'wave'"}));
+}
+
+TEST_F(GainsFile, NegativeGain) {
+  const std::string text = Replace(kGains, "k1d: 1.0", "k1d: -1.0");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "-1.0"), {"expected a positive number"}));
+}
+
+TEST_F(GainsFile, ZeroInitialGain) {
+  const std::string text = Replace(kGains, "k1_0: 5.0", "k1_0: 0.0");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "k1_0: 0.0", 6), {"expected a positive number"}));
+}
+
+TEST_F(GainsFile, NegativeLearningRate) {
+  const std::string text = Replace(kGains, "alpha2: 0.125", "alpha2: -0.125");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "-0.125"), {"expected a number >= 0"}));
+}
+
+TEST_F(GainsFile, NanGain) {
+  const std::string text = Replace(kGains, "k2d: 2.0", "k2d: .nan");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, ".nan"), {"expected a finite number"}));
+}
+
+TEST_F(GainsFile, TextGain) {
+  const std::string text = Replace(kGains, "k2d: 2.0", "k2d: two");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "two"), {"expected a number"}));
+}
+
+TEST_F(GainsFile, MetadataListIsNotAMapping) {
+  const std::string text =
+      Replace(kGains, "    sltune:\n      objective: \"ise\"\n", "    sltune: [a, b]\n");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "[a, b]"), {"expected a mapping", "got a list"}));
+}
+
+TEST_F(GainsFile, MetadataTextIsNotAMapping) {
+  const std::string text =
+      Replace(kGains, "    sltune:\n      objective: \"ise\"\n", "    sltune: ise\n");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "sltune: ise", 8), {"expected a mapping"}));
+}
+
+TEST_F(GainsFile, DuplicateMetadataKey) {
+  const std::string text = Replace(kGains, "      objective: \"ise\"\n",
+                                   "      objective: \"ise\"\n      objective: \"rms\"\n");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, "objective: \"rms\""), {"duplicate key 'objective'"}));
+}
+
+TEST_F(GainsFile, YamlSyntaxError) {
+  const std::string text = Replace(kGains, "    k2d: 2.0\n", "    k2d: 2.0: 3.0\n");
+  EXPECT_TRUE(FailsAt(text, PositionOf(text, ": 3.0"), {"YAML syntax error"}));
+}
+
+}  // namespace

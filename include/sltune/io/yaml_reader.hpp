@@ -19,7 +19,10 @@ namespace sltune::io {
 /// A node of a YAML file, with its position and a dotted path for messages.
 class YamlNode {
  public:
-  YamlNode(const YAML::Node& node, std::shared_ptr<const std::string> file, std::string path);
+  /// `key` (optional) is the mapping key this value sits under: an empty value has no position
+  /// of its own, so messages about it point at its key.
+  YamlNode(const YAML::Node& node, std::shared_ptr<const std::string> file, std::string path,
+           const YAML::Node* key = nullptr);
   YamlNode(const YamlNode&);
   YamlNode& operator=(const YamlNode&);
   ~YamlNode();
@@ -62,6 +65,7 @@ class YamlNode {
   std::unique_ptr<YAML::Node> node_;
   std::shared_ptr<const std::string> file_;
   std::string path_;
+  int line_ = -1, col_ = -1;  ///< 0-based position for messages
 
   std::string describe_kind() const;
   void check_keys(const std::vector<std::string>* allowed, const std::string& expected) const;

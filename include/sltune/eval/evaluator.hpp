@@ -1,0 +1,94 @@
+// The Evaluator scores SL designs: it runs every (case, mode, plant) rollout of a set in
+// parallel (OpenMP; each job writes its own slot, no locks, no allocation in the time loops) and
+// reduces the slots in index order, so the result is bitwise the same for any thread count.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sltune/control/sl_controller.hpp"
+#include "sltune/eval/objective.hpp"
+#include "sltune/eval/sampling.hpp"
+#include "sltune/sim/problem.hpp"
+
+namespace sltune::eval {
+
+/// Constraints of a tuning problem, each as a value g(x) <= 0 when met.
+struct Constraints {
+  double condition21_margin = 0;       ///< (21) margin at (k1_0, k2_0) must be >= this
+  bool condition21_along_run = false;  ///< also the margin's minimum along every training run
+  std::vector<double> peak_u;          ///< per coordinate; 0 = no limit
+  /// > 0: per case and coordinate, limit = this x the peak |u| of the problem's own gains over
+  /// the training set (its converged runs).
+  double peak_u_relative = 0;
+  bool no_divergence = true;           ///< no training rollout may diverge
+};
+
+/// Everything beyond the simulation that defines how designs are scored.
+struct EvalSpec {
+  Objective objective;
+  Constraints constraints;
+  Uncertainty uncertainty;
+};
+
+/// One rollout's outcome, as values.
+struct JobOutcome {
+  int case_index = 0, mode_index = 0, plant = 0;
+  double cost = 0;
+  bool diverged = false;
+  double t_fail = 0;
+  VecX<double> ise, peak_u;
+  double margin_min = 0;
+};
+
+struct Evaluation {
+  double objective = 0;
+  std::vector<double> gradient;  ///< d objective / d design[k], k = 0..6 (empty without)
+  std::vector<std::string> constraint_names;
+  std::vector<double> constraints;           ///< <= 0 when met
+  std::vector<std::vector<double>> constraint_gradients;  ///< per constraint, 7 entries
+  std::vector<double> case_mode_cost;        ///< aggregated cost per (case, mode), case-major
+  std::vector<JobOutcome> jobs;              ///< (case, mode, plant), case-major
+  int diverged = 0;
+
+  bool feasible(double tol = 0) const;
+};
+
+class Evaluator {
+ public:
+  /// Scores designs over `cases` (indices into problem.cases; empty = all) on `plants`.
+  /// `threads` <= 0 uses OpenMP's default.
+  Evaluator(const sim::Problem& problem, const EvalSpec& spec, std::vector<PlantSample> plants,
+            std::vector<int> cases = {}, int threads = 0);
+
+  /// One design for every case; with `gradient`, exact derivatives by ceres::Jet.
+  Evaluation evaluate(const control::Design<double>& design, bool gradient = false) const;
+  /// A design per case of the problem (indexed like problem.cases); values only.
+  Evaluation evaluate_per_case(const std::vector<control::Design<double>>& designs) const;
+
+  /// Derives the relative peak-|u| limits from `reference` (one design per problem case).
+  void set_relative_peak_limits(const std::vector<control::Design<double>>& reference);
+
+  const std::vector<PlantSample>& plants() const { return plants_; }
+  const std::vector<int>& cases() const { return cases_; }
+  const std::vector<sim::Mode>& modes() const { return spec_.objective.modes; }
+  int jobs() const;
+  int threads() const { return threads_; }
+  /// Peak-|u| limit per (case in cases(), coordinate); 0 = none.
+  const std::vector<std::vector<double>>& peak_limits() const { return peak_limits_; }
+
+ private:
+  Evaluation run(const std::vector<control::Design<double>>& designs, bool gradient) const;
+  const sim::Scenario& scenario(int c, int plant) const;
+
+  const sim::Problem& problem_;
+  EvalSpec spec_;
+  std::vector<PlantSample> plants_;
+  std::vector<int> cases_;
+  int threads_;
+  std::vector<double> scale_;                    ///< per problem case
+  std::vector<std::vector<sim::Scenario>> scaled_;  ///< [case][plant] when disturbance varies
+  std::vector<std::vector<double>> peak_limits_;
+};
+
+}  // namespace sltune::eval

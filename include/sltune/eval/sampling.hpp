@@ -1,0 +1,56 @@
+// Model-mismatch sets: the true plants the controller is scored on. Points of the unit cube
+// (Sobol, Latin hypercube, uniform, corners) map onto parameter ranges around the nominal model.
+// Every stream is seeded from (seed, sample index), so a set is the same on any machine.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sltune/model/any_plant.hpp"
+#include "sltune/sim/problem.hpp"
+
+namespace sltune::eval {
+
+enum class Sampling { kSobol, kLatinHypercube, kUniform, kCorners };
+
+/// The range of one uncertain physical parameter (index into the plant's parameter array).
+struct ParamRange {
+  int index = 0;
+  double lo = 0, hi = 0;
+};
+
+struct SampleSetSpec {
+  Sampling method = Sampling::kSobol;
+  int count = 16;  ///< ignored for corners (2^dims points)
+  std::uint64_t seed = 1;
+};
+
+struct Uncertainty {
+  std::vector<ParamRange> params;
+  double disturbance_lo = 1, disturbance_hi = 1;  ///< scale on every case's disturbance
+  std::vector<model::AnyPlant> include;           ///< plants always in the training set
+  std::vector<std::string> include_names;
+  SampleSetSpec training, validation;
+
+  int dims() const;
+};
+
+/// One true plant of a set, with the scale on the disturbance it sees.
+struct PlantSample {
+  model::AnyPlant plant;
+  double disturbance_scale = 1;
+  std::string label;  ///< "true", "train:3", "validation:17", ...
+};
+
+/// `count` points of [0,1)^dims (row-major: point i is [i*dims, (i+1)*dims)).
+std::vector<double> unit_points(Sampling method, int count, int dims, std::uint64_t seed);
+
+/// The plants of a set: `include` plants first (if `with_include`), then the sampled ones.
+std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertainty& u,
+                                     const SampleSetSpec& spec, bool with_include);
+
+/// A scalar mixing function: the seed of the stream of sample `index`.
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t index);
+
+}  // namespace sltune::eval

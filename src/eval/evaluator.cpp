@@ -1,0 +1,215 @@
+#include "sltune/eval/evaluator.hpp"
+
+#include <ceres/jet.h>
+#include <omp.h>
+
+#include <algorithm>
+
+#include "sltune/error.hpp"
+
+namespace sltune::eval {
+namespace {
+
+using Jet = sim::Jet7;
+constexpr int kD = control::Design<double>::kSize;
+
+/// A job's result as Jets (zero derivative part when no gradient was asked for).
+struct Slot {
+  Jet cost;
+  VecX<Jet> peak_u;
+  Jet margin_min;
+  bool diverged = false;
+  double t_fail = 0;
+  VecX<double> ise;
+};
+
+template <typename T>
+Slot to_slot(const sim::RolloutResult<T>& r, const Objective& obj, double scale, double horizon) {
+  Slot s;
+  s.cost = Jet(rollout_cost(r, obj, scale, horizon));
+  s.peak_u.resize(r.peak_u.size());
+  s.ise.resize(r.whole.ise.size());
+  for (int i = 0; i < r.peak_u.size(); ++i) {
+    s.peak_u(i) = Jet(r.peak_u(i));
+    s.ise(i) = value_of(r.whole.ise(i));
+  }
+  s.margin_min = Jet(r.margin_min);
+  s.diverged = r.diverged;
+  s.t_fail = r.diverged ? r.t_fail : 0;
+  return s;
+}
+
+std::vector<double> derivative(const Jet& j) { return std::vector<double>(j.v.data(), j.v.data() + kD); }
+
+}  // namespace
+
+bool Evaluation::feasible(double tol) const {
+  return std::all_of(constraints.begin(), constraints.end(), [&](double g) { return g <= tol; });
+}
+
+Evaluator::Evaluator(const sim::Problem& problem, const EvalSpec& spec,
+                     std::vector<PlantSample> plants, std::vector<int> cases, int threads)
+    : problem_(problem), spec_(spec), plants_(std::move(plants)), cases_(std::move(cases)),
+      threads_(threads > 0 ? threads : omp_get_max_threads()) {
+  if (cases_.empty())
+    for (size_t c = 0; c < problem.cases.size(); ++c) cases_.push_back(static_cast<int>(c));
+  SLTUNE_DEMAND(!plants_.empty() && !spec_.objective.modes.empty());
+  for (const auto& c : problem.cases) scale_.push_back(case_scale(problem, c, spec_.objective.error_weight));
+  const bool scaled = std::any_of(plants_.begin(), plants_.end(),
+                                  [](const PlantSample& p) { return p.disturbance_scale != 1.0; });
+  if (scaled) {
+    scaled_.resize(problem.cases.size());
+    for (size_t c = 0; c < problem.cases.size(); ++c)
+      for (const PlantSample& p : plants_) {
+        sim::Scenario s = problem.cases[c];
+        for (double& d : s.disturbance.constant) d *= p.disturbance_scale;
+        for (auto& pulse : s.disturbance.pulses) pulse.magnitude *= p.disturbance_scale;
+        scaled_[c].push_back(std::move(s));
+      }
+  }
+  const auto& lim = spec_.constraints.peak_u;
+  for (size_t k = 0; k < cases_.size(); ++k)
+    peak_limits_.push_back(lim.empty() ? std::vector<double>(problem.dof(), 0.0) : lim);
+}
+
+int Evaluator::jobs() const {
+  return static_cast<int>(cases_.size() * spec_.objective.modes.size() * plants_.size());
+}
+
+const sim::Scenario& Evaluator::scenario(int c, int plant) const {
+  return scaled_.empty() ? problem_.cases[c] : scaled_[c][plant];
+}
+
+void Evaluator::set_relative_peak_limits(const std::vector<control::Design<double>>& reference) {
+  const double f = spec_.constraints.peak_u_relative;
+  if (!(f > 0)) return;
+  const Evaluation e = run(reference, false);
+  for (size_t k = 0; k < cases_.size(); ++k) {
+    std::vector<double>& lim = peak_limits_[k];
+    std::vector<double> peak(problem_.dof(), 0.0);
+    for (const JobOutcome& j : e.jobs)
+      if (j.case_index == cases_[k] && !j.diverged)
+        for (int i = 0; i < problem_.dof(); ++i) peak[i] = std::max(peak[i], j.peak_u(i));
+    for (int i = 0; i < problem_.dof(); ++i)
+      if (peak[i] > 0) lim[i] = lim[i] > 0 ? std::min(lim[i], f * peak[i]) : f * peak[i];
+  }
+}
+
+Evaluation Evaluator::evaluate(const control::Design<double>& design, bool gradient) const {
+  return run(std::vector<control::Design<double>>(problem_.cases.size(), design), gradient);
+}
+
+Evaluation Evaluator::evaluate_per_case(const std::vector<control::Design<double>>& designs) const {
+  SLTUNE_DEMAND(designs.size() == problem_.cases.size());
+  return run(designs, false);
+}
+
+Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, bool gradient) const {
+  const auto& modes = spec_.objective.modes;
+  const int nm = static_cast<int>(modes.size()), np = static_cast<int>(plants_.size());
+  const int n = jobs();
+  const double horizon = problem_.settings.horizon();
+  std::vector<Slot> slots(n);
+  std::vector<control::Design<Jet>> jet_designs;
+  for (const auto& d : designs) {
+    control::Design<Jet> dj = d.cast<Jet>();
+    for (int k = 0; k < kD; ++k) dj[k].v[k] = 1.0;
+    jet_designs.push_back(dj);
+  }
+
+#pragma omp parallel for schedule(dynamic) num_threads(threads_)
+  for (int j = 0; j < n; ++j) {
+    const int c = cases_[j / (nm * np)], m = (j / np) % nm, p = j % np;
+    sim::SimSettings set = problem_.settings;
+    set.mode = modes[m];
+    const sim::Scenario& sc = scenario(c, p);
+    slots[j] = std::visit(
+        [&](const auto& truth) {
+          const auto& nominal = std::get<std::decay_t<decltype(truth)>>(problem_.nominal);
+          if (gradient)
+            return to_slot(sim::rollout(truth, nominal, sc, set, jet_designs[c]),
+                           spec_.objective, scale_[c], horizon);
+          return to_slot(sim::rollout(truth, nominal, sc, set, designs[c]), spec_.objective,
+                         scale_[c], horizon);
+        },
+        plants_[p].plant);
+  }
+
+  // Fixed-order reduction.
+  Evaluation e;
+  const Objective& obj = spec_.objective;
+  Jet total(0.0);
+  double weight = 0;
+  std::vector<Jet> per_plant(np);
+  for (size_t k = 0; k < cases_.size(); ++k) {
+    const int c = cases_[k];
+    const double w = obj.case_weight.empty() ? 1.0 : obj.case_weight[c];
+    for (int m = 0; m < nm; ++m) {
+      for (int p = 0; p < np; ++p) per_plant[p] = slots[(k * nm + m) * np + p].cost;
+      const Jet a = aggregate(obj.aggregation, per_plant);
+      e.case_mode_cost.push_back(a.a);
+      total += w * a;
+      weight += w;
+    }
+  }
+  total /= weight;
+  e.objective = total.a;
+  if (gradient) e.gradient = derivative(total);
+
+  for (int j = 0; j < n; ++j) {
+    const Slot& s = slots[j];
+    JobOutcome o;
+    o.case_index = cases_[j / (nm * np)];
+    o.mode_index = (j / np) % nm;
+    o.plant = j % np;
+    o.cost = s.cost.a;
+    o.diverged = s.diverged;
+    o.t_fail = s.t_fail;
+    o.ise = s.ise;
+    o.peak_u.resize(s.peak_u.size());
+    for (int i = 0; i < s.peak_u.size(); ++i) o.peak_u(i) = s.peak_u(i).a;
+    o.margin_min = s.margin_min.a;
+    e.diverged += s.diverged;
+    e.jobs.push_back(o);
+  }
+
+  // Constraints, each g <= 0 when met, scaled to be O(1).
+  const Constraints& con = spec_.constraints;
+  auto add = [&](std::string name, const Jet& g) {
+    e.constraint_names.push_back(std::move(name));
+    e.constraints.push_back(g.a);
+    e.constraint_gradients.push_back(derivative(g));
+  };
+  const double mscale = std::max(1.0, con.condition21_margin);
+  Jet g21(-INFINITY);
+  for (int c : cases_) {
+    const auto& d = jet_designs[c];
+    g21 = std::max(g21, (con.condition21_margin - control::condition21_margin(d, d.k1_0, d.k2_0)) / mscale);
+  }
+  add("condition21", g21);
+  if (con.condition21_along_run) {
+    Jet g(-INFINITY);
+    for (const Slot& s : slots) g = std::max(g, (con.condition21_margin - s.margin_min) / mscale);
+    add("condition21_along_run", g);
+  }
+  const auto names = problem_.coordinates();
+  for (size_t k = 0; k < cases_.size(); ++k)
+    for (int i = 0; i < problem_.dof(); ++i) {
+      const double lim = peak_limits_[k][i];
+      if (!(lim > 0)) continue;
+      Jet g(-INFINITY);
+      for (int m = 0; m < nm; ++m)
+        for (int p = 0; p < np; ++p) g = std::max(g, slots[(k * nm + m) * np + p].peak_u(i) / lim - 1.0);
+      add("peak_u:" + problem_.cases[cases_[k]].name + ":" + names[i], g);
+    }
+  if (con.no_divergence) {
+    double g = 0;
+    for (const Slot& s : slots)
+      if (s.diverged) g += 2.0 - s.t_fail / horizon;
+    add("no_divergence", Jet(g));
+  }
+  if (!gradient) e.constraint_gradients.clear();
+  return e;
+}
+
+}  // namespace sltune::eval

@@ -1,0 +1,112 @@
+#include "sltune/eval/sampling.hpp"
+
+#include <boost/random/sobol.hpp>
+#include <cmath>
+#include <numeric>
+
+#include "sltune/error.hpp"
+
+namespace sltune::eval {
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+/// A small portable generator (splitmix64 stream): identical output with every standard library.
+class Stream {
+ public:
+  explicit Stream(std::uint64_t seed) : s_(seed) {}
+  std::uint64_t next() { return splitmix64(s_++); }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+  std::uint64_t below(std::uint64_t n) { return next() % n; }
+
+ private:
+  std::uint64_t s_;
+};
+
+}  // namespace
+
+int Uncertainty::dims() const {
+  return static_cast<int>(params.size()) + (disturbance_hi > disturbance_lo ? 1 : 0);
+}
+
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t index) {
+  return splitmix64(splitmix64(seed) ^ (index * 0xD1B54A32D192ED03ull));
+}
+
+std::vector<double> unit_points(Sampling method, int count, int dims, std::uint64_t seed) {
+  SLTUNE_DEMAND(dims >= 0 && count >= 0);
+  if (method == Sampling::kCorners) count = 1 << dims;
+  std::vector<double> pts(static_cast<size_t>(count) * dims);
+  if (dims == 0) return pts;
+  switch (method) {
+    case Sampling::kUniform:
+      for (int i = 0; i < count; ++i) {
+        Stream s(stream_seed(seed, i));
+        for (int j = 0; j < dims; ++j) pts[i * dims + j] = s.uniform();
+      }
+      break;
+    case Sampling::kLatinHypercube:
+      // Per dimension, a seeded permutation of the strata and a jitter inside each stratum.
+      for (int j = 0; j < dims; ++j) {
+        Stream s(stream_seed(seed, 1000003ull * (j + 1)));
+        std::vector<int> perm(count);
+        std::iota(perm.begin(), perm.end(), 0);
+        for (int i = count - 1; i > 0; --i) std::swap(perm[i], perm[s.below(i + 1)]);
+        for (int i = 0; i < count; ++i) pts[i * dims + j] = (perm[i] + s.uniform()) / count;
+      }
+      break;
+    case Sampling::kSobol: {
+      // Sobol points with a seeded Cranley-Patterson rotation (which also avoids the corner 0).
+      boost::random::sobol engine(dims);
+      Stream s(stream_seed(seed, 0xC0FFEE));
+      std::vector<double> shift(dims);
+      for (double& v : shift) v = s.uniform();
+      for (int i = 0; i < count; ++i)
+        for (int j = 0; j < dims; ++j) {
+          const double v = static_cast<double>(engine()) * 0x1.0p-32 + shift[j];
+          pts[i * dims + j] = v - std::floor(v);
+        }
+      break;
+    }
+    case Sampling::kCorners:
+      for (int i = 0; i < count; ++i)
+        for (int j = 0; j < dims; ++j) pts[i * dims + j] = (i >> j) & 1;
+      break;
+  }
+  return pts;
+}
+
+std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertainty& u,
+                                     const SampleSetSpec& spec, bool with_include) {
+  std::vector<PlantSample> out;
+  if (with_include)
+    for (size_t i = 0; i < u.include.size(); ++i) out.push_back({u.include[i], 1.0, u.include_names[i]});
+  const int dims = u.dims();
+  const std::vector<double> pts = unit_points(spec.method, spec.count, dims, spec.seed);
+  const int n = dims == 0 ? (spec.method == Sampling::kCorners ? 1 : spec.count)
+                          : static_cast<int>(pts.size() / dims);
+  const std::string prefix = &spec == &u.validation ? "validation:" : "train:";
+  for (int i = 0; i < n; ++i) {
+    PlantSample s{problem.nominal, 1.0, prefix + std::to_string(i)};
+    std::visit(
+        [&](auto& plant) {
+          for (size_t j = 0; j < u.params.size(); ++j) {
+            const ParamRange& r = u.params[j];
+            plant.p[r.index] = r.lo + (r.hi - r.lo) * pts[i * dims + j];
+          }
+        },
+        s.plant);
+    if (u.disturbance_hi > u.disturbance_lo)
+      s.disturbance_scale =
+          u.disturbance_lo + (u.disturbance_hi - u.disturbance_lo) * pts[i * dims + dims - 1];
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace sltune::eval
