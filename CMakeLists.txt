@@ -19,7 +19,8 @@ find_package(OpenMP REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 if(TARGET yaml-cpp AND NOT TARGET yaml-cpp::yaml-cpp)
-  add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)
+  add_library(yaml-cpp::yaml-cpp INTERFACE IMPORTED)
+  set_target_properties(yaml-cpp::yaml-cpp PROPERTIES INTERFACE_LINK_LIBRARIES yaml-cpp)
 endif()
 
 set(SLTUNE_WARNINGS -Wall -Wextra -Wpedantic)
@@ -33,10 +34,16 @@ add_library(sltune
   src/eval/sampling.cpp
   src/eval/objective.cpp
   src/eval/evaluator.cpp
+  src/eval/compare.cpp
+  src/tune/design_space.cpp
+  src/tune/tuner.cpp
+  src/tune/nlopt_backend.cpp
+  src/tune/ceres_backend.cpp
   src/io/yaml_reader.cpp
   src/io/problem_file.cpp
   src/io/gains_file.cpp
   src/io/outputs.cpp
+  src/io/report.cpp
 )
 add_library(sltune::sltune ALIAS sltune)
 target_include_directories(sltune PUBLIC
@@ -50,7 +57,28 @@ target_compile_options(sltune PRIVATE ${SLTUNE_WARNINGS})
 add_executable(sltune_cli tools/sltune/main.cpp)
 set_target_properties(sltune_cli PROPERTIES OUTPUT_NAME sltune RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(sltune_cli PRIVATE sltune CLI11::CLI11)
+include(GNUInstallDirs)
+target_compile_definitions(sltune_cli PRIVATE
+  SLTUNE_PLOT_SCRIPT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/tools/plot.py"
+  SLTUNE_PLOT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/sltune/plot.py")
 target_compile_options(sltune_cli PRIVATE ${SLTUNE_WARNINGS})
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS sltune EXPORT sltuneTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS sltune_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES tools/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/sltune)
+install(EXPORT sltuneTargets NAMESPACE sltune:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)
+configure_package_config_file(cmake/sltuneConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sltuneConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)
 
 if(SLTUNE_BUILD_TESTS)
   enable_testing()

@@ -10,6 +10,12 @@ add_executable(sltune_tests
   io/problem_file_test.cpp
   io/gains_file_test.cpp
   cli/cli_test.cpp
+  eval/sampling_test.cpp
+  eval/objective_test.cpp
+  eval/evaluator_test.cpp
+  tune/tuner_test.cpp
+  io/tune_file_test.cpp
+  cli/tune_cli_test.cpp
 )
 target_link_libraries(sltune_tests PRIVATE sltune GTest::gtest_main)
 target_compile_options(sltune_tests PRIVATE ${SLTUNE_WARNINGS})
@@ -18,3 +24,9 @@ target_compile_definitions(sltune_tests PRIVATE
   SLTUNE_CLI="$<TARGET_FILE:sltune_cli>")
 add_dependencies(sltune_tests sltune_cli)
 gtest_discover_tests(sltune_tests DISCOVERY_TIMEOUT 60)
+
+# A tiny project that uses the installed package (cmake --install + find_package(sltune)).
+add_test(NAME consumer_find_package
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny_tune.yaml)
+set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)

@@ -3,15 +3,21 @@
 
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/error.hpp"
+#include "sltune/eval/compare.hpp"
+#include "sltune/eval/evaluator.hpp"
 #include "sltune/io/gains_file.hpp"
 #include "sltune/io/outputs.hpp"
 #include "sltune/io/problem_file.hpp"
+#include "sltune/io/report.hpp"
 #include "sltune/model/any_plant.hpp"
 #include "sltune/sim/problem.hpp"
 #include "sltune/sim/rollout.hpp"
+#include "sltune/tune/tuner.hpp"
 
 namespace sltune {
+using eval::Evaluator;
 using io::load_problem;
+using io::load_tune_problem;
 using sim::Problem;
 using sim::simulate;
 }  // namespace sltune

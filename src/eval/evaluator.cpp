@@ -54,7 +54,12 @@ Evaluator::Evaluator(const sim::Problem& problem, const EvalSpec& spec,
   if (cases_.empty())
     for (size_t c = 0; c < problem.cases.size(); ++c) cases_.push_back(static_cast<int>(c));
   SLTUNE_DEMAND(!plants_.empty() && !spec_.objective.modes.empty());
-  for (const auto& c : problem.cases) scale_.push_back(case_scale(problem, c, spec_.objective.error_weight));
+  scored_ = static_cast<int>(std::count_if(plants_.begin(), plants_.end(),
+                                           [](const PlantSample& p) { return p.scored; }));
+  SLTUNE_DEMAND(scored_ > 0);
+  for (const auto& c : problem.cases)
+    for (size_t m = 0; m < spec_.objective.modes.size(); ++m)
+      scale_.push_back(case_scale(problem, c, spec_.objective.error_weight));
   const bool scaled = std::any_of(plants_.begin(), plants_.end(),
                                   [](const PlantSample& p) { return p.disturbance_scale != 1.0; });
   if (scaled) {
@@ -68,8 +73,8 @@ Evaluator::Evaluator(const sim::Problem& problem, const EvalSpec& spec,
       }
   }
   const auto& lim = spec_.constraints.peak_u;
-  for (size_t k = 0; k < cases_.size(); ++k)
-    peak_limits_.push_back(lim.empty() ? std::vector<double>(problem.dof(), 0.0) : lim);
+  for (int j = 0; j < jobs(); ++j)
+    for (int i = 0; i < problem.dof(); ++i) peak_limit_.push_back(lim.empty() ? 0.0 : lim[i]);
 }
 
 int Evaluator::jobs() const {
@@ -80,18 +85,110 @@ const sim::Scenario& Evaluator::scenario(int c, int plant) const {
   return scaled_.empty() ? problem_.cases[c] : scaled_[c][plant];
 }
 
-void Evaluator::set_relative_peak_limits(const std::vector<control::Design<double>>& reference) {
+void Evaluator::set_reference(const std::vector<control::Design<double>>& reference) {
   const double f = spec_.constraints.peak_u_relative;
-  if (!(f > 0)) return;
+  if (!(f > 0) && !spec_.objective.normalise_by_reference) return;
   const Evaluation e = run(reference, false);
+  const int nm = static_cast<int>(spec_.objective.modes.size()), np = static_cast<int>(plants_.size());
+  const int n = problem_.dof();
   for (size_t k = 0; k < cases_.size(); ++k) {
-    std::vector<double>& lim = peak_limits_[k];
-    std::vector<double> peak(problem_.dof(), 0.0);
-    for (const JobOutcome& j : e.jobs)
-      if (j.case_index == cases_[k] && !j.diverged)
-        for (int i = 0; i < problem_.dof(); ++i) peak[i] = std::max(peak[i], j.peak_u(i));
-    for (int i = 0; i < problem_.dof(); ++i)
-      if (peak[i] > 0) lim[i] = lim[i] > 0 ? std::min(lim[i], f * peak[i]) : f * peak[i];
+    for (int m = 0; m < nm; ++m) {
+      double cost = 0;
+      int converged = 0;
+      double& scale = scale_[cases_[k] * nm + m];
+      const int first = static_cast<int>(k * nm + m) * np;
+      std::vector<double> largest(n, 0.0);
+      for (int p = 0; p < np; ++p) {
+        const JobOutcome& j = e.jobs[first + p];
+        if (j.diverged || !plants_[p].scored) continue;
+        for (int i = 0; i < n; ++i) largest[i] = std::max(largest[i], j.peak_u(i));
+        cost += j.cost * scale;
+        ++converged;
+      }
+      for (int p = 0; p < np && f > 0; ++p) {
+        const JobOutcome& j = e.jobs[first + p];
+        if (!plants_[p].scored) continue;
+        for (int i = 0; i < n; ++i) {
+          const bool own = spec_.constraints.peak_u_per_plant && !j.diverged;
+          const double ref = f * (own ? j.peak_u(i) : largest[i]);
+          double& lim = peak_limit_[(first + p) * n + i];
+          if (ref > 0) lim = lim > 0 ? std::min(lim, ref) : ref;
+        }
+      }
+      if (spec_.objective.normalise_by_reference && converged > 0 && cost > 0)
+        scale = cost / converged;
+    }
+  }
+}
+
+int Evaluator::residuals_per_job() const {
+  const int n = problem_.dof();
+  return (problem_.settings.steps + 1) * 2 * n + n;
+}
+
+int Evaluator::num_residuals() const { return jobs() * residuals_per_job(); }
+
+template <typename T>
+void Evaluator::job_residuals(int j, const control::Design<T>& d, T* r) const {
+  const auto& modes = spec_.objective.modes;
+  const int nm = static_cast<int>(modes.size()), np = static_cast<int>(plants_.size());
+  const int k = j / (nm * np), c = cases_[k], m = (j / np) % nm, p = j % np;
+  const int n = problem_.dof(), K = problem_.settings.steps, per = residuals_per_job();
+  sim::SimSettings set = problem_.settings;
+  set.mode = modes[m];
+  std::fill(r, r + per, T(0.0));
+  const sim::RolloutResult<T> res = std::visit(
+      [&](const auto& truth) {
+        const auto& nominal = std::get<std::decay_t<decltype(truth)>>(problem_.nominal);
+        return sim::rollout(truth, nominal, scenario(c, p), set, d, nullptr, r);
+      },
+      plants_[p].plant);
+  const Objective& obj = spec_.objective;
+  double wsum = 0;
+  for (int cc : cases_) wsum += obj.case_weight.empty() ? 1.0 : obj.case_weight[cc];
+  const double w = (obj.case_weight.empty() ? 1.0 : obj.case_weight[c]) / (wsum * nm * scored_);
+  if (res.diverged || !plants_[p].scored) {
+    std::fill(r, r + per, T(0.0));
+    if (!res.diverged) return;
+    r[0] = T(std::sqrt(2.0 * w * value_of(rollout_cost(res, obj, scale_[c * nm + m], set.horizon()))));
+    return;
+  }
+  const double h = set.step;
+  for (int s = 0; s <= K; ++s) {
+    const double tau = (s == 0 || s == K) ? 0.5 : 1.0;
+    for (int i = 0; i < n; ++i) {
+      T* row = r + 2 * n * s;
+      row[i] *= std::sqrt(2.0 * w * tau * h * obj.error_weight[i] / scale_[c * nm + m]);
+      row[n + i] *= std::sqrt(2.0 * w * tau * h * obj.effort_weight[i] / scale_[c * nm + m]);
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const double lim = peak_limit(j, i);
+    T* hinge = r + 2 * n * (K + 1) + i;
+    *hinge = T(0.0);
+    if (lim > 0 && value_of(res.peak_u(i)) > lim)
+      *hinge = std::sqrt(2.0 * w * obj.divergence_penalty) * (res.peak_u(i) / lim - 1.0);
+  }
+}
+
+void Evaluator::residuals(const control::Design<double>& design, double* r,
+                          double* jacobian) const {
+  const int n = jobs(), per = residuals_per_job();
+  control::Design<Jet> dj = design.cast<Jet>();
+  for (int k = 0; k < kD; ++k) dj[k].v[k] = 1.0;
+#pragma omp parallel for schedule(dynamic) num_threads(threads_)
+  for (int j = 0; j < n; ++j) {
+    if (jacobian == nullptr) {
+      job_residuals(j, design, r + static_cast<size_t>(j) * per);
+      continue;
+    }
+    std::vector<Jet> rj(per);
+    job_residuals(j, dj, rj.data());
+    for (int i = 0; i < per; ++i) {
+      const size_t row = static_cast<size_t>(j) * per + i;
+      r[row] = rj[i].a;
+      for (int k = 0; k < kD; ++k) jacobian[row * kD + k] = rj[i].v[k];
+    }
   }
 }
 
@@ -126,11 +223,11 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
     slots[j] = std::visit(
         [&](const auto& truth) {
           const auto& nominal = std::get<std::decay_t<decltype(truth)>>(problem_.nominal);
-          if (gradient)
+          if (gradient && plants_[p].scored)  // stability-only plants need no derivatives
             return to_slot(sim::rollout(truth, nominal, sc, set, jet_designs[c]),
-                           spec_.objective, scale_[c], horizon);
+                           spec_.objective, scale_[c * nm + m], horizon);
           return to_slot(sim::rollout(truth, nominal, sc, set, designs[c]), spec_.objective,
-                         scale_[c], horizon);
+                         scale_[c * nm + m], horizon);
         },
         plants_[p].plant);
   }
@@ -140,19 +237,25 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
   const Objective& obj = spec_.objective;
   Jet total(0.0);
   double weight = 0;
-  std::vector<Jet> per_plant(np);
+  std::vector<Jet> per_plant;
   for (size_t k = 0; k < cases_.size(); ++k) {
     const int c = cases_[k];
     const double w = obj.case_weight.empty() ? 1.0 : obj.case_weight[c];
     for (int m = 0; m < nm; ++m) {
-      for (int p = 0; p < np; ++p) per_plant[p] = slots[(k * nm + m) * np + p].cost;
+      per_plant.clear();
+      for (int p = 0; p < np; ++p)
+        if (plants_[p].scored) per_plant.push_back(slots[(k * nm + m) * np + p].cost);
       const Jet a = aggregate(obj.aggregation, per_plant);
       e.case_mode_cost.push_back(a.a);
-      total += w * a;
-      weight += w;
+      if (obj.worst_case) {
+        total = k == 0 && m == 0 ? Jet(w * a) : std::max(total, Jet(w * a));
+      } else {
+        total += w * a;
+        weight += w;
+      }
     }
   }
-  total /= weight;
+  if (!obj.worst_case) total /= weight;
   e.objective = total.a;
   if (gradient) e.gradient = derivative(total);
 
@@ -194,14 +297,21 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
   }
   const auto names = problem_.coordinates();
   for (size_t k = 0; k < cases_.size(); ++k)
-    for (int i = 0; i < problem_.dof(); ++i) {
-      const double lim = peak_limits_[k][i];
-      if (!(lim > 0)) continue;
-      Jet g(-INFINITY);
-      for (int m = 0; m < nm; ++m)
-        for (int p = 0; p < np; ++p) g = std::max(g, slots[(k * nm + m) * np + p].peak_u(i) / lim - 1.0);
-      add("peak_u:" + problem_.cases[cases_[k]].name + ":" + names[i], g);
-    }
+    for (int m = 0; m < nm; ++m)
+      for (int i = 0; i < problem_.dof(); ++i) {
+        const int first = static_cast<int>(k * nm + m) * np;
+        bool limited = false;
+        Jet g(-INFINITY);
+        for (int p = 0; p < np; ++p) {
+          const double lim = plants_[p].scored ? peak_limit(first + p, i) : 0.0;
+          if (!(lim > 0)) continue;
+          limited = true;
+          g = std::max(g, slots[first + p].peak_u(i) / lim - 1.0);
+        }
+        if (!limited) continue;
+        add("peak_u:" + problem_.cases[cases_[k]].name + ":" +
+                std::string(sim::to_string(modes[m])) + ":" + names[i], g);
+      }
   if (con.no_divergence) {
     double g = 0;
     for (const Slot& s : slots)

@@ -61,14 +61,17 @@ std::vector<double> unit_points(Sampling method, int count, int dims, std::uint6
       }
       break;
     case Sampling::kSobol: {
-      // Sobol points with a seeded Cranley-Patterson rotation (which also avoids the corner 0).
+      // The Sobol sequence from its first point 0 (Boost's engine starts at the second; its
+      // outputs are 64-bit), with a seeded Cranley-Patterson rotation: any 2^m leading points
+      // still put one point in each of 2^m bins of every dimension.
       boost::random::sobol engine(dims);
       Stream s(stream_seed(seed, 0xC0FFEE));
       std::vector<double> shift(dims);
       for (double& v : shift) v = s.uniform();
       for (int i = 0; i < count; ++i)
         for (int j = 0; j < dims; ++j) {
-          const double v = static_cast<double>(engine()) * 0x1.0p-32 + shift[j];
+          const double u = i == 0 ? 0.0 : std::ldexp(static_cast<double>(engine()), -64);
+          const double v = u + shift[j];
           pts[i * dims + j] = v - std::floor(v);
         }
       break;
@@ -81,30 +84,42 @@ std::vector<double> unit_points(Sampling method, int count, int dims, std::uint6
   return pts;
 }
 
+std::vector<PlantSample> training_plants(const sim::Problem& problem, const Uncertainty& u) {
+  return draw_plants(problem, u, u.training, true, "train");
+}
+
+std::vector<PlantSample> validation_plants(const sim::Problem& problem, const Uncertainty& u) {
+  return draw_plants(problem, u, u.validation, false, "validation");
+}
+
 std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertainty& u,
-                                     const SampleSetSpec& spec, bool with_include) {
+                                     const std::vector<SampleSetSpec>& specs, bool with_include,
+                                     const std::string& prefix) {
   std::vector<PlantSample> out;
   if (with_include)
-    for (size_t i = 0; i < u.include.size(); ++i) out.push_back({u.include[i], 1.0, u.include_names[i]});
+    for (size_t i = 0; i < u.include.size(); ++i)
+      out.push_back({u.include[i], 1.0, u.include_names[i]});
   const int dims = u.dims();
-  const std::vector<double> pts = unit_points(spec.method, spec.count, dims, spec.seed);
-  const int n = dims == 0 ? (spec.method == Sampling::kCorners ? 1 : spec.count)
-                          : static_cast<int>(pts.size() / dims);
-  const std::string prefix = &spec == &u.validation ? "validation:" : "train:";
-  for (int i = 0; i < n; ++i) {
-    PlantSample s{problem.nominal, 1.0, prefix + std::to_string(i)};
-    std::visit(
-        [&](auto& plant) {
-          for (size_t j = 0; j < u.params.size(); ++j) {
-            const ParamRange& r = u.params[j];
-            plant.p[r.index] = r.lo + (r.hi - r.lo) * pts[i * dims + j];
-          }
-        },
-        s.plant);
-    if (u.disturbance_hi > u.disturbance_lo)
-      s.disturbance_scale =
-          u.disturbance_lo + (u.disturbance_hi - u.disturbance_lo) * pts[i * dims + dims - 1];
-    out.push_back(std::move(s));
+  int label = 0;
+  for (const SampleSetSpec& spec : specs) {
+    const std::vector<double> pts = unit_points(spec.method, spec.count, dims, spec.seed);
+    const int n = dims == 0 ? (spec.method == Sampling::kCorners ? 1 : spec.count)
+                            : static_cast<int>(pts.size() / dims);
+    for (int i = 0; i < n; ++i) {
+      PlantSample s{problem.nominal, 1.0, prefix + ":" + std::to_string(label++), spec.scored};
+      std::visit(
+          [&](auto& plant) {
+            for (size_t j = 0; j < u.params.size(); ++j) {
+              const ParamRange& r = u.params[j];
+              plant.p[r.index] = r.lo + (r.hi - r.lo) * pts[i * dims + j];
+            }
+          },
+          s.plant);
+      if (u.disturbance_hi > u.disturbance_lo)
+        s.disturbance_scale =
+            u.disturbance_lo + (u.disturbance_hi - u.disturbance_lo) * pts[i * dims + dims - 1];
+      out.push_back(std::move(s));
+    }
   }
   return out;
 }

@@ -1,11 +1,13 @@
 #include "sltune/io/problem_file.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <sstream>
 
 #include "design_yaml.hpp"
 #include "sltune/error.hpp"
+#include "sltune/io/outputs.hpp"
 #include "sltune/io/yaml_reader.hpp"
 #include "sltune/model/plant.hpp"
 
@@ -132,7 +134,8 @@ void read_plants(const YamlNode& plant, sim::Problem& p) {
 }
 
 sim::Problem read_problem(const YamlNode& root) {
-  root.expect_map({"name", "description", "plant", "simulation", "disturbance", "initial", "cases"});
+  root.expect_map({"name", "description", "plant", "simulation", "disturbance", "initial", "cases",
+                   "uncertainty", "objective", "constraints", "design", "optimizer"});
   sim::Problem p;
   p.source = root.file();
   p.name = root.at("name", "a problem name").string();
@@ -202,9 +205,277 @@ sim::Problem read_problem(const YamlNode& root) {
   return p;
 }
 
+// ---- Tuning sections ----
+
+template <class Plant>
+void read_ranges(const YamlNode& n, const sim::Problem& p, eval::Uncertainty& u) {
+  std::vector<std::string> names;
+  for (const auto& s : Plant::kParams) names.emplace_back(s.name);
+  n.expect_map(names);
+  const Plant& nominal = std::get<Plant>(p.nominal);
+  for (const auto& [name, r] : n.entries()) {
+    const int i = static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
+    eval::ParamRange range{i, 0, 0};
+    if (r.has("relative")) {
+      r.expect_map({"relative"});
+      const YamlNode rel = r.at("relative", "");
+      const double f = rel.non_negative();
+      if (!(f < 1)) rel.fail("expected a relative range below 1 (the parameter must stay positive)");
+      range.lo = nominal.p[i] * (1 - f);
+      range.hi = nominal.p[i] * (1 + f);
+    } else {
+      r.expect_map({"min", "max"});
+      range.lo = r.number("min");
+      const YamlNode hi = r.at("max", "the largest value");
+      range.hi = hi.number();
+      if (!(range.hi >= range.lo)) hi.fail("expected max >= min");
+    }
+    const auto dom = Plant::kParams[i].domain;
+    if ((dom == Domain::kPositive && !(range.lo > 0)) ||
+        (dom == Domain::kNonNegative && !(range.lo >= 0)))
+      r.fail("the range of " + name + " reaches " + std::to_string(range.lo) +
+             "; expected values allowed for " + name);
+    u.params.push_back(range);
+  }
+}
+
+eval::SampleSetSpec read_sample_set(const YamlNode& n) {
+  n.expect_map({"method", "count", "seed", "role"});
+  eval::SampleSetSpec s;
+  if (auto r = n.find("role")) s.scored = r->choice({"cost", "stability"}) == "cost";
+  const std::string m = n.at("method", "sobol, latin_hypercube, uniform or corners")
+                            .choice({"sobol", "latin_hypercube", "uniform", "corners"});
+  s.method = m == "sobol"             ? eval::Sampling::kSobol
+             : m == "latin_hypercube" ? eval::Sampling::kLatinHypercube
+             : m == "uniform"         ? eval::Sampling::kUniform
+                                      : eval::Sampling::kCorners;
+  if (s.method != eval::Sampling::kCorners) {
+    const YamlNode c = n.at("count", "the number of plants");
+    const long count = c.integer();
+    if (count < 1 || count > 100000) c.fail("expected a count from 1 to 100000");
+    s.count = static_cast<int>(count);
+  }
+  if (auto seed = n.find("seed")) {
+    const long v = seed->integer();
+    if (v < 0) seed->fail("expected a seed >= 0");
+    s.seed = static_cast<std::uint64_t>(v);
+  }
+  return s;
+}
+
+eval::Aggregation read_aggregation(const YamlNode& n) {
+  const std::string t = n.string();
+  const auto colon = t.find(':');
+  const std::string kind = t.substr(0, colon);
+  eval::Aggregation a;
+  auto param = [&](double lo, double hi, const char* what) {
+    double v = 0;
+    const std::string rest = colon == std::string::npos ? "" : t.substr(colon + 1);
+    const auto [end, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), v);
+    if (rest.empty() || ec != std::errc() || end != rest.data() + rest.size() || !(v >= lo) ||
+        !(v < hi))
+      n.fail("expected " + kind + ":" + what);
+    return v;
+  };
+  if (kind == "mean" && colon == std::string::npos) a.kind = eval::AggKind::kMean;
+  else if (kind == "worst" && colon == std::string::npos) a.kind = eval::AggKind::kWorst;
+  else if (kind == "cvar") a = {eval::AggKind::kCvar, param(0, 1, "BETA with 0 <= BETA < 1")};
+  else if (kind == "mean_std") a = {eval::AggKind::kMeanStd, param(0, 1e9, "KAPPA with KAPPA >= 0")};
+  else n.fail("unknown aggregation '" + t + "'; expected mean, worst, cvar:BETA or mean_std:KAPPA");
+  return a;
+}
+
+std::vector<double> read_weights(const std::optional<YamlNode>& n, const std::vector<std::string>& names,
+                                 double fallback) {
+  std::vector<double> w(names.size(), fallback);
+  if (!n) return w;
+  n->expect_map(names);
+  for (const auto& [k, v] : n->entries())
+    w[std::find(names.begin(), names.end(), k) - names.begin()] = v.non_negative();
+  return w;
+}
+
+void read_tuning(const YamlNode& root, tune::TuneProblem& tp) {
+  const sim::Problem& p = tp.sim;
+  const std::vector<std::string> coords = p.coordinates();
+  std::vector<std::string> case_names;
+  for (const auto& c : p.cases) case_names.push_back(c.name);
+
+  auto& u = tp.eval.uncertainty;
+  if (auto un = root.find("uncertainty")) {
+    un->expect_map({"parameters", "disturbance_scale", "include", "training", "validation"});
+    if (auto ps = un->find("parameters")) {
+      if (std::holds_alternative<model::PprRobot>(p.truth)) read_ranges<model::PprRobot>(*ps, p, u);
+      else read_ranges<model::TwoLinkArm>(*ps, p, u);
+    }
+    if (auto ds = un->find("disturbance_scale")) {
+      ds->expect_map({"min", "max"});
+      u.disturbance_lo = ds->at("min", "the smallest scale").non_negative();
+      const YamlNode hi = ds->at("max", "the largest scale");
+      u.disturbance_hi = hi.number();
+      if (!(u.disturbance_hi >= u.disturbance_lo)) hi.fail("expected max >= min");
+    }
+    if (auto inc = un->find("include"))
+      for (const YamlNode& i : inc->items("plants ('true' or 'nominal')")) {
+        const std::string which = i.choice({"true", "nominal"});
+        u.include.push_back(which == "true" ? p.truth : p.nominal);
+        u.include_names.push_back(which);
+      }
+    auto sets = [](const YamlNode& n) {
+      std::vector<eval::SampleSetSpec> out;
+      if (!n.is_sequence()) return std::vector<eval::SampleSetSpec>{read_sample_set(n)};
+      for (const YamlNode& i : n.items("sample sets {method, count, seed}")) out.push_back(read_sample_set(i));
+      return out;
+    };
+    if (auto t = un->find("training")) u.training = sets(*t);
+    if (auto v = un->find("validation")) u.validation = sets(*v);
+  }
+
+  auto& obj = tp.eval.objective;
+  obj.error_weight.assign(coords.size(), 1.0);
+  obj.effort_weight.assign(coords.size(), 0.0);
+  obj.case_weight.assign(p.cases.size(), 1.0);
+  obj.modes = {p.settings.mode};
+  if (auto on = root.find("objective")) {
+    on->expect_map({"modes", "error_weights", "effort_weights", "case_weights", "aggregate",
+                    "divergence_penalty", "normalise", "combine"});
+    if (auto cb = on->find("combine")) obj.worst_case = cb->choice({"mean", "worst"}) == "worst";
+    if (auto nz = on->find("normalise"))
+      obj.normalise_by_reference = nz->choice({"reference", "problem_gains"}) == "problem_gains";
+    if (auto ms = on->find("modes")) {
+      obj.modes.clear();
+      for (const YamlNode& m : ms->items("modes")) {
+        const sim::Mode mode = m.choice({"continuous", "sampled"}) == "sampled"
+                                   ? sim::Mode::kSampled
+                                   : sim::Mode::kContinuous;
+        if (std::find(obj.modes.begin(), obj.modes.end(), mode) != obj.modes.end())
+          m.fail("mode listed twice");
+        obj.modes.push_back(mode);
+      }
+      if (obj.modes.empty()) ms->fail("expected at least one mode");
+    }
+    obj.error_weight = read_weights(on->find("error_weights"), coords, 1.0);
+    obj.effort_weight = read_weights(on->find("effort_weights"), coords, 0.0);
+    obj.case_weight = read_weights(on->find("case_weights"), case_names, 1.0);
+    if (auto a = on->find("aggregate")) obj.aggregation = read_aggregation(*a);
+    if (auto d = on->find("divergence_penalty")) obj.divergence_penalty = d->positive();
+  }
+
+  auto& con = tp.eval.constraints;
+  if (auto cn = root.find("constraints")) {
+    cn->expect_map({"condition21_margin", "condition21_along_run", "peak_u", "peak_u_relative",
+                    "peak_u_relative_to", "no_divergence"});
+    if (auto m = cn->find("condition21_margin")) con.condition21_margin = m->non_negative();
+    if (auto a = cn->find("condition21_along_run")) con.condition21_along_run = a->choice({"true", "false"}) == "true";
+    if (auto pu = cn->find("peak_u")) con.peak_u = read_weights(pu, coords, 0.0);
+    if (auto r = cn->find("peak_u_relative")) con.peak_u_relative = r->positive();
+    if (auto r = cn->find("peak_u_relative_to"))
+      con.peak_u_per_plant = r->choice({"set", "plant"}) == "plant";
+    if (auto nd = cn->find("no_divergence")) con.no_divergence = nd->choice({"true", "false"}) == "true";
+  }
+
+  auto& space = tp.space;
+  if (auto dn = root.find("design")) {
+    std::vector<std::string> keys = detail::design_names();
+    keys.push_back("start");
+    dn->expect_map(keys);
+    for (int k = 0; k < tune::DesignSpace::kSize; ++k) {
+      const std::string name(control::Design<double>::kNames[k]);
+      const YamlNode v = dn->at(name, "{min, max[, scale]} or {fixed: value}");
+      auto& ps = space.p[k];
+      if (v.has("fixed")) {
+        v.expect_map({"fixed"});
+        ps.fixed = true;
+        ps.value = v.at("fixed", "").number();
+        space.start[k] = ps.value;
+        continue;
+      }
+      v.expect_map({"min", "max", "scale"});
+      ps.lo = v.number("min");
+      const YamlNode hi = v.at("max", "the upper bound");
+      ps.hi = hi.number();
+      if (!(ps.hi >= ps.lo)) hi.fail("expected max >= min");
+      if (auto sc = v.find("scale")) ps.log = sc->choice({"log", "linear"}) == "log";
+      const bool rate = name.rfind("alpha", 0) == 0;
+      if (ps.log && !(ps.lo > 0)) v.fail("a log-scaled parameter needs min > 0");
+      if (!(rate ? ps.lo >= 0 : ps.lo > 0))
+        v.fail(std::string("expected ") + (rate ? "min >= 0 for a learning rate" : "min > 0 for a gain"));
+    }
+    if (auto st = dn->find("start")) {
+      st->expect_map(detail::design_names());
+      space.start = detail::read_design(*st);
+      for (int k = 0; k < tune::DesignSpace::kSize; ++k)
+        if (space.p[k].fixed) space.start[k] = space.p[k].value;  // fixed values win
+      space.start_given = true;
+      if (!space.contains(space.start)) st->fail("the start point is outside the design bounds");
+    }
+    const double best = space.max_condition21_margin();
+    if (!(best > con.condition21_margin))
+      dn->fail("the design bounds exclude condition (21): the largest margin any design in them "
+               "reaches is " + format_number(best) + ", constraints.condition21_margin asks for more than " +
+               format_number(con.condition21_margin));
+  }
+
+  if (auto on = root.find("optimizer")) {
+    on->expect_map({"stages", "max_evals", "time_limit", "xtol_rel", "ftol_rel", "multistart",
+                    "seed", "threads", "per_case"});
+    auto& o = tp.options;
+    if (auto st = on->find("stages")) {
+      o.stages.clear();
+      for (const YamlNode& s : st->items("optimiser stages")) {
+        const std::string name = s.string();
+        if (name != "ceres" && (name.rfind("nlopt:", 0) != 0 || !tune::nlopt_known(name.substr(6))))
+          s.fail("unknown optimiser '" + name + "'; expected ceres or nlopt:ALGORITHM (e.g. "
+                 "nlopt:LN_COBYLA, nlopt:LN_BOBYQA, nlopt:LD_SLSQP, nlopt:LD_MMA, nlopt:GN_ISRES, "
+                 "nlopt:GN_DIRECT_L, nlopt:GN_CRS2_LM)");
+        if (name == "ceres" && !obj.aggregation.is_sum_of_squares())
+          s.fail("Ceres minimises sums of squares and supports only objective.aggregate: mean, not " +
+                 obj.aggregation.text());
+        o.stages.push_back(name);
+      }
+      if (o.stages.empty()) st->fail("expected at least one stage");
+    }
+    auto count = [&](const char* key, int& out, long lo) {
+      if (auto v = on->find(key)) {
+        const long x = v->integer();
+        if (x < lo || x > 100000000) v->fail("expected a whole number >= " + std::to_string(lo));
+        out = static_cast<int>(x);
+      }
+    };
+    count("max_evals", o.max_evals, 1);
+    count("multistart", o.multistart, 1);
+    count("threads", o.threads, 0);
+    if (auto v = on->find("time_limit")) o.time_limit = v->non_negative();
+    if (auto v = on->find("xtol_rel")) o.xtol_rel = v->non_negative();
+    if (auto v = on->find("ftol_rel")) o.ftol_rel = v->non_negative();
+    if (auto v = on->find("seed")) {
+      const long x = v->integer();
+      if (x < 0) v->fail("expected a seed >= 0");
+      o.seed = static_cast<std::uint64_t>(x);
+    }
+    if (auto v = on->find("per_case")) o.per_case = v->choice({"true", "false"}) == "true";
+  }
+}
+
 }  // namespace
 
-sim::Problem load_problem(const std::string& path) { return read_problem(load_yaml_file(path)); }
+tune::TuneProblem load_tune_problem(const std::string& path) {
+  const YamlNode root = load_yaml_file(path);
+  tune::TuneProblem tp;
+  tp.sim = read_problem(root);
+  read_tuning(root, tp);
+  return tp;
+}
+
+tune::TuneProblem load_tune_problem_text(const std::string& text, const std::string& name) {
+  const YamlNode root = load_yaml_text(text, name);
+  tune::TuneProblem tp;
+  tp.sim = read_problem(root);
+  read_tuning(root, tp);
+  return tp;
+}
+
+sim::Problem load_problem(const std::string& path) { return load_tune_problem(path).sim; }
 
 std::vector<const sim::Scenario*> select_cases(const sim::Problem& problem,
                                                const std::vector<std::string>& names) {
@@ -229,7 +500,7 @@ std::vector<const sim::Scenario*> select_cases(const sim::Problem& problem,
 }
 
 sim::Problem load_problem_text(const std::string& text, const std::string& name) {
-  return read_problem(load_yaml_text(text, name));
+  return load_tune_problem_text(text, name).sim;
 }
 
 }  // namespace sltune::io

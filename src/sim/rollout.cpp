@@ -10,7 +10,7 @@ std::string_view to_string(Mode m) { return m == Mode::kContinuous ? "continuous
 #define SLTUNE_ROLLOUT_INSTANTIATE(P, T)                                                \
   template RolloutResult<T> rollout<P, T>(const P&, const P&, const Scenario&,          \
                                           const SimSettings&, const control::Design<T>&, \
-                                          Trace*);
+                                          Trace*, T*);
 SLTUNE_ROLLOUT_INSTANTIATE(model::PprRobot, double)
 SLTUNE_ROLLOUT_INSTANTIATE(model::TwoLinkArm, double)
 SLTUNE_ROLLOUT_INSTANTIATE(model::PprRobot, Jet7)

@@ -1,6 +1,12 @@
 // The sltune command line: parse arguments, call the library, map errors to exit codes
 // (0 success, 1 a check failed, 2 bad input).
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -66,6 +72,130 @@ int run_simulate(const Common& c, const std::vector<std::string>& case_names,
   return 0;
 }
 
+std::atomic<bool> g_stop{false};
+
+void on_sigint(int) { g_stop = true; }
+
+void make_dir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw ConfigError(dir, "cannot create output folder: " + ec.message());
+}
+
+struct TuneArgs {
+  std::vector<std::string> optimizers;
+  int threads = -1, max_evals = -1, multistart = -1;
+  long long seed = -1;
+  bool per_case = false;
+  std::string out;
+};
+
+int run_tune(const Common& c, const TuneArgs& a) {
+  tune::TuneProblem tp = io::load_tune_problem(c.problem);
+  tune::TuneOptions o = tp.options;
+  if (!a.optimizers.empty()) o.stages = a.optimizers;
+  if (a.threads >= 0) o.threads = a.threads;
+  if (a.max_evals > 0) o.max_evals = a.max_evals;
+  if (a.multistart > 0) o.multistart = a.multistart;
+  if (a.seed >= 0) o.seed = static_cast<std::uint64_t>(a.seed);
+  o.per_case = o.per_case || a.per_case;
+  o.validate(tp.space, tp.eval, c.problem);
+
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  const tune::ProgressFn progress = [&](const tune::Progress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!tty || now - last < std::chrono::milliseconds(100)) return;
+    last = now;
+    const double eta = p.evals > 0 ? p.elapsed / p.evals * (p.max_evals - p.evals) : 0;
+    std::fprintf(stderr, "\r%-16s eval %5d/%-5d best %-11.5g %-10s %6.1f s  ETA <= %5.0f s ",
+                 p.stage.c_str(), p.evals, p.max_evals, p.best, p.feasible ? "feasible" : "infeasible",
+                 p.elapsed, eta);
+  };
+  std::signal(SIGINT, on_sigint);
+  const tune::TuneResult r = tune::tune(tp, o, progress, &g_stop);
+  std::signal(SIGINT, SIG_DFL);
+  if (tty) std::fprintf(stderr, "\n");
+
+  make_dir(a.out);
+  io::write_gains(a.out + "/gains.yaml", io::gains_from_result(tp, o, r));
+  io::write_file_atomic(a.out + "/report.json", io::tune_report_json(tp, o, r));
+  io::write_file_atomic(a.out + "/report.md", io::tune_report_markdown(tp, o, r));
+  io::write_file_atomic(a.out + "/condition21_slice.csv",
+                        io::condition21_slice_csv(tp, r.designs.front()));
+  std::printf("%s\n", r.brief().c_str());
+  for (size_t i = 0; i < r.designs.size(); ++i) {
+    std::printf("%s", r.case_names[i].empty() ? "tuned:" : (r.case_names[i] + ":").c_str());
+    for (int k = 0; k < control::Design<double>::kSize; ++k)
+      std::printf(" %s=%.6g", std::string(control::Design<double>::kNames[k]).c_str(), r.designs[i][k]);
+    std::printf("\n");
+  }
+  std::printf("wrote %s/gains.yaml, report.json, report.md, condition21_slice.csv\n",
+              a.out.c_str());
+  return r.interrupted ? 130 : 0;
+}
+
+int run_compare(const Common& c, const std::vector<std::string>& gain_files, bool paper,
+                int threads, const std::string& out) {
+  const tune::TuneProblem tp = io::load_tune_problem(c.problem);
+  std::vector<eval::LabelledGains> sets;
+  for (const auto& f : gain_files) {
+    const io::GainSet g = io::load_gains(f, tp.sim);
+    eval::LabelledGains l{std::filesystem::path(f).parent_path().filename().string(), {}};
+    if (l.label.empty()) l.label = std::filesystem::path(f).stem().string();
+    for (const auto& cs : tp.sim.cases) l.per_case.push_back(*g.for_case(cs.name));
+    sets.push_back(l);
+  }
+  if (paper) {
+    eval::LabelledGains l{"problem gains", {}};
+    for (const auto& cs : tp.sim.cases) l.per_case.push_back(cs.design);
+    sets.push_back(l);
+  }
+  for (size_t i = 0; i < sets.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
+  if (sets.size() < 2)
+    throw ConfigError(c.problem, "compare needs two gain sets: --gains A --gains B, or --gains A --paper");
+  const auto& u = tp.eval.uncertainty;
+  std::vector<eval::Comparison> cmps;
+  const auto validation = eval::validation_plants(tp.sim, u);
+  if (!validation.empty())
+    cmps.push_back(eval::compare(tp.sim, tp.eval, sets, validation, "validation set", threads));
+  cmps.push_back(eval::compare(tp.sim, tp.eval, sets, {{tp.sim.truth, 1.0, "true"}},
+                               "the problem's true plant", threads));
+  const std::string md = io::comparison_markdown(cmps);
+  if (!out.empty()) {
+    make_dir(out);
+    io::write_file_atomic(out + "/compare.md", md);
+    io::write_file_atomic(out + "/compare.json", io::comparison_json(cmps));
+  }
+  std::printf("%s", md.c_str());
+  return 0;
+}
+
+/// Runs tools/plot.py (matplotlib, Debian's /usr/bin/python3) on DIR.
+int run_plot(const std::string& dir) {
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("SLTUNE_PLOT_SCRIPT")) candidates.emplace_back(env);
+  candidates.emplace_back(SLTUNE_PLOT_SCRIPT_SOURCE);
+  candidates.emplace_back(SLTUNE_PLOT_SCRIPT_INSTALLED);
+  std::string script;
+  for (const auto& c : candidates)
+    if (std::filesystem::exists(c)) {
+      script = c;
+      break;
+    }
+  if (script.empty()) throw ConfigError(SLTUNE_PLOT_SCRIPT_INSTALLED, "plot script not found");
+  if (!std::filesystem::is_directory(dir)) throw ConfigError(dir, "not a folder");
+  auto quote = [](const std::string& s) {
+    std::string q = "'";
+    for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    return q + "'";
+  };
+  const int rc = std::system(("/usr/bin/python3 " + quote(script) + " " + quote(dir)).c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 1;
+}
+
 int run_check(const Common& c) {
   const sim::Problem p = load_with_gains(c);
   bool ok = true;
@@ -100,6 +230,33 @@ int main(int argc, char** argv) {
   check_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
   check_cmd->add_option("--gains", common.gains, "gain file (overrides the problem's gains)");
 
+  auto* tune_cmd = app.add_subcommand("tune", "Tune the SL design parameters; write gains + report");
+  TuneArgs targs;
+  tune_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
+  tune_cmd->add_option("--out", targs.out, "output folder")->required();
+  tune_cmd->add_option("--optimizer", targs.optimizers,
+                       "stage(s): nlopt:ALGORITHM or ceres (repeat for a pipeline)");
+  tune_cmd->add_option("--threads", targs.threads, "parallel rollouts (default: all cores)");
+  tune_cmd->add_option("--seed", targs.seed, "seed of the optimiser")->check(CLI::NonNegativeNumber);
+  tune_cmd->add_option("--max-evals", targs.max_evals, "evaluations per stage")->check(CLI::PositiveNumber);
+  tune_cmd->add_option("--multistart", targs.multistart, "starts of local stages")->check(CLI::PositiveNumber);
+  tune_cmd->add_flag("--per-case", targs.per_case, "one gain set per case");
+
+  auto* cmp_cmd = app.add_subcommand("compare", "Compare gain sets on the validation set and the true plant");
+  std::vector<std::string> cmp_gains;
+  bool cmp_paper = false;
+  int cmp_threads = 0;
+  std::string cmp_out;
+  cmp_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
+  cmp_cmd->add_option("--gains", cmp_gains, "gain file (repeatable)")->required();
+  cmp_cmd->add_flag("--paper", cmp_paper, "also the problem's own (the paper's) gains");
+  cmp_cmd->add_option("--threads", cmp_threads, "parallel rollouts (default: all cores)");
+  cmp_cmd->add_option("--out", cmp_out, "also write compare.md and compare.json here");
+
+  auto* plot_cmd = app.add_subcommand("plot", "Figures and report.md/html from the outputs in DIR");
+  std::string plot_dir;
+  plot_cmd->add_option("dir", plot_dir, "folder with simulate/tune/compare outputs")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -110,6 +267,9 @@ int main(int argc, char** argv) {
   }
   try {
     if (sim_cmd->parsed()) return run_simulate(common, case_names, mode, out_dir);
+    if (tune_cmd->parsed()) return run_tune(common, targs);
+    if (cmp_cmd->parsed()) return run_compare(common, cmp_gains, cmp_paper, cmp_threads, cmp_out);
+    if (plot_cmd->parsed()) return run_plot(plot_dir);
     return run_check(common);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());

@@ -18,9 +18,11 @@ struct Constraints {
   double condition21_margin = 0;       ///< (21) margin at (k1_0, k2_0) must be >= this
   bool condition21_along_run = false;  ///< also the margin's minimum along every training run
   std::vector<double> peak_u;          ///< per coordinate; 0 = no limit
-  /// > 0: per case and coordinate, limit = this x the peak |u| of the problem's own gains over
-  /// the training set (its converged runs).
+  /// > 0: per case, mode and coordinate, limit = this x the largest peak |u| of the problem's
+  /// own gains over the plants (their converged runs) ...
   double peak_u_relative = 0;
+  /// ... or, when set, on each plant: this x the peak of the own gains on the same plant.
+  bool peak_u_per_plant = false;
   bool no_divergence = true;           ///< no training rollout may diverge
 };
 
@@ -31,7 +33,8 @@ struct EvalSpec {
   Uncertainty uncertainty;
 };
 
-/// One rollout's outcome, as values.
+/// One rollout's outcome, as values. Plants with `scored == false` enter no cost and no
+/// peak limit, only the no-divergence constraint.
 struct JobOutcome {
   int case_index = 0, mode_index = 0, plant = 0;
   double cost = 0;
@@ -66,29 +69,42 @@ class Evaluator {
   /// A design per case of the problem (indexed like problem.cases); values only.
   Evaluation evaluate_per_case(const std::vector<control::Design<double>>& designs) const;
 
-  /// Derives the relative peak-|u| limits from `reference` (one design per problem case).
-  void set_relative_peak_limits(const std::vector<control::Design<double>>& reference);
+  /// Least-squares form of `evaluate` for a `mean` aggregation: residuals r with
+  /// 1/2 sum r^2 = objective (per sample and coordinate the trapezoid-weighted error and effort,
+  /// then a hinge max(0, peak|u|/limit - 1) per coordinate as a soft limit). A diverged
+  /// rollout contributes only its penalty. With `jacobian` (num_residuals() x 7, row-major),
+  /// exact derivatives with respect to the design by ceres::Jet.
+  void residuals(const control::Design<double>& design, double* r, double* jacobian) const;
+  int num_residuals() const;
+
+  /// Scores `reference` (one design per problem case, e.g. the problem's own gains) and derives
+  /// from it the relative peak-|u| limits and, with normalise_by_reference, the case scales.
+  void set_reference(const std::vector<control::Design<double>>& reference);
 
   const std::vector<PlantSample>& plants() const { return plants_; }
   const std::vector<int>& cases() const { return cases_; }
   const std::vector<sim::Mode>& modes() const { return spec_.objective.modes; }
   int jobs() const;
   int threads() const { return threads_; }
-  /// Peak-|u| limit per (case in cases(), coordinate); 0 = none.
-  const std::vector<std::vector<double>>& peak_limits() const { return peak_limits_; }
+  /// Peak-|u| limit of job `job` (as in Evaluation::jobs) on coordinate i; 0 = none.
+  double peak_limit(int job, int i) const { return peak_limit_[job * problem_.dof() + i]; }
 
  private:
   Evaluation run(const std::vector<control::Design<double>>& designs, bool gradient) const;
   const sim::Scenario& scenario(int c, int plant) const;
+  int residuals_per_job() const;
+  template <typename T>
+  void job_residuals(int j, const control::Design<T>& d, T* r) const;
 
   const sim::Problem& problem_;
   EvalSpec spec_;
   std::vector<PlantSample> plants_;
   std::vector<int> cases_;
   int threads_;
-  std::vector<double> scale_;                    ///< per problem case
+  int scored_ = 0;                               ///< plants in the cost
+  std::vector<double> scale_;                    ///< per (problem case, mode)
   std::vector<std::vector<sim::Scenario>> scaled_;  ///< [case][plant] when disturbance varies
-  std::vector<std::vector<double>> peak_limits_;
+  std::vector<double> peak_limit_;  ///< per job and coordinate
 };
 
 }  // namespace sltune::eval

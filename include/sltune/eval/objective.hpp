@@ -33,6 +33,14 @@ struct Objective {
   std::vector<sim::Mode> modes{sim::Mode::kContinuous};
   Aggregation aggregation;
   double divergence_penalty = 10;  ///< cost of a run diverging at t = T; 2x that at t = 0
+  /// false: divide a case's cost by case_scale (a robot that never moves costs 1);
+  /// true ("problem_gains"): by the mean cost of the problem's own gains on the same plants
+  /// (per case and mode, over their converged runs), so that 1 means "as good as the reference
+  /// gains" in that case and mode.
+  bool normalise_by_reference = false;
+  /// How the (case, mode) costs combine: false = weighted mean; true = the worst weighted cost
+  /// (minimax: with normalise_by_reference, "improve every case over the reference").
+  bool worst_case = false;
 };
 
 /// The cost scale of a case: sum_i w_i * integral of (r_i(t) - q0_i)^2 dt, the weighted ISE of

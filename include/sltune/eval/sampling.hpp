@@ -24,6 +24,7 @@ struct SampleSetSpec {
   Sampling method = Sampling::kSobol;
   int count = 16;  ///< ignored for corners (2^dims points)
   std::uint64_t seed = 1;
+  bool scored = true;  ///< false ("role: stability"): plants only checked for divergence
 };
 
 struct Uncertainty {
@@ -31,7 +32,7 @@ struct Uncertainty {
   double disturbance_lo = 1, disturbance_hi = 1;  ///< scale on every case's disturbance
   std::vector<model::AnyPlant> include;           ///< plants always in the training set
   std::vector<std::string> include_names;
-  SampleSetSpec training, validation;
+  std::vector<SampleSetSpec> training, validation;  ///< each a union of sets
 
   int dims() const;
 };
@@ -41,14 +42,20 @@ struct PlantSample {
   model::AnyPlant plant;
   double disturbance_scale = 1;
   std::string label;  ///< "true", "train:3", "validation:17", ...
+  bool scored = true; ///< in the cost and peak limits; false: only must not diverge
 };
 
 /// `count` points of [0,1)^dims (row-major: point i is [i*dims, (i+1)*dims)).
 std::vector<double> unit_points(Sampling method, int count, int dims, std::uint64_t seed);
 
-/// The plants of a set: `include` plants first (if `with_include`), then the sampled ones.
+/// The plants of a set: `include` plants first (if `with_include`), then those of each spec;
+/// labels start with `prefix` ("train", "validation").
 std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertainty& u,
-                                     const SampleSetSpec& spec, bool with_include);
+                                     const std::vector<SampleSetSpec>& specs, bool with_include,
+                                     const std::string& prefix);
+/// The training set (with the included plants) and the validation set.
+std::vector<PlantSample> training_plants(const sim::Problem& problem, const Uncertainty& u);
+std::vector<PlantSample> validation_plants(const sim::Problem& problem, const Uncertainty& u);
 
 /// A scalar mixing function: the seed of the stream of sample `index`.
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t index);

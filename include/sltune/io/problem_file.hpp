@@ -6,10 +6,16 @@
 #include <vector>
 
 #include "sltune/sim/problem.hpp"
+#include "sltune/tune/tuner.hpp"
 
 namespace sltune::io {
 
-/// Loads and validates a problem file. Throws ConfigError on any mistake.
+/// Loads and validates a problem file with its tuning sections (uncertainty, objective,
+/// constraints, design, optimizer; each optional). Throws ConfigError on any mistake.
+tune::TuneProblem load_tune_problem(const std::string& path);
+tune::TuneProblem load_tune_problem_text(const std::string& text, const std::string& name);
+
+/// Loads and validates a problem file (all of it), keeping the simulation part.
 sim::Problem load_problem(const std::string& path);
 /// Same, from text; `name` stands for the file name in messages.
 sim::Problem load_problem_text(const std::string& text, const std::string& name);

@@ -79,18 +79,20 @@ struct Trace {
 
 /// Runs one case. `truth` is the plant simulated, `nominal` the model inside the controller.
 /// Never throws, never allocates inside the time loop; `trace` (if given) needs
-/// settings.steps + 1 rows.
+/// settings.steps + 1 rows. `per_sample` (if given, (steps + 1) * 2n entries) receives at
+/// sample k the error e1 in [2nk, 2nk + n) and the input u in [2nk + n, 2nk + 2n): the
+/// residuals of a least-squares fit; samples after a divergence are left as they were.
 template <class Plant, typename T>
 RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenario& scenario,
                          const SimSettings& settings, const control::Design<T>& design,
-                         Trace* trace = nullptr);
+                         Trace* trace = nullptr, T* per_sample = nullptr);
 
 using Jet7 = ceres::Jet<double, 7>;
 
 #define SLTUNE_ROLLOUT_EXTERN(P, T)                                                            \
   extern template RolloutResult<T> rollout<P, T>(const P&, const P&, const Scenario&,          \
                                                  const SimSettings&, const control::Design<T>&, \
-                                                 Trace*);
+                                                 Trace*, T*);
 SLTUNE_ROLLOUT_EXTERN(model::PprRobot, double)
 SLTUNE_ROLLOUT_EXTERN(model::TwoLinkArm, double)
 SLTUNE_ROLLOUT_EXTERN(model::PprRobot, Jet7)

@@ -15,9 +15,9 @@ namespace detail {
 template <typename T, int N>
 class Observer {
  public:
-  Observer(const SimSettings& s, RolloutResult<T>& out, Trace* trace)
+  Observer(const SimSettings& s, RolloutResult<T>& out, Trace* trace, T* per_sample)
       : h_(s.step), settle_k_(static_cast<int>(std::ceil(s.settling_time / s.step - 1e-9))),
-        out_(out), trace_(trace) {
+        out_(out), trace_(trace), per_sample_(per_sample) {
     for (ErrorStats<T>* w : {&out.whole, &out.settled}) {
       w->ise = VecX<T>::Zero(N);
       w->sum_sq = VecX<T>::Zero(N);
@@ -46,6 +46,10 @@ class Observer {
     out_.final_k1 = k1;
     out_.final_k2 = k2;
     out_.final_dhat = dhat;
+    if (per_sample_ != nullptr) {
+      T* row = per_sample_ + 2 * N * k;
+      for (int i = 0; i < N; ++i) row[i] = e1(i), row[N + i] = u(i);
+    }
     if (trace_ != nullptr) {
       double* row = trace_->rows.row(k).data();
       *row++ = t;
@@ -75,6 +79,7 @@ class Observer {
   int settle_k_;
   RolloutResult<T>& out_;
   Trace* trace_;
+  T* per_sample_;
   Vec<T, N> prev_e_sq_, prev_u_sq_;
 };
 
@@ -97,7 +102,8 @@ void reference_at(const Scenario& sc, double t, Vec<double, N>& r, Vec<double, N
 
 template <class Plant, typename T>
 RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenario& sc,
-                         const SimSettings& set, const control::Design<T>& d, Trace* trace) {
+                         const SimSettings& set, const control::Design<T>& d, Trace* trace,
+                         T* per_sample) {
   constexpr int N = Plant::kDof;
   using V = Vec<T, N>;
   using Vd = Vec<double, N>;
@@ -105,7 +111,7 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
   const int K = set.steps;
 
   RolloutResult<T> out;
-  detail::Observer<T, N> observe(set, out, trace);
+  detail::Observer<T, N> observe(set, out, trace, per_sample);
   out.margin0 = control::condition21_margin(d, d.k1_0, d.k2_0);
 
   V q, qd, dhat;

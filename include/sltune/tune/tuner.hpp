@@ -1,0 +1,86 @@
+// tune(): chooses the SL design parameters that minimise the aggregated tracking cost over a
+// mismatch set, subject to condition (21) and the problem's constraints, with NLopt or Ceres.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sltune/eval/evaluator.hpp"
+#include "sltune/sim/problem.hpp"
+#include "sltune/tune/design_space.hpp"
+
+namespace sltune::tune {
+
+/// How to optimise. A run is a pipeline of stages ("nlopt:GN_ISRES", "nlopt:LN_COBYLA",
+/// "ceres"), each starting from the best point so far.
+struct TuneOptions {
+  std::vector<std::string> stages{"nlopt:LN_COBYLA"};
+  int max_evals = 300;          ///< per stage (Ceres: iterations)
+  double time_limit = 0;        ///< s per stage, 0 = none
+  double xtol_rel = 1e-4;
+  double ftol_rel = 1e-6;
+  int multistart = 1;           ///< local NLopt stages: start point + (n - 1) Sobol points
+  std::uint64_t seed = 1;
+  int threads = 0;              ///< rollouts in parallel; <= 0: OpenMP default
+  bool per_case = false;        ///< one design per case instead of one for all
+
+  /// Throws ConfigError naming the field when an option is unusable with this problem.
+  void validate(const DesignSpace& space, const eval::EvalSpec& spec,
+                const std::string& where = "options") const;
+};
+
+/// Everything a tuning run needs, as loaded from a problem file.
+struct TuneProblem {
+  sim::Problem sim;
+  eval::EvalSpec eval;
+  DesignSpace space;
+  TuneOptions options;
+};
+
+struct Progress {
+  std::string stage;
+  int evals = 0;       ///< evaluations so far in the run
+  int max_evals = 0;   ///< budget of the whole run
+  double best = 0;     ///< best feasible objective so far (or best infeasible when none)
+  bool feasible = false;
+  double elapsed = 0;  ///< s
+};
+
+struct HistoryPoint {
+  int eval = 0;
+  int stage = 0;
+  double value = 0;
+  double best = 0;
+  bool feasible = false;
+};
+
+struct TuneResult {
+  std::vector<std::string> case_names;             ///< one per design when per_case
+  std::vector<control::Design<double>> designs;    ///< one, or one per case
+  std::vector<double> objectives;                  ///< best objective per design
+  std::vector<eval::Evaluation> evaluations;       ///< training evaluation at the best points
+  std::vector<std::string> stages;
+  std::vector<std::vector<HistoryPoint>> history;  ///< per design
+  std::vector<std::string> terminations;           ///< per stage and design
+  int evals = 0;
+  double seconds = 0;
+  bool interrupted = false;
+
+  bool feasible() const;
+  /// One line: objective, evaluations, time, feasibility.
+  std::string brief() const;
+};
+
+/// Whether `name` (e.g. "LN_COBYLA") is an NLopt algorithm.
+bool nlopt_known(const std::string& name);
+
+using ProgressFn = std::function<void(const Progress&)>;
+
+/// Runs the optimisation. `stop` (e.g. set by SIGINT) ends it early with the best point so far.
+TuneResult tune(const TuneProblem& problem, const TuneOptions& options,
+                const ProgressFn& progress = {}, const std::atomic<bool>* stop = nullptr);
+
+}  // namespace sltune::tune

@@ -1,0 +1,144 @@
+#include "sltune/eval/compare.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sltune::eval {
+namespace {
+
+struct RunMetrics {
+  bool diverged = false;
+  double ise = 0;
+  std::vector<double> rms, max_abs, peak_u;
+  double pulse_peak = 0, recovery = 0;
+  double margin_min = 0;
+};
+
+RunMetrics measure(const sim::Problem& p, const sim::Scenario& sc, const control::Design<double>& d,
+                   sim::Mode mode, const model::AnyPlant& truth, const Objective& obj, double tol) {
+  sim::SimSettings set = p.settings;
+  set.mode = mode;
+  sim::Trace trace(p.dof(), set.steps + 1);
+  const auto r = std::visit(
+      [&](const auto& plant) {
+        const auto& nominal = std::get<std::decay_t<decltype(plant)>>(p.nominal);
+        return sim::rollout(plant, nominal, sc, set, d, &trace);
+      },
+      truth);
+  const int n = p.dof();
+  RunMetrics m;
+  m.diverged = r.diverged;
+  for (int i = 0; i < n; ++i) {
+    m.ise += obj.error_weight[i] * r.whole.ise(i);
+    m.rms.push_back(r.settled.samples ? std::sqrt(r.settled.sum_sq(i) / r.settled.samples) : 0.0);
+    m.max_abs.push_back(r.settled.max_abs(i));
+    m.peak_u.push_back(r.peak_u(i));
+  }
+  m.margin_min = r.margin_min;
+  if (!sc.disturbance.pulses.empty() && !r.diverged) {
+    const sim::Pulse& pulse = sc.disturbance.pulses.front();
+    const int i = pulse.coord;
+    double before = 0, last_out = -1;
+    for (int k = 0; k < trace.used; ++k) {
+      const double t = trace.rows(k, 0);
+      const double e = std::abs(trace.rows(k, 1 + 2 * n + i) - trace.rows(k, 1 + i));
+      if (t < pulse.t0) before = std::max(before, e);
+      if (t >= pulse.t0) {
+        m.pulse_peak = std::max(m.pulse_peak, e);
+        if (e > before + tol) last_out = t;
+      }
+    }
+    m.recovery = last_out < 0 ? 0.0
+                 : last_out >= trace.rows(trace.used - 1, 0) ? INFINITY
+                                                             : last_out + p.settings.step - pulse.t0;
+  }
+  return m;
+}
+
+}  // namespace
+
+Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
+                   const std::vector<LabelledGains>& sets, const std::vector<PlantSample>& plants,
+                   const std::string& plant_set, int threads) {
+  Comparison cmp;
+  cmp.plant_set = plant_set;
+  cmp.plants = static_cast<int>(plants.size());
+  cmp.coordinates = problem.coordinates();
+  for (const auto& s : sets) cmp.sets.push_back(s.label);
+  for (const auto& c : problem.cases) cmp.cases.push_back(c.name);
+  for (sim::Mode m : spec.objective.modes) cmp.modes.emplace_back(sim::to_string(m));
+  const int ns = static_cast<int>(sets.size()), nc = static_cast<int>(problem.cases.size());
+  const int nm = static_cast<int>(spec.objective.modes.size()), np = cmp.plants;
+  const int jobs = ns * nc * nm * np;
+  std::vector<RunMetrics> runs(jobs);
+  std::vector<sim::Scenario> scaled;  // per (case, plant) with the plant's disturbance scale
+  for (int c = 0; c < nc; ++c)
+    for (const PlantSample& p : plants) {
+      sim::Scenario s = problem.cases[c];
+      for (double& d : s.disturbance.constant) d *= p.disturbance_scale;
+      for (auto& pulse : s.disturbance.pulses) pulse.magnitude *= p.disturbance_scale;
+      scaled.push_back(std::move(s));
+    }
+  const int nt = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic) num_threads(nt)
+  for (int j = 0; j < jobs; ++j) {
+    const int s = j / (nc * nm * np), c = (j / (nm * np)) % nc, m = (j / np) % nm, p = j % np;
+    runs[j] = measure(problem, scaled[c * np + p], sets[s].per_case[c], spec.objective.modes[m],
+                      plants[p].plant, spec.objective, cmp.recovery_tolerance);
+  }
+  auto run_at = [&](int s, int c, int m, int p) -> const RunMetrics& {
+    return runs[((s * nc + c) * nm + m) * np + p];
+  };
+  const int n = problem.dof();
+  cmp.cells.assign(ns, std::vector<CompareCell>(nc * nm));
+  for (int c = 0; c < nc; ++c)
+    for (int m = 0; m < nm; ++m) {
+      std::vector<int> common;
+      for (int p = 0; p < np; ++p) {
+        bool all = true;
+        for (int s = 0; s < ns; ++s) all = all && !run_at(s, c, m, p).diverged;
+        if (all) common.push_back(p);
+      }
+      cmp.common.push_back(static_cast<int>(common.size()));
+      for (int s = 0; s < ns; ++s) {
+        CompareCell& cell = cmp.cells[s][c * nm + m];
+        cell.rms_settled.assign(n, 0.0);
+        cell.max_settled.assign(n, 0.0);
+        cell.peak_u.assign(n, 0.0);
+        cell.has_pulse = !problem.cases[c].disturbance.pulses.empty();
+        cell.margin_min = INFINITY;
+        for (int p = 0; p < np; ++p) {
+          const RunMetrics& r = run_at(s, c, m, p);
+          cell.diverged += r.diverged;
+          cell.margin_min = std::min(cell.margin_min, r.margin_min);
+          cell.ise_per_plant.push_back(r.diverged ? std::numeric_limits<double>::quiet_NaN() : r.ise);
+        }
+        for (int p : common) {
+          const RunMetrics& r = run_at(s, c, m, p);
+          cell.ise_mean += r.ise;
+          cell.ise_worst = std::max(cell.ise_worst, r.ise);
+          for (int i = 0; i < n; ++i) {
+            cell.rms_settled[i] += r.rms[i];
+            cell.max_settled[i] = std::max(cell.max_settled[i], r.max_abs[i]);
+            cell.peak_u[i] = std::max(cell.peak_u[i], r.peak_u[i]);
+          }
+          cell.pulse_peak_mean += r.pulse_peak;
+          cell.pulse_peak_worst = std::max(cell.pulse_peak_worst, r.pulse_peak);
+          cell.recovery_mean += r.recovery;
+          cell.recovery_worst = std::max(cell.recovery_worst, r.recovery);
+        }
+        const double k = common.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                        : static_cast<double>(common.size());
+        cell.ise_mean /= k;
+        for (double& v : cell.rms_settled) v /= k;
+        cell.pulse_peak_mean /= k;
+        cell.recovery_mean /= k;
+      }
+    }
+  return cmp;
+}
+
+}  // namespace sltune::eval

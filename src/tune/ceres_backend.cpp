@@ -1,0 +1,131 @@
+// Ceres back-end: nonlinear least squares on the stacked, weighted tracking-error and effort
+// residuals of every (case, mode, plant) rollout, with exact Jacobians from ceres::Jet through
+// the RK4 rollout (Evaluator::residuals). Bounds are Ceres parameter bounds in x space.
+// Condition (21) is kept by an inverse barrier residual sqrt(mu) s / (m(x) - margin); a step
+// that leaves the region makes the cost fail to evaluate, so the trust region shrinks.
+#include <ceres/ceres.h>
+
+#include <cmath>
+
+#include "run.hpp"
+
+namespace sltune::tune::detail {
+namespace {
+
+constexpr int kD = control::Design<double>::kSize;
+
+class RolloutsCost : public ceres::CostFunction {
+ public:
+  explicit RolloutsCost(Run& run) : run_(run) {
+    set_num_residuals(run.ev.num_residuals());
+    mutable_parameter_block_sizes()->push_back(run.n());
+  }
+
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    const double* x = params[0];
+    const control::Design<double> d = run_.space.from_x(x);
+    const int R = num_residuals(), n = run_.n();
+    if (jacobians == nullptr || jacobians[0] == nullptr) {
+      run_.ev.residuals(d, residuals, nullptr);
+      return true;
+    }
+    std::vector<double> J(static_cast<size_t>(R) * kD);
+    run_.ev.residuals(d, residuals, J.data());
+    std::vector<double> dx(n);
+    for (int r = 0; r < R; ++r) {
+      run_.to_x_gradient(std::vector<double>(J.begin() + static_cast<long>(r) * kD,
+                                             J.begin() + static_cast<long>(r + 1) * kD),
+                         x, jacobians[0] + static_cast<size_t>(r) * n);
+    }
+    return true;
+  }
+
+ private:
+  Run& run_;
+};
+
+class Condition21Barrier : public ceres::CostFunction {
+ public:
+  Condition21Barrier(Run& run, double margin) : run_(run), margin_(margin) {
+    set_num_residuals(1);
+    mutable_parameter_block_sizes()->push_back(run.n());
+  }
+
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    using Jet = sim::Jet7;
+    const control::Design<double> d = run_.space.from_x(params[0]);
+    control::Design<Jet> dj = d.cast<Jet>();
+    for (int k = 0; k < kD; ++k) dj[k].v[k] = 1.0;
+    const Jet gap = control::condition21_margin(dj, dj.k1_0, dj.k2_0) - margin_;
+    if (!(gap.a > 0)) return false;
+    const double s = std::sqrt(kMu) * std::max(1.0, margin_);
+    const Jet r = s / gap;
+    residuals[0] = r.a;
+    if (jacobians != nullptr && jacobians[0] != nullptr)
+      run_.to_x_gradient(std::vector<double>(r.v.data(), r.v.data() + kD), params[0], jacobians[0]);
+    return true;
+  }
+
+ private:
+  static constexpr double kMu = 1e-6;
+  Run& run_;
+  double margin_;
+};
+
+class Monitor : public ceres::IterationCallback {
+ public:
+  Monitor(Run& run, const double* x) : run_(run), x_(x) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    run_.evaluate(x_, false);  // scores the current point with the true aggregation
+    return run_.stopped() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  Run& run_;
+  const double* x_;
+};
+
+}  // namespace
+
+std::string run_ceres(Run& run, const std::vector<double>& x0, int max_iterations) {
+  const int n = run.n();
+  std::vector<double> x = x0;
+  const auto lo = run.space.lower(), hi = run.space.upper();
+  for (int j = 0; j < n; ++j) x[j] = std::clamp(x[j], lo[j], hi[j]);
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  problem.AddResidualBlock(new RolloutsCost(run), nullptr, x.data());
+  problem.AddResidualBlock(new Condition21Barrier(run, run.condition21_margin), nullptr, x.data());
+  for (int j = 0; j < n; ++j) {
+    problem.SetParameterLowerBound(x.data(), j, lo[j]);
+    problem.SetParameterUpperBound(x.data(), j, hi[j]);
+  }
+  {
+    // Ceres cannot start outside the barrier's domain.
+    double r = 0;
+    const double* p[] = {x.data()};
+    if (!Condition21Barrier(run, run.condition21_margin).Evaluate(p, &r, nullptr))
+      return "start point violates condition (21) with the required margin; Ceres needs a "
+             "feasible start (run an NLopt stage first)";
+  }
+  Monitor monitor(run, x.data());
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = max_iterations;
+  so.function_tolerance = run.opt.ftol_rel;
+  so.parameter_tolerance = run.opt.xtol_rel;
+  so.num_threads = 1;  // the cost function runs its rollouts in parallel itself
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.update_state_every_iteration = true;
+  so.callbacks.push_back(&monitor);
+  if (run.opt.time_limit > 0) so.max_solver_time_in_seconds = run.opt.time_limit;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  run.evaluate(x.data(), false);
+  return std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " +
+         summary.message;
+}
+
+}  // namespace sltune::tune::detail

@@ -1,0 +1,246 @@
+// End-to-end tests of `sltune tune` and `sltune compare` on a small problem: exit codes, the
+// files written (ROS 2 gain file, JSON and Markdown reports), how they fit together with
+// `simulate` and `check`, and byte-identical output for the same seed.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sltune/control/sl_controller.hpp"
+#include "sltune/io/gains_file.hpp"
+#include "sltune/io/problem_file.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Design = sltune::control::Design<double>;
+
+constexpr const char* kTiny = "tests/data/tiny_tune.yaml";  // relative to SLTUNE_SOURCE_DIR
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+std::set<std::string> FilesIn(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+// Every file under `dir` whose name contains ".tmp.".
+std::vector<std::string> TemporaryFiles(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path().string());
+  return out;
+}
+
+// stderr is exactly one line "PREFIX...".
+::testing::AssertionResult OneErrorLine(const std::string& err, const std::string& prefix) {
+  if (err.empty() || err.back() != '\n' || err.find('\n') != err.size() - 1)
+    return ::testing::AssertionFailure() << "stderr is not exactly one line: \"" << err << "\"";
+  if (err.rfind(prefix, 0) != 0)
+    return ::testing::AssertionFailure()
+           << "stderr \"" << err << "\" does not start with \"" << prefix << "\"";
+  return ::testing::AssertionSuccess();
+}
+
+size_t Indent(const std::string& line) { return line.find_first_not_of(' '); }
+
+class TuneCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("sltune_tune_cli_test_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    ASSERT_TRUE(fs::create_directories(dir_));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `sltune ARGS` in the source folder; stdout and stderr go to files in dir_.
+  RunResult Run(const std::string& args) const {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = "cd " + Quote(SLTUNE_SOURCE_DIR) + " && " + Quote(SLTUNE_CLI) + " " +
+                            args + " >" + Quote(out.string()) + " 2>" + Quote(err.string());
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = ReadFile(out);
+    r.err = ReadFile(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+
+  RunResult Tune(const fs::path& out, const std::string& extra = "") const {
+    return Run(std::string("tune ") + kTiny + " --out " + Quote(out.string()) +
+               " --max-evals 20 --threads 2" + extra);
+  }
+
+  static sltune::tune::TuneProblem Tiny() {
+    return sltune::io::load_tune_problem(std::string(SLTUNE_SOURCE_DIR) + "/" + kTiny);
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(TuneCli, TuneWritesGainsAndReports) {
+  const fs::path out = dir_ / "tuned";
+  const RunResult r = Tune(out);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const std::set<std::string> files = FilesIn(out);
+  for (const char* f : {"gains.yaml", "report.json", "report.md"}) EXPECT_EQ(files.count(f), 1u) << f;
+  EXPECT_TRUE(TemporaryFiles(dir_).empty());
+
+  // A ROS 2 parameter file: one top-level node whose only key is ros__parameters.
+  const std::string text = ReadFile(out / "gains.yaml");
+  std::vector<std::string> top, second;
+  const std::regex ros_double(R"(-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?)");
+  std::set<std::string> values;
+  for (const std::string& line : Lines(text)) {
+    if (line.empty() || line[Indent(line)] == '#') continue;
+    if (Indent(line) == 0) top.push_back(line);
+    if (Indent(line) == 2) second.push_back(line);
+    if (Indent(line) != 4) continue;
+    const size_t colon = line.find(':');
+    ASSERT_NE(colon, std::string::npos) << line;
+    const std::string key = line.substr(4, colon - 4);
+    for (const auto& name : Design::kNames)
+      if (key == name) {
+        const std::string v = line.substr(colon + 2);
+        EXPECT_TRUE(std::regex_match(v, ros_double)) << line;
+        EXPECT_NE(v.find_first_of(".eE"), std::string::npos) << "not a ROS 2 double: " << line;
+        values.insert(key);
+      }
+  }
+  ASSERT_EQ(top.size(), 1u) << text;
+  EXPECT_EQ(top[0].back(), ':');
+  EXPECT_EQ(second, std::vector<std::string>{"  ros__parameters:"}) << text;
+  EXPECT_EQ(values.size(), static_cast<size_t>(Design::kSize)) << text;
+
+  const sltune::tune::TuneProblem tiny = Tiny();
+  const sltune::io::GainSet g = sltune::io::load_gains((out / "gains.yaml").string(), tiny.sim);
+  ASSERT_TRUE(g.all.has_value());
+  EXPECT_TRUE(g.per_case.empty());
+  EXPECT_TRUE(tiny.space.contains(*g.all));
+  EXPECT_GE(sltune::control::condition21_margin(*g.all, g.all->k1_0, g.all->k2_0),
+            tiny.eval.constraints.condition21_margin);
+
+  // report.json holds the same design and is consistent with the run.
+  const nlohmann::json rep = nlohmann::json::parse(ReadFile(out / "report.json"));
+  ASSERT_EQ(rep.at("results").size(), 1u);
+  const auto& res = rep.at("results")[0];
+  for (int k = 0; k < Design::kSize; ++k)
+    EXPECT_EQ(res.at("design").at(std::string(Design::kNames[k])).get<double>(), (*g.all)[k])
+        << Design::kNames[k];
+  EXPECT_TRUE(std::isfinite(res.at("objective").get<double>()));
+  EXPECT_EQ(rep.at("optimizer").at("max_evals").get<int>(), 20);
+  EXPECT_LE(rep.at("evaluations").get<int>(), 21);
+  EXPECT_EQ(res.at("case_mode_cost").size(), tiny.sim.cases.size() * tiny.eval.objective.modes.size());
+  EXPECT_EQ(ReadFile(out / "report.md").rfind("# ", 0), 0u);
+
+  // The gain file works with simulate and check.
+  const fs::path sim = dir_ / "sim";
+  const RunResult s = Run(std::string("simulate ") + kTiny + " --gains " +
+                          Quote((out / "gains.yaml").string()) + " --out " + Quote(sim.string()));
+  ASSERT_EQ(s.code, 0) << s.err;
+  const std::set<std::string> sim_files = FilesIn(sim);
+  for (const char* f : {"wave.csv", "hold.csv", "summary.json"}) EXPECT_EQ(sim_files.count(f), 1u) << f;
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(sim / "summary.json"));
+  for (const auto& c : summary.at("cases"))
+    for (int k = 0; k < Design::kSize; ++k)
+      EXPECT_EQ(c.at("gains").at(std::string(Design::kNames[k])).get<double>(), (*g.all)[k]);
+  const RunResult c = Run(std::string("check ") + kTiny + " --gains " + Quote((out / "gains.yaml").string()));
+  EXPECT_EQ(c.code, 0) << c.out << c.err;
+}
+
+TEST_F(TuneCli, UnknownOptimizerExitCode2) {
+  const fs::path out = dir_ / "tuned";
+  const RunResult r = Tune(out, " --optimizer nlopt:LN_NOPE");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, std::string(kTiny) + ": "));
+  EXPECT_NE(r.err.find("nlopt:LN_NOPE"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(TuneCli, CompareTunedWithProblemGains) {
+  const fs::path out = dir_ / "tuned";
+  ASSERT_EQ(Tune(out).code, 0);
+  const fs::path cmp = dir_ / "cmp";
+  const RunResult r = Run(std::string("compare ") + kTiny + " --gains " +
+                          Quote((out / "gains.yaml").string()) + " --paper --threads 2 --out " +
+                          Quote(cmp.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::set<std::string> files = FilesIn(cmp);
+  for (const char* f : {"compare.md", "compare.json"}) EXPECT_EQ(files.count(f), 1u) << f;
+  EXPECT_TRUE(TemporaryFiles(dir_).empty());
+  EXPECT_FALSE(ReadFile(cmp / "compare.md").empty());
+
+  const sltune::tune::TuneProblem tiny = Tiny();
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(cmp / "compare.json"));
+  ASSERT_TRUE(j.is_array());
+  ASSERT_EQ(j.size(), 2u);  // the validation set and the true plant
+  EXPECT_EQ(j[0].at("plants").get<int>(), 8);
+  EXPECT_EQ(j[1].at("plants").get<int>(), 1);
+  for (const auto& c : j) {
+    SCOPED_TRACE(c.at("plant_set").get<std::string>());
+    EXPECT_EQ(c.at("sets").get<std::vector<std::string>>(),
+              (std::vector<std::string>{"tuned", "problem gains"}));
+    std::set<std::pair<std::string, std::string>> seen;
+    for (const auto& row : c.at("rows")) {
+      seen.insert({row.at("case").get<std::string>(), row.at("mode").get<std::string>()});
+      for (const char* set : {"tuned", "problem gains"}) {
+        ASSERT_TRUE(row.at("sets").contains(set));
+        const int diverged = row.at("sets").at(set).at("diverged").get<int>();
+        EXPECT_GE(diverged, 0);
+        EXPECT_LE(diverged, c.at("plants").get<int>());
+      }
+      EXPECT_LE(row.at("common_plants").get<int>(), c.at("plants").get<int>());
+    }
+    std::set<std::pair<std::string, std::string>> want;
+    for (const auto& cs : tiny.sim.cases)
+      for (const char* m : {"continuous", "sampled"}) want.insert({cs.name, m});
+    EXPECT_EQ(seen, want);
+    EXPECT_EQ(c.at("rows").size(), want.size());
+  }
+}
+
+TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  ASSERT_EQ(Tune(a, " --seed 3").code, 0);
+  ASSERT_EQ(Tune(b, " --seed 3").code, 0);
+  const std::string ga = ReadFile(a / "gains.yaml"), gb = ReadFile(b / "gains.yaml");
+  ASSERT_FALSE(ga.empty());
+  EXPECT_EQ(ga, gb);
+}
+
+}  // namespace

@@ -1,0 +1,355 @@
+// The tuning sections of problem files (uncertainty, objective, constraints, design,
+// optimizer): a valid file loads to the values it states; every mistake is a ConfigError
+// "bad.yaml:LINE:COL: ..." at the offending node that names what was expected.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "sltune/error.hpp"
+#include "sltune/eval/sampling.hpp"
+#include "sltune/io/problem_file.hpp"
+#include "sltune/model/ppr_robot.hpp"
+
+namespace {
+
+// A valid tiny tuning problem; every test below changes one thing in it.
+constexpr const char* kBase = R"(name: tiny
+plant:
+  model: ppr
+  true:    {m1: 5, m2: 10, m3: 15, J3: 1.5, l: 0.5}
+  nominal: {m1: 4, m2: 8, m3: 12, J3: 1.7, l: 0.8}
+simulation: {step: 0.05, horizon: 2}
+cases:
+  - name: wave
+    reference:
+      x: {cos: {amplitude: 1, omega: 1}}
+      y: {sin: {amplitude: 1, omega: 0.25}}
+      theta: {unit: deg, cos: {amplitude: 45, omega: 0.5}}
+    gains: {k1d: 1, k2d: 2, alpha1: 10.5, alpha2: 0.2, alpha_d: 10.5, k1_0: 1, k2_0: 1}
+  - name: hold
+    reference:
+      x: {constant: 1}
+      y: {constant: 2}
+      theta: {unit: deg, constant: 90}
+    gains: {k1d: 1, k2d: 1.2, alpha1: 1.5, alpha2: 0.2, alpha_d: 1.5, k1_0: 1, k2_0: 1}
+uncertainty:
+  parameters:
+    m1: {relative: 0.2}
+    m2: {relative: 0.25}
+    m3: {min: 10, max: 14}
+    J3: {relative: 0.2}
+    l: {relative: 0.1}
+  include: [true]
+  training: {method: sobol, count: 4, seed: 1}
+  validation: {method: uniform, count: 8, seed: 2}
+objective:
+  modes: [continuous, sampled]
+  error_weights: {x: 1, y: 2, theta: 3}
+  case_weights: {hold: 2}
+  aggregate: mean
+constraints:
+  condition21_margin: 0.1
+design:
+  k1d: {min: 0.1, max: 20}
+  k2d: {min: 0.1, max: 20}
+  alpha1: {min: 0.01, max: 20}
+  alpha2: {min: 0.01, max: 20}
+  alpha_d: {min: 0.01, max: 20}
+  k1_0: {min: 0.1, max: 20}
+  k2_0: {min: 0.1, max: 20, scale: linear}
+  start: {k1d: 1, k2d: 1.2, alpha1: 1.5, alpha2: 0.2, alpha_d: 1.5, k1_0: 1, k2_0: 1}
+optimizer:
+  stages: [nlopt:LN_COBYLA]
+  max_evals: 40
+  seed: 1
+)";
+
+struct Pos {
+  int line = 0;
+  int col = 0;
+};
+
+// 1-based line and column of character `skip` of the `occurrence`-th (1-based) match of `marker`.
+Pos PositionOf(const std::string& text, const std::string& marker, size_t skip = 0,
+               int occurrence = 1) {
+  size_t at = std::string::npos;
+  for (int i = 0; i < occurrence; ++i) {
+    at = text.find(marker, at == std::string::npos ? 0 : at + 1);
+    if (at == std::string::npos) {
+      ADD_FAILURE() << "marker '" << marker << "' (occurrence " << occurrence
+                    << ") is not in the text";
+      return {};
+    }
+  }
+  at += skip;
+  Pos p;
+  p.line = 1;
+  size_t line_start = 0;
+  for (size_t i = 0; i < at; ++i) {
+    if (text[i] == '\n') {
+      ++p.line;
+      line_start = i + 1;
+    }
+  }
+  p.col = static_cast<int>(at - line_start) + 1;
+  return p;
+}
+
+// `text` with its only occurrence of `from` replaced by `to`.
+std::string Replace(const std::string& text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
+    ADD_FAILURE() << "'" << from << "' does not occur exactly once in the text";
+    return text;
+  }
+  std::string out = text;
+  out.replace(at, from.size(), to);
+  return out;
+}
+
+// Loading `text` throws ConfigError "bad.yaml:LINE:COL: ..." at `where`, naming every phrase.
+::testing::AssertionResult FailsAt(const std::string& text, Pos where,
+                                   const std::vector<std::string>& phrases) {
+  try {
+    sltune::io::load_tune_problem_text(text, "bad.yaml");
+  } catch (const sltune::ConfigError& e) {
+    const std::string what = e.what();
+    const std::string prefix =
+        "bad.yaml:" + std::to_string(where.line) + ":" + std::to_string(where.col) + ": ";
+    if (what.rfind(prefix, 0) != 0)
+      return ::testing::AssertionFailure()
+             << "message \"" << what << "\" does not start with \"" << prefix << "\"";
+    for (const std::string& phrase : phrases)
+      if (what.find(phrase) == std::string::npos)
+        return ::testing::AssertionFailure()
+               << "message \"" << what << "\" does not contain \"" << phrase << "\"";
+    if (what.find('\n') != std::string::npos)
+      return ::testing::AssertionFailure() << "message \"" << what << "\" is not one line";
+    return ::testing::AssertionSuccess();
+  } catch (const std::exception& e) {
+    return ::testing::AssertionFailure() << "threw something other than ConfigError: " << e.what();
+  }
+  return ::testing::AssertionFailure() << "the text loaded without error";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Valid files.
+
+TEST(TuneFile, BaseLoadsWhatItStates) {
+  const sltune::tune::TuneProblem p = sltune::io::load_tune_problem_text(kBase, "base.yaml");
+  const auto& u = p.eval.uncertainty;
+  const std::array<double, 5> nominal{4, 8, 12, 1.7, 0.8};
+  const std::array<double, 5> rel{0.2, 0.25, -1, 0.2, 0.1};
+  ASSERT_EQ(u.params.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(u.params[i].index, i);
+    if (i == 2) {
+      EXPECT_EQ(u.params[i].lo, 10.0);
+      EXPECT_EQ(u.params[i].hi, 14.0);
+    } else {
+      EXPECT_NEAR(u.params[i].lo, nominal[i] * (1 - rel[i]), 1e-14);
+      EXPECT_NEAR(u.params[i].hi, nominal[i] * (1 + rel[i]), 1e-14);
+    }
+  }
+  ASSERT_EQ(u.include.size(), 1u);
+  EXPECT_EQ(u.include_names, std::vector<std::string>{"true"});
+  EXPECT_EQ(std::get<sltune::model::PprRobot>(u.include[0]).p,
+            (std::array<double, 5>{5, 10, 15, 1.5, 0.5}));
+  ASSERT_EQ(u.training.size(), 1u);
+  EXPECT_EQ(u.training[0].method, sltune::eval::Sampling::kSobol);
+  EXPECT_EQ(u.training[0].count, 4);
+  EXPECT_EQ(u.training[0].seed, 1u);
+  ASSERT_EQ(u.validation.size(), 1u);
+  EXPECT_EQ(u.validation[0].method, sltune::eval::Sampling::kUniform);
+  EXPECT_EQ(u.validation[0].count, 8);
+  EXPECT_EQ(u.validation[0].seed, 2u);
+
+  const auto& o = p.eval.objective;
+  EXPECT_EQ(o.modes, (std::vector<sltune::sim::Mode>{sltune::sim::Mode::kContinuous,
+                                                     sltune::sim::Mode::kSampled}));
+  EXPECT_EQ(o.error_weight, (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(o.effort_weight, (std::vector<double>{0, 0, 0}));
+  EXPECT_EQ(o.case_weight, (std::vector<double>{1, 2}));
+  EXPECT_EQ(o.aggregation.kind, sltune::eval::AggKind::kMean);
+  EXPECT_EQ(p.eval.constraints.condition21_margin, 0.1);
+
+  const auto& s = p.space;
+  EXPECT_EQ(s.free().size(), 7u);
+  EXPECT_EQ(s.p[0].lo, 0.1);
+  EXPECT_EQ(s.p[0].hi, 20.0);
+  EXPECT_TRUE(s.p[0].log);
+  EXPECT_FALSE(s.p[6].log);
+  EXPECT_TRUE(s.start_given);
+  EXPECT_EQ(s.start.k2d, 1.2);
+  EXPECT_EQ(p.options.stages, std::vector<std::string>{"nlopt:LN_COBYLA"});
+  EXPECT_EQ(p.options.max_evals, 40);
+  EXPECT_EQ(p.options.seed, 1u);
+  EXPECT_NO_THROW(p.options.validate(p.space, p.eval));
+}
+
+TEST(TuneFile, PprRobustLoads) {
+  const sltune::tune::TuneProblem p =
+      sltune::io::load_tune_problem(SLTUNE_SOURCE_DIR "/problems/ppr_robust.yaml");
+  const auto& u = p.eval.uncertainty;
+  const std::array<double, 5> table2{4, 8, 12, 1.7, 0.8};
+  ASSERT_EQ(u.params.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(u.params[i].index, i);
+    EXPECT_NEAR(u.params[i].lo, 0.6 * table2[i], 1e-14);
+    EXPECT_NEAR(u.params[i].hi, 1.4 * table2[i], 1e-14);
+  }
+  EXPECT_EQ(std::get<sltune::model::PprRobot>(p.sim.nominal).p, table2);
+  EXPECT_EQ(u.include_names, std::vector<std::string>{"true"});
+  ASSERT_EQ(u.include.size(), 1u);
+  EXPECT_EQ(std::get<sltune::model::PprRobot>(u.include[0]).p,
+            std::get<sltune::model::PprRobot>(p.sim.truth).p);
+  EXPECT_EQ(p.eval.objective.modes, (std::vector<sltune::sim::Mode>{sltune::sim::Mode::kContinuous,
+                                                                    sltune::sim::Mode::kSampled}));
+  EXPECT_EQ(sltune::eval::validation_plants(p.sim, u).size(), 256u);
+  // Training: the true plant, then every sample set (2^5 plants for corners).
+  size_t training = u.include.size();
+  for (const auto& set : u.training)
+    training += set.method == sltune::eval::Sampling::kCorners ? 32u : static_cast<size_t>(set.count);
+  EXPECT_EQ(sltune::eval::training_plants(p.sim, u).size(), training);
+  EXPECT_EQ(sltune::eval::training_plants(p.sim, u).front().label, "true");
+  EXPECT_TRUE(p.eval.objective.normalise_by_reference);
+  EXPECT_NO_THROW(p.options.validate(p.space, p.eval));
+}
+
+TEST(TuneFile, SectionsAreOptional) {
+  // Without tuning sections: defaults (the simulation mode, a mean, nothing uncertain).
+  std::string text = kBase;
+  text = text.substr(0, text.find("uncertainty:"));
+  const sltune::tune::TuneProblem p = sltune::io::load_tune_problem_text(text, "plain.yaml");
+  EXPECT_TRUE(p.eval.uncertainty.params.empty());
+  EXPECT_EQ(p.eval.objective.modes, std::vector<sltune::sim::Mode>{p.sim.settings.mode});
+  EXPECT_EQ(p.eval.objective.aggregation.kind, sltune::eval::AggKind::kMean);
+  EXPECT_FALSE(p.space.start_given);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Uncertainty.
+
+TEST(TuneFile, UnknownSamplingMethod) {
+  const std::string t = Replace(kBase, "training: {method: sobol", "training: {method: sobel");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "sobel"),
+                      {"'sobel'", "sobol", "latin_hypercube", "uniform", "corners"}));
+}
+
+TEST(TuneFile, ZeroCount) {
+  const std::string t = Replace(kBase, "count: 4", "count: 0");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "count: 0", 7), {"expected a count from 1"}));
+}
+
+TEST(TuneFile, RelativeRangeOfOneOrMore) {
+  for (const char* v : {"1", "1.5"}) {
+    SCOPED_TRACE(v);
+    const std::string t = Replace(kBase, "m1: {relative: 0.2}", std::string("m1: {relative: ") + v + "}");
+    EXPECT_TRUE(FailsAt(t, PositionOf(t, "m1: {relative: ", 15), {"relative range below 1"}));
+  }
+}
+
+TEST(TuneFile, ParameterRangeWithMinAboveMax) {
+  const std::string t = Replace(kBase, "m3: {min: 10, max: 14}", "m3: {min: 14, max: 10}");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "max: 10", 5), {"expected max >= min"}));
+}
+
+TEST(TuneFile, UnknownUncertainParameter) {
+  const std::string t = Replace(kBase, "    l: {relative: 0.1}", "    mass: {relative: 0.1}");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "mass"), {"unknown key 'mass'", "m1", "J3", "l"}));
+}
+
+TEST(TuneFile, IncludeBogus) {
+  const std::string t = Replace(kBase, "include: [true]", "include: [bogus]");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "bogus"), {"'bogus'", "true", "nominal"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Objective.
+
+TEST(TuneFile, UnknownAggregation) {
+  const std::string t = Replace(kBase, "aggregate: mean", "aggregate: median");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "median"),
+                      {"unknown aggregation 'median'", "mean", "worst", "cvar:BETA", "mean_std:KAPPA"}));
+}
+
+TEST(TuneFile, CvarBetaOutOfRange) {
+  const std::string t = Replace(kBase, "aggregate: mean", "aggregate: cvar:1.5");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "cvar:1.5"), {"cvar:BETA", "0 <= BETA < 1"}));
+}
+
+TEST(TuneFile, DuplicateMode) {
+  const std::string t = Replace(kBase, "modes: [continuous, sampled]", "modes: [continuous, continuous]");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "continuous", 0, 2), {"listed twice"}));
+}
+
+TEST(TuneFile, UnknownMode) {
+  const std::string t = Replace(kBase, "modes: [continuous, sampled]", "modes: [continuous, hybrid]");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "hybrid"), {"'hybrid'", "continuous", "sampled"}));
+}
+
+TEST(TuneFile, NegativeWeight) {
+  const std::string t = Replace(kBase, "{x: 1, y: 2, theta: 3}", "{x: 1, y: -2, theta: 3}");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "-2"), {"expected a number >= 0", "-2"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Optimiser.
+
+TEST(TuneFile, CeresWithCvar) {
+  std::string t = Replace(kBase, "aggregate: mean", "aggregate: cvar:0.9");
+  t = Replace(t, "stages: [nlopt:LN_COBYLA]", "stages: [ceres]");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "[ceres]", 1), {"Ceres", "mean", "cvar:0.9"}));
+}
+
+TEST(TuneFile, UnknownOptimiserStage) {
+  const std::string t = Replace(kBase, "stages: [nlopt:LN_COBYLA]", "stages: [nlopt:LN_COBYLA, nlopt:XX_FOO]");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "nlopt:XX_FOO"),
+                      {"unknown optimiser 'nlopt:XX_FOO'", "ceres", "nlopt:LN_COBYLA"}));
+}
+
+TEST(TuneFile, ZeroMaxEvals) {
+  const std::string t = Replace(kBase, "max_evals: 40", "max_evals: 0");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "max_evals: 0", 11), {"expected a whole number >= 1"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Design space.
+
+TEST(TuneFile, DesignMinAboveMax) {
+  const std::string t = Replace(kBase, "k2d: {min: 0.1, max: 20}", "k2d: {min: 5, max: 2}");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "max: 2}", 5), {"expected max >= min"}));
+}
+
+TEST(TuneFile, LogScaledDesignWithMinZero) {
+  const std::string t = Replace(kBase, "k1_0: {min: 0.1, max: 20}", "k1_0: {min: 0, max: 20}");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "k1_0: {min: 0,", 6), {"log-scaled", "min > 0"}));
+  // A learning rate too.
+  const std::string a = Replace(kBase, "alpha2: {min: 0.01, max: 20}", "alpha2: {min: 0, max: 20}");
+  EXPECT_TRUE(FailsAt(a, PositionOf(a, "alpha2: {min: 0,", 8), {"log-scaled", "min > 0"}));
+}
+
+TEST(TuneFile, DesignBoundsExcludingCondition21) {
+  // alpha_d = 10 and k1d >= 1000: (k2 + 10)(k1 + 10 k2d) <= 30 * 220 < 10000 <= 10 k1d.
+  std::string t = Replace(kBase, "alpha_d: {min: 0.01, max: 20}", "alpha_d: {fixed: 10}");
+  t = Replace(t, "k1d: {min: 0.1, max: 20}", "k1d: {min: 1000, max: 2000}");
+  t = Replace(t, "start: {k1d: 1,", "start: {k1d: 1500,");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "k1d: {min: 1000", 0), {"exclude condition (21)"}));
+}
+
+TEST(TuneFile, Condition21MarginNoDesignReaches) {
+  const std::string t = Replace(kBase, "condition21_margin: 0.1", "condition21_margin: 1e9");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "k1d: {min: 0.1", 0), {"exclude condition (21)", "1e+09"}));
+}
+
+TEST(TuneFile, StartOutsideBounds) {
+  const std::string t = Replace(kBase, "start: {k1d: 1,", "start: {k1d: 100,");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "start: {", 7), {"start point is outside the design bounds"}));
+}
+
+}  // namespace

@@ -1,0 +1,495 @@
+// The design space (x <-> design, bounds, fixed parameters, the best condition (21) margin of a
+// box) and tune() on a small problem: descent from the start, feasibility, bounds,
+// reproducibility (seed, threads), every optimiser back-end, interruption and option checks.
+#include "sltune/tune/tuner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "sltune/error.hpp"
+#include "sltune/io/problem_file.hpp"
+#include "../test_util.hpp"
+
+namespace {
+
+using Design = sltune::control::Design<double>;
+using sltune::tune::DesignSpace;
+using sltune::tune::TuneOptions;
+using sltune::tune::TuneProblem;
+using sltune::tune::TuneResult;
+
+constexpr int kD = Design::kSize;
+
+const TuneProblem& Tiny() {
+  static const TuneProblem p =
+      sltune::io::load_tune_problem(sltune::test::source_path("tests/data/tiny_tune.yaml"));
+  return p;
+}
+
+Design MakeDesign(std::initializer_list<double> v) {
+  Design d;
+  int i = 0;
+  for (double x : v) d[i++] = x;
+  return d;
+}
+
+double Margin21(const Design& d, double k1, double k2) {
+  return (k2 + d.alpha_d) * (k1 + d.alpha_d * d.k2d) - d.k1d * d.alpha_d;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+bool SameDesign(const Design& a, const Design& b) {
+  for (int k = 0; k < kD; ++k)
+    if (!SameBits(a[k], b[k])) return false;
+  return true;
+}
+
+// A space with log and linear parameters and one fixed parameter (alpha2 = 0.3).
+DesignSpace MixedSpace() {
+  DesignSpace s;
+  const double lo[kD] = {0.1, 0.2, 0.0, 0, 0.01, 0.5, 0.0};
+  const double hi[kD] = {20, 10, 5.0, 0, 15, 8, 4.0};
+  const bool log[kD] = {true, true, false, false, true, true, false};
+  for (int k = 0; k < kD; ++k) s.p[k] = {false, 0, lo[k], hi[k], log[k]};
+  s.p[3] = {true, 0.3, 0, 0, true};
+  s.start = s.project(MakeDesign({1, 1.2, 1.5, 0.2, 1.5, 1, 1}));
+  s.start_given = true;
+  return s;
+}
+
+TEST(DesignSpace, FreeParametersSkipTheFixedOnes) {
+  const DesignSpace s = MixedSpace();
+  EXPECT_EQ(s.free(), (std::vector<int>{0, 1, 2, 4, 5, 6}));
+  EXPECT_EQ(s.start.alpha2, 0.3);
+}
+
+TEST(DesignSpace, FromXInvertsToX) {
+  for (const DesignSpace& s : {MixedSpace(), Tiny().space}) {
+    for (const Design& d : {MakeDesign({1, 1.2, 1.5, 0.3, 1.5, 1, 1}),
+                            MakeDesign({15.5, 0.25, 0.01, 0.3, 7.25, 3.5, 0.125})}) {
+      const std::vector<double> x = s.to_x(d);
+      ASSERT_EQ(x.size(), s.free().size());
+      const Design back = s.from_x(x.data());
+      for (int k : s.free()) EXPECT_NEAR(back[k], d[k], 1e-14 * std::abs(d[k])) << Design::kNames[k];
+    }
+  }
+}
+
+TEST(DesignSpace, FixedParametersKeepTheirValue) {
+  const DesignSpace s = MixedSpace();
+  const std::vector<double> x = s.to_x(MakeDesign({2, 2, 2, 2, 2, 2, 2}));
+  EXPECT_EQ(s.from_x(x.data()).alpha2, 0.3);
+  EXPECT_EQ(s.project(MakeDesign({2, 2, 2, 2, 2, 2, 2})).alpha2, 0.3);
+}
+
+TEST(DesignSpace, FixedParameterFromAProblemFileKeepsItsValue) {
+  // Without a start point: the space as loaded must still map x to designs with alpha2 = 0.3.
+  std::string text = std::string(
+      "name: fixed\nplant:\n  model: ppr\n  true: {m1: 5, m2: 10, m3: 15, J3: 1.5, l: 0.5}\n"
+      "  nominal: {m1: 4, m2: 8, m3: 12, J3: 1.7, l: 0.8}\n"
+      "simulation: {step: 0.05, horizon: 2}\n"
+      "cases:\n  - name: hold\n    reference: {x: {constant: 1}, y: {constant: 2}, theta: {constant: 1}}\n"
+      "    gains: {k1d: 1, k2d: 1.2, alpha1: 1.5, alpha2: 0.2, alpha_d: 1.5, k1_0: 1, k2_0: 1}\n"
+      "uncertainty: {include: [true]}\n"
+      "design:\n  k1d: {min: 0.1, max: 20}\n  k2d: {min: 0.1, max: 20}\n"
+      "  alpha1: {min: 0.01, max: 20}\n  alpha2: {fixed: 0.3}\n  alpha_d: {min: 0.01, max: 20}\n"
+      "  k1_0: {min: 0.1, max: 20}\n  k2_0: {min: 0.1, max: 20}\n");
+  const TuneProblem p = sltune::io::load_tune_problem_text(text, "fixed.yaml");
+  ASSERT_TRUE(p.space.p[3].fixed);
+  EXPECT_EQ(p.space.p[3].value, 0.3);
+  const std::vector<double> x = p.space.to_x(MakeDesign({2, 2, 2, 2, 2, 2, 2}));
+  EXPECT_EQ(p.space.from_x(x.data()).alpha2, 0.3);
+
+  // tune() keeps it at 0.3 too.
+  TuneOptions o = p.options;
+  o.max_evals = 5;
+  o.threads = 1;
+  const TuneResult r = sltune::tune::tune(p, o);
+  ASSERT_EQ(r.designs.size(), 1u);
+  EXPECT_EQ(r.designs[0].alpha2, 0.3);
+}
+
+TEST(DesignSpace, BoundsInXSpace) {
+  const DesignSpace s = MixedSpace();
+  const std::vector<double> lo = s.lower(), hi = s.upper();
+  const std::vector<int> f = s.free();
+  ASSERT_EQ(lo.size(), f.size());
+  ASSERT_EQ(hi.size(), f.size());
+  for (size_t j = 0; j < f.size(); ++j) {
+    const auto& p = s.p[f[j]];
+    SCOPED_TRACE(std::string(Design::kNames[f[j]]));
+    EXPECT_EQ(lo[j], p.log ? std::log(p.lo) : p.lo);
+    EXPECT_EQ(hi[j], p.log ? std::log(p.hi) : p.hi);
+  }
+  const DesignSpace& t = Tiny().space;
+  ASSERT_EQ(t.free().size(), 7u);
+  for (int k = 0; k < kD; ++k) {
+    EXPECT_TRUE(t.p[k].log);
+    EXPECT_NEAR(t.lower()[k], std::log(t.p[k].lo), 1e-15);
+    EXPECT_NEAR(t.upper()[k], std::log(t.p[k].hi), 1e-15);
+  }
+}
+
+TEST(DesignSpace, DvalueDxIsTheDerivativeOfFromX) {
+  const DesignSpace s = MixedSpace();
+  const Design d = MakeDesign({1.7, 0.9, 2.5, 0.3, 3.0, 1.1, 0.6});
+  const std::vector<double> x = s.to_x(d);
+  for (size_t j = 0; j < x.size(); ++j) {
+    std::vector<double> up = x, down = x;
+    const double h = 1e-6;
+    up[j] += h;
+    down[j] -= h;
+    const int k = s.free()[j];
+    const double fd = (s.from_x(up.data())[k] - s.from_x(down.data())[k]) / (2 * h);
+    EXPECT_NEAR(s.dvalue_dx(static_cast<int>(j), d), fd, 1e-7 * std::max(1.0, std::abs(fd)))
+        << Design::kNames[k];
+  }
+}
+
+TEST(DesignSpace, ProjectAndContains) {
+  const DesignSpace s = MixedSpace();
+  const Design out = MakeDesign({100, 0.01, -1, 0.2, 1, 1, 1});
+  EXPECT_FALSE(s.contains(out));
+  const Design in = s.project(out);
+  EXPECT_TRUE(s.contains(in));
+  EXPECT_EQ(in.k1d, 20.0);
+  EXPECT_EQ(in.k2d, 0.2);
+  EXPECT_EQ(in.alpha1, 0.0);
+  EXPECT_TRUE(s.contains(s.start));
+}
+
+// The largest margin over the box by brute force: every corner of (k1d, k2d, k1_0, k2_0)
+// (alpha1, alpha2 do not enter) and a fine grid in alpha_d that includes both ends.
+double BruteForceMaxMargin(const DesignSpace& s) {
+  auto values = [&](int k) {
+    return s.p[k].fixed ? std::vector<double>{s.p[k].value} : std::vector<double>{s.p[k].lo, s.p[k].hi};
+  };
+  std::vector<double> ads;
+  if (s.p[4].fixed) {
+    ads = {s.p[4].value};
+  } else {
+    const int n = 2000;
+    for (int i = 0; i <= n; ++i) ads.push_back(s.p[4].lo + (s.p[4].hi - s.p[4].lo) * i / n);
+    ads.back() = s.p[4].hi;
+  }
+  double best = -INFINITY;
+  Design d = s.start;
+  for (double k1d : values(0))
+    for (double k2d : values(1))
+      for (double k1 : values(5))
+        for (double k2 : values(6))
+          for (double ad : ads) {
+            d.k1d = k1d;
+            d.k2d = k2d;
+            d.alpha_d = ad;
+            best = std::max(best, Margin21(d, k1, k2));
+          }
+  return best;
+}
+
+TEST(DesignSpace, MaxCondition21MarginIsTheMaximumOverTheBox) {
+  std::vector<DesignSpace> spaces{MixedSpace(), Tiny().space};
+  DesignSpace s = Tiny().space;
+  s.p[4] = {true, 10.0, 0, 0, true};  // alpha_d fixed large
+  s.p[0] = {false, 0, 50.0, 200.0, true};
+  spaces.push_back(s);
+  s.p[0] = {false, 0, 1000.0, 2000.0, true};  // no design of this box meets (21)
+  spaces.push_back(s);
+  s = Tiny().space;
+  s.p[0] = {false, 0, 5.0, 8.0, true};  // k1d large: the margin dips inside the alpha_d range
+  s.p[1] = {false, 0, 0.1, 0.3, true};
+  s.p[5] = {false, 0, 0.1, 0.2, true};
+  s.p[6] = {false, 0, 0.1, 0.2, true};
+  s.p[4] = {false, 0, 0.01, 3.0, false};
+  spaces.push_back(s);
+  for (size_t i = 0; i < spaces.size(); ++i) {
+    const double brute = BruteForceMaxMargin(spaces[i]);
+    EXPECT_NEAR(spaces[i].max_condition21_margin(), brute, 1e-12 * std::max(1.0, std::abs(brute)))
+        << "box " << i;
+  }
+  EXPECT_LT(spaces[3].max_condition21_margin(), 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// tune().
+
+TuneOptions Options(int max_evals = 40, int threads = 2) {
+  TuneOptions o = Tiny().options;
+  o.max_evals = max_evals;
+  o.threads = threads;
+  return o;
+}
+
+// The start point and its evaluation, computed the way tune() describes it: the space's start
+// (or the first case's gains), scored on the training plants against the problem's own gains.
+struct Start {
+  Design design;
+  sltune::eval::Evaluation eval;
+};
+
+Start StartOf(const TuneProblem& p, const std::vector<int>& cases = {}) {
+  sltune::eval::Evaluator ev(p.sim, p.eval, sltune::eval::training_plants(p.sim, p.eval.uncertainty),
+                             cases, 1);
+  std::vector<Design> own;
+  for (const auto& c : p.sim.cases) own.push_back(c.design);
+  ev.set_reference(own);
+  const int first = cases.empty() ? 0 : cases[0];
+  Start s;
+  s.design = p.space.project(p.space.start_given ? p.space.start : p.sim.cases[first].design);
+  s.eval = ev.evaluate(s.design);
+  return s;
+}
+
+// Re-scores `d` with a fresh evaluator (as StartOf).
+sltune::eval::Evaluation Score(const TuneProblem& p, const Design& d) {
+  sltune::eval::Evaluator ev(p.sim, p.eval, sltune::eval::training_plants(p.sim, p.eval.uncertainty),
+                             {}, 2);
+  std::vector<Design> own;
+  for (const auto& c : p.sim.cases) own.push_back(c.design);
+  ev.set_reference(own);
+  return ev.evaluate(d);
+}
+
+// `bitwise`: the best point was scored without gradients, so a fresh value-only evaluation
+// must reproduce its objective exactly (with gradients, to rounding).
+void ExpectSane(const TuneProblem& p, const TuneResult& r, const Start& start, bool bitwise = true) {
+  ASSERT_EQ(r.designs.size(), 1u);
+  ASSERT_EQ(r.objectives.size(), 1u);
+  ASSERT_EQ(r.evaluations.size(), 1u);
+  EXPECT_TRUE(std::isfinite(r.objectives[0]));
+  EXPECT_LE(r.objectives[0], start.eval.objective);
+  EXPECT_TRUE(r.feasible()) << r.brief();
+  EXPECT_TRUE(p.space.contains(r.designs[0]));
+  EXPECT_TRUE(SameBits(r.evaluations[0].objective, r.objectives[0]));
+  EXPECT_GT(Margin21(r.designs[0], r.designs[0].k1_0, r.designs[0].k2_0),
+            p.eval.constraints.condition21_margin);
+  EXPECT_FALSE(r.interrupted);
+  // The reported objective is what the design scores.
+  const double again = Score(p, r.designs[0]).objective;
+  if (bitwise) {
+    EXPECT_TRUE(SameBits(again, r.objectives[0])) << again << " vs " << r.objectives[0];
+  } else {
+    EXPECT_NEAR(again, r.objectives[0], 1e-12 * std::abs(r.objectives[0]));
+  }
+}
+
+TEST(Tune, CobylaImprovesOnTheStartAndMeetsTheConstraints) {
+  const TuneProblem& p = Tiny();
+  const Start start = StartOf(p);
+  ASSERT_TRUE(start.eval.feasible(1e-6)) << "the start of tiny_tune.yaml should be feasible";
+  const TuneOptions o = Options();
+  ASSERT_EQ(o.stages, std::vector<std::string>{"nlopt:LN_COBYLA"});
+  std::vector<int> seen;
+  const TuneResult r =
+      sltune::tune::tune(p, o, [&](const sltune::tune::Progress& pr) { seen.push_back(pr.evals); });
+  ExpectSane(p, r, start);
+  EXPECT_LT(r.objectives[0], start.eval.objective) << "40 COBYLA steps should improve on the start";
+  EXPECT_GT(r.evals, 1);
+  EXPECT_LE(r.evals, o.max_evals + 1);
+  ASSERT_EQ(r.history.size(), 1u);
+  ASSERT_EQ(static_cast<int>(r.history[0].size()), r.evals);
+  EXPECT_TRUE(SameBits(r.history[0][0].value, start.eval.objective));
+  // Progress reports every evaluation, in order; the best feasible value never increases.
+  EXPECT_EQ(static_cast<int>(seen.size()), r.evals);
+  for (size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], static_cast<int>(i) + 1);
+  for (size_t i = 1; i < r.history[0].size(); ++i)
+    if (r.history[0][i - 1].feasible) {
+      EXPECT_LE(r.history[0][i].best, r.history[0][i - 1].best);
+    }
+  EXPECT_TRUE(SameBits(r.history[0].back().best, r.objectives[0]));
+  EXPECT_EQ(r.terminations.size(), 1u);
+  EXPECT_NE(r.brief().find("objective"), std::string::npos);
+}
+
+TEST(Tune, SameSeedGivesTheSameBits) {
+  const TuneResult a = sltune::tune::tune(Tiny(), Options());
+  const TuneResult b = sltune::tune::tune(Tiny(), Options());
+  ASSERT_EQ(a.designs.size(), 1u);
+  ASSERT_EQ(b.designs.size(), 1u);
+  EXPECT_TRUE(SameDesign(a.designs[0], b.designs[0]));
+  EXPECT_TRUE(SameBits(a.objectives[0], b.objectives[0]));
+  EXPECT_EQ(a.evals, b.evals);
+}
+
+TEST(Tune, OneAndTwoThreadsGiveTheSameBits) {
+  for (const auto& stages : {std::vector<std::string>{"nlopt:LN_COBYLA"},
+                             std::vector<std::string>{"nlopt:GN_ISRES"},
+                             std::vector<std::string>{"nlopt:LD_SLSQP"}}) {
+    SCOPED_TRACE(stages[0]);
+    TuneOptions one = Options(25, 1), two = Options(25, 2);
+    one.stages = two.stages = stages;
+    const TuneResult a = sltune::tune::tune(Tiny(), one), b = sltune::tune::tune(Tiny(), two);
+    ASSERT_EQ(a.designs.size(), 1u);
+    ASSERT_EQ(b.designs.size(), 1u);
+    EXPECT_TRUE(SameDesign(a.designs[0], b.designs[0]));
+    EXPECT_TRUE(SameBits(a.objectives[0], b.objectives[0]));
+    EXPECT_EQ(a.evals, b.evals);
+    ASSERT_EQ(a.history[0].size(), b.history[0].size());
+    for (size_t i = 0; i < a.history[0].size(); ++i)
+      EXPECT_TRUE(SameBits(a.history[0][i].value, b.history[0][i].value)) << i;
+  }
+}
+
+class EveryNlopt : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EveryNlopt, RunsAndIsNoWorseThanTheStart) {
+  const TuneProblem& p = Tiny();
+  const Start start = StartOf(p);
+  TuneOptions o = Options(20);
+  o.stages = {GetParam()};
+  const TuneResult r = sltune::tune::tune(p, o);
+  ExpectSane(p, r, start, std::string(GetParam()).rfind("nlopt:LD_", 0) != 0);
+  EXPECT_GT(r.evals, 1) << r.terminations.at(0);
+  ASSERT_EQ(r.terminations.size(), 1u);
+  EXPECT_EQ(r.terminations[0].find("failed"), std::string::npos) << r.terminations[0];
+}
+
+INSTANTIATE_TEST_SUITE_P(Tune, EveryNlopt,
+                         ::testing::Values("nlopt:LN_COBYLA", "nlopt:LN_BOBYQA", "nlopt:LD_SLSQP",
+                                           "nlopt:LD_MMA", "nlopt:GN_ISRES", "nlopt:GN_DIRECT_L",
+                                           "nlopt:GN_CRS2_LM"),
+                         [](const auto& info) { return std::string(info.param).substr(6); });
+
+TEST(Tune, PipelineRunsEveryStage) {
+  const TuneProblem& p = Tiny();
+  const Start start = StartOf(p);
+  TuneOptions o = Options(20);
+  o.stages = {"nlopt:GN_ISRES", "nlopt:LN_COBYLA"};
+  const TuneResult r = sltune::tune::tune(p, o);
+  ExpectSane(p, r, start);
+  ASSERT_EQ(r.terminations.size(), 2u);
+  EXPECT_EQ(r.terminations[0].rfind("nlopt:GN_ISRES", 0), 0u);
+  EXPECT_EQ(r.terminations[1].rfind("nlopt:LN_COBYLA", 0), 0u);
+  bool stage0 = false, stage1 = false;
+  for (const auto& h : r.history[0]) {
+    stage0 = stage0 || h.stage == 0;
+    stage1 = stage1 || h.stage == 1;
+  }
+  EXPECT_TRUE(stage0);
+  EXPECT_TRUE(stage1);
+  EXPECT_LE(r.evals, 2 * o.max_evals + 1);
+}
+
+TEST(Tune, MultistartRuns) {
+  const TuneProblem& p = Tiny();
+  const Start start = StartOf(p);
+  TuneOptions o = Options(30);
+  o.multistart = 3;
+  const TuneResult r = sltune::tune::tune(p, o);
+  ExpectSane(p, r, start);
+}
+
+TEST(Tune, CeresDoesNotIncreaseTheObjective) {
+  const TuneProblem& p = Tiny();
+  ASSERT_TRUE(p.eval.objective.aggregation.is_sum_of_squares());
+  const Start start = StartOf(p);
+  TuneOptions o = Options(5);
+  o.stages = {"ceres"};
+  const TuneResult r = sltune::tune::tune(p, o);
+  ExpectSane(p, r, start);
+  ASSERT_EQ(r.terminations.size(), 1u);
+  EXPECT_EQ(r.terminations[0].find("violates"), std::string::npos) << r.terminations[0];
+  EXPECT_EQ(r.terminations[0].find("FAILURE"), std::string::npos) << r.terminations[0];
+  EXPECT_GT(r.evals, 1) << r.terminations[0];
+}
+
+TEST(Tune, StopFlagSetBeforeTheRunInterrupts) {
+  const TuneProblem& p = Tiny();
+  std::atomic<bool> stop{true};
+  const TuneResult r = sltune::tune::tune(p, Options(), {}, &stop);
+  EXPECT_TRUE(r.interrupted);
+  ASSERT_EQ(r.designs.size(), 1u);
+  ASSERT_EQ(r.objectives.size(), 1u);
+  EXPECT_TRUE(std::isfinite(r.objectives[0]));
+  EXPECT_LE(r.evals, 1);
+  EXPECT_NE(r.brief().find("interrupted"), std::string::npos);
+}
+
+TEST(Tune, PerCaseGivesOneDesignPerCase) {
+  const TuneProblem& p = Tiny();
+  TuneOptions o = Options(15);
+  o.per_case = true;
+  const TuneResult r = sltune::tune::tune(p, o);
+  ASSERT_EQ(r.designs.size(), p.sim.cases.size());
+  ASSERT_EQ(r.objectives.size(), p.sim.cases.size());
+  ASSERT_EQ(r.evaluations.size(), p.sim.cases.size());
+  ASSERT_EQ(r.case_names.size(), p.sim.cases.size());
+  for (size_t c = 0; c < p.sim.cases.size(); ++c) {
+    SCOPED_TRACE(p.sim.cases[c].name);
+    EXPECT_EQ(r.case_names[c], p.sim.cases[c].name);
+    EXPECT_TRUE(p.space.contains(r.designs[c]));
+    EXPECT_TRUE(std::isfinite(r.objectives[c]));
+    const Start start = StartOf(p, {static_cast<int>(c)});
+    EXPECT_LE(r.objectives[c], start.eval.objective);
+    // Each design is scored on its own case only.
+    for (const auto& j : r.evaluations[c].jobs) EXPECT_EQ(j.case_index, static_cast<int>(c));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Options.
+
+::testing::AssertionResult Rejects(const TuneOptions& o, const DesignSpace& s,
+                                   const sltune::eval::EvalSpec& spec, const std::string& phrase) {
+  try {
+    o.validate(s, spec, "opts");
+  } catch (const sltune::ConfigError& e) {
+    const std::string what = e.what();
+    if (what.rfind("opts: ", 0) != 0)
+      return ::testing::AssertionFailure() << "message \"" << what << "\" does not start with \"opts: \"";
+    if (what.find(phrase) == std::string::npos)
+      return ::testing::AssertionFailure() << "message \"" << what << "\" does not name \"" << phrase << "\"";
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << "validate() accepted the options";
+}
+
+TEST(TuneOptions, TinyProblemOptionsAreValid) {
+  EXPECT_NO_THROW(Options().validate(Tiny().space, Tiny().eval));
+}
+
+TEST(TuneOptions, CeresWithWorstIsRejected) {
+  TuneOptions o = Options();
+  o.stages = {"ceres"};
+  sltune::eval::EvalSpec spec = Tiny().eval;
+  spec.objective.aggregation = {sltune::eval::AggKind::kWorst, 0};
+  EXPECT_TRUE(Rejects(o, Tiny().space, spec, "worst"));
+  EXPECT_THROW(sltune::tune::tune(TuneProblem{Tiny().sim, spec, Tiny().space, o}, o),
+               sltune::ConfigError);
+}
+
+TEST(TuneOptions, UnknownAlgorithmIsRejected) {
+  TuneOptions o = Options();
+  o.stages = {"nlopt:LN_NOPE"};
+  EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "nlopt:LN_NOPE"));
+  o.stages = {"LN_COBYLA"};
+  EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "unknown optimiser"));
+  EXPECT_FALSE(sltune::tune::nlopt_known("LN_NOPE"));
+  EXPECT_TRUE(sltune::tune::nlopt_known("LN_COBYLA"));
+}
+
+TEST(TuneOptions, BoundsThatExcludeCondition21AreRejected) {
+  sltune::eval::EvalSpec spec = Tiny().eval;
+  spec.constraints.condition21_margin = 1e9;
+  EXPECT_TRUE(Rejects(Options(), Tiny().space, spec, "condition (21)"));
+}
+
+TEST(TuneOptions, ZeroEvaluationsAreRejected) {
+  TuneOptions o = Options();
+  o.max_evals = 0;
+  EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "max_evals"));
+}
+
+TEST(TuneOptions, NoStagesAreRejected) {
+  TuneOptions o = Options();
+  o.stages.clear();
+  EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "optimizer"));
+}
+
+}  // namespace
