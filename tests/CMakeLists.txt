@@ -30,3 +30,8 @@ add_test(NAME consumer_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny_tune.yaml)
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
+
+# simulate + plot: every expected PNG exists, decodes and is 1600x1000; reports link only those.
+add_test(NAME plot_report
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/plot_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot_report PROPERTIES TIMEOUT 300)

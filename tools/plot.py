@@ -575,6 +575,9 @@ def plot_compare_summary(comparisons, colours, path):
 
 
 def compare_figures(comparisons, fig_dir):
+    # only comparisons with gain sets and rows that hold them
+    comparisons = [c for c in comparisons if isinstance(c, dict) and c.get("sets") and
+                   any(isinstance(r, dict) and r.get("sets") for r in c.get("rows", []))]
     records = []
     colours = compare_colours(comparisons)
     val, _ = split_comparisons(comparisons)
@@ -839,11 +842,10 @@ def split_md_row(line, ncols=None):
         cells = cells[1:]
     if cells and cells[-1].strip() == "":
         cells = cells[:-1]
-    cells = [c.strip().replace("\\|", "|") for c in cells]
     if ncols and len(cells) > ncols:
         extra = len(cells) - ncols
-        cells = [" | ".join(cells[:extra + 1]).replace(" | ", "|")] + cells[extra + 1:]
-    return cells
+        cells = ["|".join(cells[:extra + 1])] + cells[extra + 1:]
+    return [c.strip().replace("\\|", "|") for c in cells]
 
 
 def parse_markdown(text, shift=0):
@@ -994,7 +996,7 @@ def problem_section(sim_sets, report, comparisons):
             lst.append("modes scored: " + ", ".join(report["modes"]))
     if comparisons:
         lst.append("comparison plant sets: " + ", ".join(
-            "%s (%s plants)" % (c.get("plant_set"), c.get("plants")) for c in comparisons))
+            "%s (%s)" % (c.get("plant_set"), plural(c.get("plants"), "plant")) for c in comparisons))
     return [h(2, "Problem"), items(lst)] if lst else []
 
 
@@ -1107,12 +1109,14 @@ def compare_overview(comparisons):
         rows = []
         for r in cmp.get("rows", []):
             cells = [r.get("case"), r.get("mode"), fmt(r.get("common_plants"))]
+            none = r.get("common_plants") == 0  # no plant where every set converges
             for s in sets:
                 c = r.get("sets", {}).get(s, {})
                 cells.append("%s / %s (%s)" % (fmt(num(c.get("ise_mean"))),
-                                              fmt(num(c.get("ise_worst"))), fmt(c.get("diverged"))))
+                                              "–" if none else fmt(num(c.get("ise_worst"))),
+                                              fmt(c.get("diverged"))))
             rows.append(cells)
-        blocks += [h(3, "Overview: %s (%s plants)" % (cmp.get("plant_set"), cmp.get("plants"))),
+        blocks += [h(3, "Overview: %s (%s)" % (cmp.get("plant_set"), plural(cmp.get("plants"), "plant"))),
                    table(header, rows)]
     return blocks
 

@@ -41,11 +41,13 @@ RunMetrics measure(const sim::Problem& p, const sim::Scenario& sc, const control
   if (!sc.disturbance.pulses.empty() && !r.diverged) {
     const sim::Pulse& pulse = sc.disturbance.pulses.front();
     const int i = pulse.coord;
+    // The error level just before the pulse: from the settling time (or the last 5 s) to t0.
+    const double from = std::max(0.0, std::min(p.settings.settling_time, pulse.t0 - 5.0));
     double before = 0, last_out = -1;
     for (int k = 0; k < trace.used; ++k) {
       const double t = trace.rows(k, 0);
       const double e = std::abs(trace.rows(k, 1 + 2 * n + i) - trace.rows(k, 1 + i));
-      if (t < pulse.t0) before = std::max(before, e);
+      if (t >= from && t < pulse.t0) before = std::max(before, e);
       if (t >= pulse.t0) {
         m.pulse_peak = std::max(m.pulse_peak, e);
         if (e > before + tol) last_out = t;
@@ -67,7 +69,10 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
   cmp.plant_set = plant_set;
   cmp.plants = static_cast<int>(plants.size());
   cmp.coordinates = problem.coordinates();
-  for (const auto& s : sets) cmp.sets.push_back(s.label);
+  for (const auto& s : sets) {
+    cmp.sets.push_back(s.label);
+    cmp.gains.push_back(s.per_case);
+  }
   for (const auto& c : problem.cases) cmp.cases.push_back(c.name);
   for (sim::Mode m : spec.objective.modes) cmp.modes.emplace_back(sim::to_string(m));
   const int ns = static_cast<int>(sets.size()), nc = static_cast<int>(problem.cases.size());
@@ -130,8 +135,13 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
           cell.recovery_mean += r.recovery;
           cell.recovery_worst = std::max(cell.recovery_worst, r.recovery);
         }
-        const double k = common.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                        : static_cast<double>(common.size());
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        const double k = common.empty() ? nan : static_cast<double>(common.size());
+        if (common.empty()) {
+          cell.ise_worst = cell.pulse_peak_worst = cell.recovery_worst = nan;
+          cell.max_settled.assign(n, nan);
+          cell.peak_u.assign(n, nan);
+        }
         cell.ise_mean /= k;
         for (double& v : cell.rms_settled) v /= k;
         cell.pulse_peak_mean /= k;

@@ -86,6 +86,10 @@ std::string summary_json(const sim::Problem& problem, const std::vector<CaseRun>
   root["problem"] = problem.name;
   root["source"] = problem.source;
   root["coordinates"] = names;
+  ordered_json units = ordered_json::object();
+  const std::vector<bool> angular = problem.angular();
+  for (size_t i = 0; i < names.size(); ++i) units[names[i]] = angular[i] ? "rad" : "m";
+  root["coordinate_units"] = units;
   root["units"] = "SI: m and rad for q, m/s and rad/s for qdot, N and N m for u";
   root["step"] = problem.settings.step;
   root["horizon"] = problem.settings.horizon();
@@ -95,6 +99,7 @@ std::string summary_json(const sim::Problem& problem, const std::vector<CaseRun>
     const auto& d = run.scenario->design;
     ordered_json c;
     c["case"] = run.scenario->name;
+    c["description"] = run.scenario->description;
     c["mode"] = std::string(sim::to_string(run.mode));
     ordered_json g;
     for (int i = 0; i < control::Design<double>::kSize; ++i)

@@ -120,11 +120,15 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
     ordered_json hist = ordered_json::array();
     for (const auto& h : r.history[i])
       hist.push_back({{"eval", h.eval}, {"stage", r.stages[h.stage]}, {"value", num(h.value)},
-                      {"best", num(h.best)}, {"feasible", h.feasible}});
+                      {"violation", num(h.violation)}, {"best", num(h.best)},
+                      {"feasible", h.feasible}});
     x["history"] = hist;
     results.push_back(x);
   }
   j["results"] = results;
+  j["condition21_slice"] = {{"file", "condition21_slice.csv"},
+                            {"axes", {"alpha_d", "k1d"}},
+                            {"at", design_json(r.designs.front())}};
   return j.dump(2) + "\n";
 }
 
@@ -207,6 +211,13 @@ std::string comparison_json(const std::vector<eval::Comparison>& cmps) {
     j["sets"] = c.sets;
     j["coordinates"] = c.coordinates;
     j["recovery_tolerance"] = c.recovery_tolerance;
+    ordered_json gains = ordered_json::object();
+    for (size_t k = 0; k < c.sets.size(); ++k) {
+      ordered_json per = ordered_json::object();
+      for (size_t ci = 0; ci < c.cases.size(); ++ci) per[c.cases[ci]] = design_json(c.gains[k][ci]);
+      gains[c.sets[k]] = per;
+    }
+    j["gains"] = gains;
     ordered_json rows = ordered_json::array();
     for (size_t ci = 0; ci < c.cases.size(); ++ci)
       for (size_t m = 0; m < c.modes.size(); ++m) {
@@ -280,7 +291,7 @@ std::string comparison_markdown(const std::vector<eval::Comparison>& cmps) {
         row("ISE mean", [&](const auto& x) { return g(x.ise_mean); });
         row("ISE worst", [&](const auto& x) { return g(x.ise_worst); });
         row("RMS e settled (" + coords + ")", [&](const auto& x) { return triple(x.rms_settled); });
-        row("max |e| settled (" + coords + ")", [&](const auto& x) { return triple(x.max_settled); });
+        row("max \\|e\\| settled (" + coords + ")", [&](const auto& x) { return triple(x.max_settled); });
         row("peak \\|u\\| (" + coords + ")", [&](const auto& x) { return triple(x.peak_u); });
         if (c.at(0, static_cast<int>(ci), static_cast<int>(m)).has_pulse) {
           row("pulse: peak \\|e\\| mean / worst", [&](const auto& x) {

@@ -38,7 +38,7 @@ const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
     best_feasible = feasible;
     best_eval = cached_;
   }
-  history.push_back({*evals_total_, stage, cached_.objective, best_value, feasible});
+  history.push_back({*evals_total_, stage, cached_.objective, violation, best_value, feasible});
   if (progress_) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();

@@ -36,6 +36,7 @@ struct Comparison {
   std::string plant_set;  ///< "validation", "true plant", ...
   int plants = 0;
   std::vector<std::string> sets, cases, modes, coordinates;
+  std::vector<std::vector<control::Design<double>>> gains;  ///< [set][case]
   std::vector<int> common;                              ///< per (case, mode)
   std::vector<std::vector<CompareCell>> cells;          ///< [set][case * modes + mode]
   double recovery_tolerance = 1e-3;

@@ -53,6 +53,7 @@ struct HistoryPoint {
   int eval = 0;
   int stage = 0;
   double value = 0;
+  double violation = 0;  ///< largest constraint value (<= 0 when feasible)
   double best = 0;
   bool feasible = false;
 };
