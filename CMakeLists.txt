@@ -80,6 +80,14 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)
 
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(sltune_bench bench/rollout_bench.cpp)
+  target_link_libraries(sltune_bench PRIVATE sltune benchmark::benchmark)
+  target_compile_definitions(sltune_bench PRIVATE SLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(sltune_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
+
 if(SLTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

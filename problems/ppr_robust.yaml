@@ -61,9 +61,9 @@ uncertainty:
     J3: {relative: 0.4}
     l:  {relative: 0.4}
   include: [true]           # Table 1 is always in the training set
-  training:
-    - {method: sobol, count: 32, seed: 1}         # scored: cost and peak-|u| limits
-    - {method: corners, role: stability}          # the 32 extreme plants: must not diverge
+  training:                 # scored (cost and peak-|u| limits); role: stability would only
+    - {method: corners}     #   check for divergence. The 32 corners are the extreme plants,
+    - {method: sobol, count: 16, seed: 1}   # Sobol points fill the box.
   validation: {method: uniform, count: 256, seed: 2}
 
 objective:
@@ -90,7 +90,7 @@ design:                     # log-scaled search boxes
   k2_0:    {min: 0.1, max: 20}
   start: {k1d: 1, k2d: 1.2, alpha1: 1.5, alpha2: 0.2, alpha_d: 1.5, k1_0: 1, k2_0: 1}
 
-optimizer:
-  stages: [nlopt:LN_COBYLA]
+optimizer:                  # a simplex search (inside AUGLAG), then COBYLA to meet the
+  stages: [nlopt:LN_SBPLX, nlopt:LN_COBYLA]   # constraints exactly
   max_evals: 300
   seed: 1
