@@ -1,23 +1,19 @@
 // End-to-end tests of the sltune program: exit codes (0 ok, 1 a check failed, 2 bad input),
 // the files `simulate` writes and the one-line FILE:LINE:COL message for bad input.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "cli_util.hpp"
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/io/gains_file.hpp"
 #include "sltune/io/problem_file.hpp"
 
+namespace sltune::test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -25,68 +21,9 @@ using Design = sltune::control::Design<double>;
 
 constexpr const char* kPaper = "problems/ppr_paper.yaml";  // relative to SLTUNE_SOURCE_DIR
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) out.push_back(line);
-  return out;
-}
-
-std::vector<std::string> Split(const std::string& line, char sep) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, sep)) out.push_back(field);
-  if (!line.empty() && line.back() == sep) out.emplace_back();
-  return out;
-}
-
-std::string Quote(const std::string& s) { return "'" + s + "'"; }
-
-// 1-based line and column of the first match of `marker` in `text`, plus `skip` characters.
+// "LINE:COL" of character `skip` of the first match of `marker` in `text`.
 std::string LineColOf(const std::string& text, const std::string& marker, size_t skip = 0) {
-  size_t at = text.find(marker);
-  if (at == std::string::npos) {
-    ADD_FAILURE() << "marker '" << marker << "' is not in the text";
-    return "?:?";
-  }
-  at += skip;
-  int line = 1;
-  size_t line_start = 0;
-  for (size_t i = 0; i < at; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      line_start = i + 1;
-    }
-  }
-  return std::to_string(line) + ":" + std::to_string(at - line_start + 1);
-}
-
-std::set<std::string> FilesIn(const fs::path& dir) {
-  std::set<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
-  return names;
-}
-
-Design MakeDesign(std::initializer_list<double> values) {
-  Design d;
-  int i = 0;
-  for (double v : values) d[i++] = v;
-  EXPECT_EQ(i, Design::kSize);
-  return d;
+  return LineCol(PositionOf(text, marker, skip));
 }
 
 // Condition (21) written out here: (k2 + ad)(k1 + ad k2d) - k1d ad at k1 = k1_0, k2 = k2_0.
@@ -94,58 +31,28 @@ double Margin21(const Design& d) {
   return (d.k2_0 + d.alpha_d) * (d.k1_0 + d.alpha_d * d.k2d) - d.k1d * d.alpha_d;
 }
 
-class Cli : public ::testing::Test {
+class Cli : public CliTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("sltune_cli_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    ASSERT_TRUE(fs::create_directories(dir_));
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Cli() : CliTest("sltune_cli_test_") {}
 
-  // Runs `sltune ARGS` in the source folder; stdout and stderr go to files in dir_.
-  RunResult Run(const std::string& args) const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = "cd " + Quote(SLTUNE_SOURCE_DIR) + " && " + Quote(SLTUNE_CLI) + " " +
-                            args + " >" + Quote(out.string()) + " 2>" + Quote(err.string());
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadFile(out);
-    r.err = ReadFile(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
+  // Runs `sltune simulate PAPER OPTIONS --out OUT`.
+  RunResult SimulatePaper(const fs::path& out, const std::string& options = "") const {
+    return Run(std::string("simulate ") + kPaper + options + " --out " + Quote(out.string()));
   }
 
-  std::string Write(const std::string& name, const std::string& text) const {
-    const fs::path path = dir_ / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path.string();
+  // Runs `sltune check PAPER`, with `--gains GAINS` unless `gains` is empty.
+  RunResult CheckPaper(const std::string& gains = "") const {
+    return Run(std::string("check ") + kPaper + (gains.empty() ? "" : " --gains " + Quote(gains)));
   }
 
   static sltune::sim::Problem Paper() {
     return sltune::io::load_problem(SLTUNE_SOURCE_DIR "/problems/ppr_paper.yaml");
   }
-
-  fs::path dir_;
 };
-
-// stderr is exactly one line "PREFIX...".
-::testing::AssertionResult OneErrorLine(const std::string& err, const std::string& prefix) {
-  if (err.empty() || err.back() != '\n' || err.find('\n') != err.size() - 1)
-    return ::testing::AssertionFailure() << "stderr is not exactly one line: \"" << err << "\"";
-  if (err.rfind(prefix, 0) != 0)
-    return ::testing::AssertionFailure()
-           << "stderr \"" << err << "\" does not start with \"" << prefix << "\"";
-  return ::testing::AssertionSuccess();
-}
 
 TEST_F(Cli, SimulatePaperWritesEveryCase) {
   const fs::path out = dir_ / "out";
-  const RunResult r = Run(std::string("simulate ") + kPaper + " --out " + Quote(out.string()));
+  const RunResult r = SimulatePaper(out);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(FilesIn(out),
             (std::set<std::string>{"case_I.csv", "case_II.csv", "case_III.csv", "summary.json"}));
@@ -196,8 +103,7 @@ TEST_F(Cli, SimulatePaperWritesEveryCase) {
 
 TEST_F(Cli, SimulateOneCase) {
   const fs::path out = dir_ / "out";
-  const RunResult r =
-      Run(std::string("simulate ") + kPaper + " --case case_II --out " + Quote(out.string()));
+  const RunResult r = SimulatePaper(out, " --case case_II");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(FilesIn(out), (std::set<std::string>{"case_II.csv", "summary.json"}));
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
@@ -207,8 +113,7 @@ TEST_F(Cli, SimulateOneCase) {
 
 TEST_F(Cli, SimulateSampledMode) {
   const fs::path out = dir_ / "out";
-  const RunResult r = Run(std::string("simulate ") + kPaper +
-                          " --case case_I --mode sampled --out " + Quote(out.string()));
+  const RunResult r = SimulatePaper(out, " --case case_I --mode sampled");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
   ASSERT_EQ(summary.at("cases").size(), 1u);
@@ -241,8 +146,7 @@ TEST_F(Cli, MissingProblemFileExitCode2) {
 
 TEST_F(Cli, UnknownCaseExitCode2) {
   const fs::path out = dir_ / "out";
-  const RunResult r =
-      Run(std::string("simulate ") + kPaper + " --case case_IV --out " + Quote(out.string()));
+  const RunResult r = SimulatePaper(out, " --case case_IV");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(OneErrorLine(r.err, kPaper));
   EXPECT_NE(r.err.find("no case 'case_IV'"), std::string::npos) << r.err;
@@ -251,8 +155,7 @@ TEST_F(Cli, UnknownCaseExitCode2) {
 
 TEST_F(Cli, UnknownModeExitCode2) {
   const fs::path out = dir_ / "out";
-  const RunResult r =
-      Run(std::string("simulate ") + kPaper + " --mode bogus --out " + Quote(out.string()));
+  const RunResult r = SimulatePaper(out, " --mode bogus");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bogus"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
@@ -261,7 +164,7 @@ TEST_F(Cli, UnknownModeExitCode2) {
 TEST_F(Cli, CheckPaperProblemPasses) {
   // The paper's gains satisfy condition (21) in every case.
   for (const auto& c : Paper().cases) EXPECT_GT(Margin21(c.design), 0) << c.name;
-  const RunResult r = Run(std::string("check ") + kPaper);
+  const RunResult r = CheckPaper();
   EXPECT_EQ(r.code, 0) << r.out << r.err;
 }
 
@@ -274,7 +177,7 @@ TEST_F(Cli, CheckFailsWhenConditionFails) {
             Margin21(*g.all));
   const std::string path = (dir_ / "gains.yaml").string();
   sltune::io::write_gains(path, g);
-  const RunResult r = Run(std::string("check ") + kPaper + " --gains " + Quote(path));
+  const RunResult r = CheckPaper(path);
   EXPECT_EQ(r.code, 1) << r.out << r.err;
 }
 
@@ -286,11 +189,11 @@ TEST_F(Cli, CheckFailsWhenOneCaseFails) {
   ASSERT_LT(Margin21(g.per_case["case_III"]), 0);
   const std::string path = (dir_ / "gains.yaml").string();
   sltune::io::write_gains(path, g);
-  EXPECT_EQ(Run(std::string("check ") + kPaper + " --gains " + Quote(path)).code, 1);
+  EXPECT_EQ(CheckPaper(path).code, 1);
   // The same file without the failing case passes.
   g.per_case.clear();
   sltune::io::write_gains(path, g);
-  EXPECT_EQ(Run(std::string("check ") + kPaper + " --gains " + Quote(path)).code, 0);
+  EXPECT_EQ(CheckPaper(path).code, 0);
 }
 
 TEST_F(Cli, SimulateUsesGainFile) {
@@ -300,8 +203,7 @@ TEST_F(Cli, SimulateUsesGainFile) {
   const std::string path = (dir_ / "gains.yaml").string();
   sltune::io::write_gains(path, g);
   const fs::path out = dir_ / "out";
-  const RunResult r = Run(std::string("simulate ") + kPaper + " --gains " + Quote(path) +
-                          " --out " + Quote(out.string()));
+  const RunResult r = SimulatePaper(out, " --gains " + Quote(path));
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
   ASSERT_EQ(summary.at("cases").size(), 3u);
@@ -324,12 +226,11 @@ TEST_F(Cli, BadGainFileIsOneLineAndExitCode2) {
       "    alpha2: 0.25\n    alpha_d: -1.0\n    k1_0: 1.0\n    k2_0: 1.5\n";
   const std::string path = Write("gains.yaml", text);
   const fs::path out = dir_ / "out";
-  const RunResult r = Run(std::string("simulate ") + kPaper + " --gains " + Quote(path) +
-                          " --out " + Quote(out.string()));
+  const RunResult r = SimulatePaper(out, " --gains " + Quote(path));
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(OneErrorLine(r.err, path + ":" + LineColOf(text, "-1.0") + ": "));
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_EQ(Run(std::string("check ") + kPaper + " --gains " + Quote(path)).code, 2);
+  EXPECT_EQ(CheckPaper(path).code, 2);
 }
 
 TEST_F(Cli, GainFileWithListMetadataExitCode2) {
@@ -337,7 +238,7 @@ TEST_F(Cli, GainFileWithListMetadataExitCode2) {
       "sl_controller:\n  ros__parameters:\n    k1d: 1.0\n    k2d: 2.0\n    alpha1: 0.5\n"
       "    alpha2: 0.25\n    alpha_d: 1.0\n    k1_0: 1.0\n    k2_0: 1.5\n    sltune: [a, b]\n";
   const std::string path = Write("gains.yaml", text);
-  const RunResult r = Run(std::string("check ") + kPaper + " --gains " + Quote(path));
+  const RunResult r = CheckPaper(path);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_TRUE(OneErrorLine(r.err, path + ":" + LineColOf(text, "[a, b]") + ": "));
 }
@@ -348,3 +249,4 @@ TEST_F(Cli, NoSubcommandExitCode2) {
 }
 
 }  // namespace
+}  // namespace sltune::test

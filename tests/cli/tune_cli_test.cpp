@@ -2,24 +2,21 @@
 // files written (ROS 2 gain file, JSON and Markdown reports), how they fit together with
 // `simulate` and `check`, and byte-identical output for the same seed.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "cli_util.hpp"
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/io/gains_file.hpp"
 #include "sltune/io/problem_file.hpp"
 
+namespace sltune::test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -27,79 +24,20 @@ using Design = sltune::control::Design<double>;
 
 constexpr const char* kTiny = "tests/data/tiny_tune.yaml";  // relative to SLTUNE_SOURCE_DIR
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) out.push_back(line);
-  return out;
-}
-
-std::string Quote(const std::string& s) { return "'" + s + "'"; }
-
-std::set<std::string> FilesIn(const fs::path& dir) {
-  std::set<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
-  return names;
-}
-
 // Every file under `dir` whose name contains ".tmp.".
 std::vector<std::string> TemporaryFiles(const fs::path& dir) {
   std::vector<std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path().string());
+    if (e.path().filename().string().find(".tmp.") != std::string::npos)
+      out.push_back(e.path().string());
   return out;
-}
-
-// stderr is exactly one line "PREFIX...".
-::testing::AssertionResult OneErrorLine(const std::string& err, const std::string& prefix) {
-  if (err.empty() || err.back() != '\n' || err.find('\n') != err.size() - 1)
-    return ::testing::AssertionFailure() << "stderr is not exactly one line: \"" << err << "\"";
-  if (err.rfind(prefix, 0) != 0)
-    return ::testing::AssertionFailure()
-           << "stderr \"" << err << "\" does not start with \"" << prefix << "\"";
-  return ::testing::AssertionSuccess();
 }
 
 size_t Indent(const std::string& line) { return line.find_first_not_of(' '); }
 
-class TuneCli : public ::testing::Test {
+class TuneCli : public CliTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("sltune_tune_cli_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    ASSERT_TRUE(fs::create_directories(dir_));
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs `sltune ARGS` in the source folder; stdout and stderr go to files in dir_.
-  RunResult Run(const std::string& args) const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = "cd " + Quote(SLTUNE_SOURCE_DIR) + " && " + Quote(SLTUNE_CLI) + " " +
-                            args + " >" + Quote(out.string()) + " 2>" + Quote(err.string());
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadFile(out);
-    r.err = ReadFile(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
+  TuneCli() : CliTest("sltune_tune_cli_test_") {}
 
   RunResult Tune(const fs::path& out, const std::string& extra = "") const {
     return Run(std::string("tune ") + kTiny + " --out " + Quote(out.string()) +
@@ -109,8 +47,6 @@ class TuneCli : public ::testing::Test {
   static sltune::tune::TuneProblem Tiny() {
     return sltune::io::load_tune_problem(std::string(SLTUNE_SOURCE_DIR) + "/" + kTiny);
   }
-
-  fs::path dir_;
 };
 
 TEST_F(TuneCli, TuneWritesGainsAndReports) {
@@ -118,7 +54,8 @@ TEST_F(TuneCli, TuneWritesGainsAndReports) {
   const RunResult r = Tune(out);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   const std::set<std::string> files = FilesIn(out);
-  for (const char* f : {"gains.yaml", "report.json", "report.md"}) EXPECT_EQ(files.count(f), 1u) << f;
+  for (const char* f : {"gains.yaml", "report.json", "report.md"})
+    EXPECT_EQ(files.count(f), 1u) << f;
   EXPECT_TRUE(TemporaryFiles(dir_).empty());
 
   // A ROS 2 parameter file: one top-level node whose only key is ros__parameters.
@@ -165,7 +102,8 @@ TEST_F(TuneCli, TuneWritesGainsAndReports) {
   EXPECT_TRUE(std::isfinite(res.at("objective").get<double>()));
   EXPECT_EQ(rep.at("optimizer").at("max_evals").get<int>(), 20);
   EXPECT_LE(rep.at("evaluations").get<int>(), 21);
-  EXPECT_EQ(res.at("case_mode_cost").size(), tiny.sim.cases.size() * tiny.eval.objective.modes.size());
+  EXPECT_EQ(res.at("case_mode_cost").size(),
+            tiny.sim.cases.size() * tiny.eval.objective.modes.size());
   EXPECT_EQ(ReadFile(out / "report.md").rfind("# ", 0), 0u);
 
   // The gain file works with simulate and check.
@@ -174,12 +112,14 @@ TEST_F(TuneCli, TuneWritesGainsAndReports) {
                           Quote((out / "gains.yaml").string()) + " --out " + Quote(sim.string()));
   ASSERT_EQ(s.code, 0) << s.err;
   const std::set<std::string> sim_files = FilesIn(sim);
-  for (const char* f : {"wave.csv", "hold.csv", "summary.json"}) EXPECT_EQ(sim_files.count(f), 1u) << f;
+  for (const char* f : {"wave.csv", "hold.csv", "summary.json"})
+    EXPECT_EQ(sim_files.count(f), 1u) << f;
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(sim / "summary.json"));
   for (const auto& c : summary.at("cases"))
     for (int k = 0; k < Design::kSize; ++k)
       EXPECT_EQ(c.at("gains").at(std::string(Design::kNames[k])).get<double>(), (*g.all)[k]);
-  const RunResult c = Run(std::string("check ") + kTiny + " --gains " + Quote((out / "gains.yaml").string()));
+  const RunResult c =
+      Run(std::string("check ") + kTiny + " --gains " + Quote((out / "gains.yaml").string()));
   EXPECT_EQ(c.code, 0) << c.out << c.err;
 }
 
@@ -196,9 +136,9 @@ TEST_F(TuneCli, CompareTunedWithProblemGains) {
   const fs::path out = dir_ / "tuned";
   ASSERT_EQ(Tune(out).code, 0);
   const fs::path cmp = dir_ / "cmp";
-  const RunResult r = Run(std::string("compare ") + kTiny + " --gains " +
-                          Quote((out / "gains.yaml").string()) + " --paper --threads 2 --out " +
-                          Quote(cmp.string()));
+  const RunResult r =
+      Run(std::string("compare ") + kTiny + " --gains " + Quote((out / "gains.yaml").string()) +
+          " --paper --threads 2 --out " + Quote(cmp.string()));
   ASSERT_EQ(r.code, 0) << r.err;
   const std::set<std::string> files = FilesIn(cmp);
   for (const char* f : {"compare.md", "compare.json"}) EXPECT_EQ(files.count(f), 1u) << f;
@@ -244,3 +184,4 @@ TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {
 }
 
 }  // namespace
+}  // namespace sltune::test

@@ -1,20 +1,18 @@
 #include "sltune/io/gains_file.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "../test_util.hpp"
 #include "sltune/error.hpp"
 #include "sltune/io/problem_file.hpp"
 
+namespace sltune::test {
 namespace {
 
 using Design = sltune::control::Design<double>;
@@ -65,117 +63,30 @@ sl_controller:
       objective: "ise"
 )";
 
-struct Pos {
-  int line = 0;
-  int col = 0;
-};
-
-// 1-based line and column of character `skip` of the first match of `marker`.
-Pos PositionOf(const std::string& text, const std::string& marker, size_t skip = 0) {
-  size_t at = text.find(marker);
-  if (at == std::string::npos) {
-    ADD_FAILURE() << "marker '" << marker << "' is not in the text";
-    return {};
-  }
-  at += skip;
-  Pos p;
-  p.line = 1;
-  size_t line_start = 0;
-  for (size_t i = 0; i < at; ++i) {
-    if (text[i] == '\n') {
-      ++p.line;
-      line_start = i + 1;
-    }
-  }
-  p.col = static_cast<int>(at - line_start) + 1;
-  return p;
-}
-
-// `text` with its only occurrence of `from` replaced by `to`.
-std::string Replace(const std::string& text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
-    ADD_FAILURE() << "'" << from << "' does not occur exactly once in the text";
-    return text;
-  }
-  std::string out = text;
-  out.replace(at, from.size(), to);
-  return out;
-}
-
-std::uint64_t Bits(double x) {
-  std::uint64_t b = 0;
-  std::memcpy(&b, &x, sizeof b);
-  return b;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-Design MakeDesign(std::initializer_list<double> values) {
-  Design d;
-  int i = 0;
-  for (double v : values) d[i++] = v;
-  EXPECT_EQ(i, Design::kSize);
-  return d;
-}
-
 void ExpectSameBits(const Design& got, const Design& want) {
   for (int i = 0; i < Design::kSize; ++i)
     EXPECT_EQ(Bits(got[i]), Bits(want[i]))
         << Design::kNames[i] << ": got " << got[i] << ", want " << want[i];
 }
 
-class GainsFile : public ::testing::Test {
+class GainsFile : public TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() /
-           ("sltune_gains_test_" + std::to_string(::getpid()) + "_" + info->name());
-    std::filesystem::remove_all(dir_);
-    ASSERT_TRUE(std::filesystem::create_directories(dir_));
-    problem_ = sltune::io::load_problem_text(kProblem, "problem.yaml");
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
+  GainsFile() : TempDirTest("sltune_gains_test_") {}
 
-  std::string Write(const std::string& name, const std::string& text) const {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
+  void SetUp() override {
+    TempDirTest::SetUp();
+    if (HasFatalFailure()) return;
+    problem_ = sltune::io::load_problem_text(kProblem, "problem.yaml");
   }
 
   // Loading `text` as a gain file throws ConfigError "PATH:LINE:COL: ..." naming `phrases`.
   ::testing::AssertionResult FailsAt(const std::string& text, Pos where,
                                      const std::vector<std::string>& phrases) const {
     const std::string path = Write("bad_gains.yaml", text);
-    try {
-      sltune::io::load_gains(path, problem_);
-    } catch (const sltune::ConfigError& e) {
-      const std::string what = e.what();
-      const std::string prefix =
-          path + ":" + std::to_string(where.line) + ":" + std::to_string(where.col) + ": ";
-      if (what.rfind(prefix, 0) != 0)
-        return ::testing::AssertionFailure()
-               << "message \"" << what << "\" does not start with \"" << prefix << "\"";
-      for (const std::string& phrase : phrases)
-        if (what.find(phrase) == std::string::npos)
-          return ::testing::AssertionFailure()
-                 << "message \"" << what << "\" does not contain \"" << phrase << "\"";
-      if (what.find('\n') != std::string::npos)
-        return ::testing::AssertionFailure() << "message \"" << what << "\" is not one line";
-      return ::testing::AssertionSuccess();
-    } catch (const std::exception& e) {
-      return ::testing::AssertionFailure()
-             << "threw something other than ConfigError: " << e.what();
-    }
-    return ::testing::AssertionFailure() << "the gain file loaded without error";
+    return ThrowsConfigErrorAt([&] { sltune::io::load_gains(path, problem_); }, path, where,
+                               phrases);
   }
 
-  std::filesystem::path dir_;
   sltune::sim::Problem problem_;
 };
 
@@ -442,3 +353,4 @@ TEST_F(GainsFile, YamlSyntaxError) {
 }
 
 }  // namespace
+}  // namespace sltune::test

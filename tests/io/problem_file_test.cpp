@@ -8,10 +8,12 @@
 #include <variant>
 #include <vector>
 
+#include "../test_util.hpp"
 #include "sltune/error.hpp"
 #include "sltune/model/ppr_robot.hpp"
 #include "sltune/model/two_link_arm.hpp"
 
+namespace sltune::test {
 namespace {
 
 // A valid PPR problem with two cases; every test below changes one thing in it.
@@ -72,72 +74,11 @@ cases:
     gains: {k1d: 1, k2d: 2, alpha1: 1, alpha2: 0.5, alpha_d: 1, k1_0: 1, k2_0: 1}
 )";
 
-struct Pos {
-  int line = 0;
-  int col = 0;
-};
-
-// 1-based line and column of character `skip` of the `occurrence`-th (1-based) match of `marker`.
-Pos PositionOf(const std::string& text, const std::string& marker, size_t skip = 0,
-               int occurrence = 1) {
-  size_t at = std::string::npos;
-  for (int i = 0; i < occurrence; ++i) {
-    at = text.find(marker, at == std::string::npos ? 0 : at + 1);
-    if (at == std::string::npos) {
-      ADD_FAILURE() << "marker '" << marker << "' (occurrence " << occurrence
-                    << ") is not in the text";
-      return {};
-    }
-  }
-  at += skip;
-  Pos p;
-  p.line = 1;
-  size_t line_start = 0;
-  for (size_t i = 0; i < at; ++i) {
-    if (text[i] == '\n') {
-      ++p.line;
-      line_start = i + 1;
-    }
-  }
-  p.col = static_cast<int>(at - line_start) + 1;
-  return p;
-}
-
-// `text` with its only occurrence of `from` replaced by `to`.
-std::string Replace(const std::string& text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
-    ADD_FAILURE() << "'" << from << "' does not occur exactly once in the text";
-    return text;
-  }
-  std::string out = text;
-  out.replace(at, from.size(), to);
-  return out;
-}
-
-// Loading `text` throws ConfigError "bad.yaml:LINE:COL: ..." at `where`, naming `phrase`.
+// Loading `text` throws ConfigError "bad.yaml:LINE:COL: ..." at `where`, naming every phrase.
 ::testing::AssertionResult FailsAt(const std::string& text, Pos where,
                                    const std::vector<std::string>& phrases) {
-  try {
-    sltune::io::load_problem_text(text, "bad.yaml");
-  } catch (const sltune::ConfigError& e) {
-    const std::string what = e.what();
-    const std::string prefix =
-        "bad.yaml:" + std::to_string(where.line) + ":" + std::to_string(where.col) + ": ";
-    if (what.rfind(prefix, 0) != 0)
-      return ::testing::AssertionFailure()
-             << "message \"" << what << "\" does not start with \"" << prefix << "\"";
-    for (const std::string& phrase : phrases)
-      if (what.find(phrase) == std::string::npos)
-        return ::testing::AssertionFailure()
-               << "message \"" << what << "\" does not contain \"" << phrase << "\"";
-    if (what.find('\n') != std::string::npos)
-      return ::testing::AssertionFailure() << "message \"" << what << "\" is not one line";
-    return ::testing::AssertionSuccess();
-  } catch (const std::exception& e) {
-    return ::testing::AssertionFailure() << "threw something other than ConfigError: " << e.what();
-  }
-  return ::testing::AssertionFailure() << "the text loaded without error";
+  return ThrowsConfigErrorAt([&] { sltune::io::load_problem_text(text, "bad.yaml"); }, "bad.yaml",
+                             where, phrases);
 }
 
 void ExpectReference(const sltune::sim::CoordReference& ref, double t, double r, double rd,
@@ -589,3 +530,4 @@ TEST(ProblemFileError, SelectUnknownCase) {
 }
 
 }  // namespace
+}  // namespace sltune::test

@@ -8,11 +8,13 @@
 #include <variant>
 #include <vector>
 
+#include "../test_util.hpp"
 #include "sltune/error.hpp"
 #include "sltune/eval/sampling.hpp"
 #include "sltune/io/problem_file.hpp"
 #include "sltune/model/ppr_robot.hpp"
 
+namespace sltune::test {
 namespace {
 
 // A valid tiny tuning problem; every test below changes one thing in it.
@@ -67,72 +69,11 @@ optimizer:
   seed: 1
 )";
 
-struct Pos {
-  int line = 0;
-  int col = 0;
-};
-
-// 1-based line and column of character `skip` of the `occurrence`-th (1-based) match of `marker`.
-Pos PositionOf(const std::string& text, const std::string& marker, size_t skip = 0,
-               int occurrence = 1) {
-  size_t at = std::string::npos;
-  for (int i = 0; i < occurrence; ++i) {
-    at = text.find(marker, at == std::string::npos ? 0 : at + 1);
-    if (at == std::string::npos) {
-      ADD_FAILURE() << "marker '" << marker << "' (occurrence " << occurrence
-                    << ") is not in the text";
-      return {};
-    }
-  }
-  at += skip;
-  Pos p;
-  p.line = 1;
-  size_t line_start = 0;
-  for (size_t i = 0; i < at; ++i) {
-    if (text[i] == '\n') {
-      ++p.line;
-      line_start = i + 1;
-    }
-  }
-  p.col = static_cast<int>(at - line_start) + 1;
-  return p;
-}
-
-// `text` with its only occurrence of `from` replaced by `to`.
-std::string Replace(const std::string& text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
-    ADD_FAILURE() << "'" << from << "' does not occur exactly once in the text";
-    return text;
-  }
-  std::string out = text;
-  out.replace(at, from.size(), to);
-  return out;
-}
-
 // Loading `text` throws ConfigError "bad.yaml:LINE:COL: ..." at `where`, naming every phrase.
 ::testing::AssertionResult FailsAt(const std::string& text, Pos where,
                                    const std::vector<std::string>& phrases) {
-  try {
-    sltune::io::load_tune_problem_text(text, "bad.yaml");
-  } catch (const sltune::ConfigError& e) {
-    const std::string what = e.what();
-    const std::string prefix =
-        "bad.yaml:" + std::to_string(where.line) + ":" + std::to_string(where.col) + ": ";
-    if (what.rfind(prefix, 0) != 0)
-      return ::testing::AssertionFailure()
-             << "message \"" << what << "\" does not start with \"" << prefix << "\"";
-    for (const std::string& phrase : phrases)
-      if (what.find(phrase) == std::string::npos)
-        return ::testing::AssertionFailure()
-               << "message \"" << what << "\" does not contain \"" << phrase << "\"";
-    if (what.find('\n') != std::string::npos)
-      return ::testing::AssertionFailure() << "message \"" << what << "\" is not one line";
-    return ::testing::AssertionSuccess();
-  } catch (const std::exception& e) {
-    return ::testing::AssertionFailure() << "threw something other than ConfigError: " << e.what();
-  }
-  return ::testing::AssertionFailure() << "the text loaded without error";
+  return ThrowsConfigErrorAt([&] { sltune::io::load_tune_problem_text(text, "bad.yaml"); },
+                             "bad.yaml", where, phrases);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -214,7 +155,8 @@ TEST(TuneFile, PprRobustLoads) {
   // Training: the true plant, then every sample set (2^5 plants for corners).
   size_t training = u.include.size();
   for (const auto& set : u.training)
-    training += set.method == sltune::eval::Sampling::kCorners ? 32u : static_cast<size_t>(set.count);
+    training +=
+        set.method == sltune::eval::Sampling::kCorners ? 32u : static_cast<size_t>(set.count);
   EXPECT_EQ(sltune::eval::training_plants(p.sim, u).size(), training);
   EXPECT_EQ(sltune::eval::training_plants(p.sim, u).front().label, "true");
   EXPECT_TRUE(p.eval.objective.normalise_by_reference);
@@ -249,7 +191,8 @@ TEST(TuneFile, ZeroCount) {
 TEST(TuneFile, RelativeRangeOfOneOrMore) {
   for (const char* v : {"1", "1.5"}) {
     SCOPED_TRACE(v);
-    const std::string t = Replace(kBase, "m1: {relative: 0.2}", std::string("m1: {relative: ") + v + "}");
+    const std::string t =
+        Replace(kBase, "m1: {relative: 0.2}", std::string("m1: {relative: ") + v + "}");
     EXPECT_TRUE(FailsAt(t, PositionOf(t, "m1: {relative: ", 15), {"relative range below 1"}));
   }
 }
@@ -274,8 +217,9 @@ TEST(TuneFile, IncludeBogus) {
 
 TEST(TuneFile, UnknownAggregation) {
   const std::string t = Replace(kBase, "aggregate: mean", "aggregate: median");
-  EXPECT_TRUE(FailsAt(t, PositionOf(t, "median"),
-                      {"unknown aggregation 'median'", "mean", "worst", "cvar:BETA", "mean_std:KAPPA"}));
+  EXPECT_TRUE(
+      FailsAt(t, PositionOf(t, "median"),
+              {"unknown aggregation 'median'", "mean", "worst", "cvar:BETA", "mean_std:KAPPA"}));
 }
 
 TEST(TuneFile, CvarBetaOutOfRange) {
@@ -284,12 +228,14 @@ TEST(TuneFile, CvarBetaOutOfRange) {
 }
 
 TEST(TuneFile, DuplicateMode) {
-  const std::string t = Replace(kBase, "modes: [continuous, sampled]", "modes: [continuous, continuous]");
+  const std::string t =
+      Replace(kBase, "modes: [continuous, sampled]", "modes: [continuous, continuous]");
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "continuous", 0, 2), {"listed twice"}));
 }
 
 TEST(TuneFile, UnknownMode) {
-  const std::string t = Replace(kBase, "modes: [continuous, sampled]", "modes: [continuous, hybrid]");
+  const std::string t =
+      Replace(kBase, "modes: [continuous, sampled]", "modes: [continuous, hybrid]");
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "hybrid"), {"'hybrid'", "continuous", "sampled"}));
 }
 
@@ -308,7 +254,8 @@ TEST(TuneFile, CeresWithCvar) {
 }
 
 TEST(TuneFile, UnknownOptimiserStage) {
-  const std::string t = Replace(kBase, "stages: [nlopt:LN_COBYLA]", "stages: [nlopt:LN_COBYLA, nlopt:XX_FOO]");
+  const std::string t =
+      Replace(kBase, "stages: [nlopt:LN_COBYLA]", "stages: [nlopt:LN_COBYLA, nlopt:XX_FOO]");
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "nlopt:XX_FOO"),
                       {"unknown optimiser 'nlopt:XX_FOO'", "ceres", "nlopt:LN_COBYLA"}));
 }
@@ -349,7 +296,9 @@ TEST(TuneFile, Condition21MarginNoDesignReaches) {
 
 TEST(TuneFile, StartOutsideBounds) {
   const std::string t = Replace(kBase, "start: {k1d: 1,", "start: {k1d: 100,");
-  EXPECT_TRUE(FailsAt(t, PositionOf(t, "start: {", 7), {"start point is outside the design bounds"}));
+  EXPECT_TRUE(
+      FailsAt(t, PositionOf(t, "start: {", 7), {"start point is outside the design bounds"}));
 }
 
 }  // namespace
+}  // namespace sltune::test
