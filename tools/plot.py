@@ -1058,6 +1058,7 @@ def gains_section(sim_sets, report):
               table(["parameter"] + [c[0] for c in cols], rows)]
     results = (report or {}).get("results", [])
     if results:
+        tol = num(report.get("constraint_tolerance")) if report.get("constraint_tolerance") is not None else 0.0
         rows = [["objective"] + [fmt(num(r.get("objective"))) for r in results],
                 ["diverged training rollouts"] + [fmt(r.get("training_diverged")) for r in results]]
         keys = []
@@ -1070,10 +1071,10 @@ def gains_section(sim_sets, report):
             for r in results:
                 v = r.get("constraints", {}).get(k)
                 cells.append("–" if v is None else "%s %s" % (fmt(num(v)),
-                                                              "(met)" if num(v) <= 0 else "(VIOLATED)"))
+                                                              "(met)" if num(v) <= tol else "(VIOLATED)"))
             rows.append([k] + cells)
         names = [result_name(r, i, len(results)) for i, r in enumerate(results)]
-        blocks += [h(3, "Objective and constraints (a constraint is met when its value is ≤ 0)"),
+        blocks += [h(3, "Objective and constraints (a constraint is met when its value is ≤ 0, to the tuner's tolerance)"),
                    table(["quantity"] + names, rows)]
     return blocks
 

@@ -102,6 +102,7 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
   j["seconds"] = r.seconds;
   j["interrupted"] = r.interrupted;
   j["feasible"] = r.feasible();
+  j["constraint_tolerance"] = tune::kFeasibilityTolerance;
   j["terminations"] = r.terminations;
   ordered_json results = ordered_json::array();
   for (size_t i = 0; i < r.designs.size(); ++i) {

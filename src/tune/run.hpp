@@ -10,7 +10,7 @@
 
 namespace sltune::tune::detail {
 
-constexpr double kFeasTol = 1e-6;
+constexpr double kFeasTol = kFeasibilityTolerance;
 
 class Run {
  public:

@@ -14,6 +14,9 @@
 
 namespace sltune::tune {
 
+/// A constraint g(x) <= kFeasibilityTolerance counts as met.
+inline constexpr double kFeasibilityTolerance = 1e-6;
+
 /// How to optimise. A run is a pipeline of stages ("nlopt:GN_ISRES", "nlopt:LN_COBYLA",
 /// "ceres"), each starting from the best point so far.
 struct TuneOptions {
