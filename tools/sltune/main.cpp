@@ -1,5 +1,5 @@
 // The sltune command line: parse arguments, call the library, map errors to exit codes
-// (0 success, 1 a check failed, 2 bad input).
+// (0 success, 1 a check failed, 2 bad input, 130 a tune stopped by Ctrl-C).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,8 +9,6 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
-#include <optional>
 
 #include "sltune/sltune.hpp"
 
@@ -23,6 +21,12 @@ constexpr int kBadInput = 2;
 struct Common {
   std::string problem, gains;
 };
+
+void make_dir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw ConfigError(dir, "cannot create output folder: " + ec.message());
+}
 
 sim::Problem load_with_gains(const Common& c) {
   sim::Problem p = io::load_problem(c.problem);
@@ -47,9 +51,7 @@ int run_simulate(const Common& c, const std::vector<std::string>& case_names,
     csvs.push_back(io::trace_csv(columns, trace));
   }
 
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (ec) throw ConfigError(out_dir, "cannot create output folder: " + ec.message());
+  make_dir(out_dir);
   for (size_t i = 0; i < runs.size(); ++i)
     io::write_file_atomic(out_dir + "/" + runs[i].scenario->name + ".csv", csvs[i]);
   io::write_file_atomic(out_dir + "/summary.json", io::summary_json(p, runs));
@@ -75,12 +77,6 @@ int run_simulate(const Common& c, const std::vector<std::string>& case_names,
 std::atomic<bool> g_stop{false};
 
 void on_sigint(int) { g_stop = true; }
-
-void make_dir(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw ConfigError(dir, "cannot create output folder: " + ec.message());
-}
 
 struct TuneArgs {
   std::vector<std::string> optimizers;
