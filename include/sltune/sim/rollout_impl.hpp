@@ -129,7 +129,8 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
     using Z = Vec<T, S>;
     Z z;
     z << q, qd, k1, k2, dhat;
-    auto f = [&](double t, const Z& x, V* u_out = nullptr) {
+    // The closed loop; at a sample, also returns u and r (the first RK4 stage is the sample).
+    auto f = [&](double t, const Z& x, V* u_out = nullptr, Vd* r_out = nullptr) {
       const V qx = x.template segment<N>(0), qdx = x.template segment<N>(N);
       const T k1x = x(2 * N), k2x = x(2 * N + 1);
       const V dhx = x.template segment<N>(2 * N + 2);
@@ -140,6 +141,7 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
       const V qdd = model::acceleration(truth, qx, qdx, u, sc.disturbance.at<N>(t));
       const auto rates = control::learning_rates<T, N>(d, e1, e2, rddx.template cast<T>() - qdd);
       if (u_out != nullptr) *u_out = u;
+      if (r_out != nullptr) *r_out = rx;
       Z dz;
       dz << qdx, qdd, rates.k1dot, rates.k2dot, rates.dhatdot;
       return dz;
@@ -147,8 +149,7 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
     for (int k = 0;; ++k) {
       const double t = k * h;
       V u;
-      const Z s1 = f(t, z, &u);
-      detail::reference_at<N>(sc, t, r, rd, rdd);
+      const Z s1 = f(t, z, &u, &r);
       const V qk = z.template segment<N>(0);
       observe(k, t, qk, z.template segment<N>(N), r, r.template cast<T>() - qk, u, z(2 * N),
               z(2 * N + 1), z.template segment<N>(2 * N + 2),
