@@ -42,7 +42,8 @@ const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
   if (progress_) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    progress_({stage_name, *evals_total_, budget_, best_value, best_feasible, elapsed});
+    progress_({stage_name, *evals_total_, budget_, best_value, best_feasible, best_violation,
+               elapsed});
   }
   return cached_;
 }
@@ -171,6 +172,7 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
     detail::Run run(ev, space, options, progress, stop, &evals, budget, t0);
     run.condition21_margin = problem.eval.constraints.condition21_margin;
     std::vector<double> x = space.to_x(space.start);
+    run.stage_name = "start";
     run.evaluate(x.data(), false);
     for (size_t s = 0; s < options.stages.size() && !run.stopped(); ++s) {
       const std::string& stage = options.stages[s];

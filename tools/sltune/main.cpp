@@ -104,9 +104,10 @@ int run_tune(const Common& c, const TuneArgs& a) {
     if (!tty || now - last < std::chrono::milliseconds(100)) return;
     last = now;
     const double eta = p.evals > 0 ? p.elapsed / p.evals * (p.max_evals - p.evals) : 0;
-    std::fprintf(stderr, "\r%-16s eval %5d/%-5d best %-11.5g %-10s %6.1f s  ETA <= %5.0f s ",
-                 p.stage.c_str(), p.evals, p.max_evals, p.best, p.feasible ? "feasible" : "infeasible",
-                 p.elapsed, eta);
+    char state[32];
+    std::snprintf(state, sizeof state, p.feasible ? "feasible" : "infeasible by %.3g", p.violation);
+    std::fprintf(stderr, "\r%-16s eval %5d/%-5d best %-11.5g %-22s %6.1f s  ETA <= %5.0f s ",
+                 p.stage.c_str(), p.evals, p.max_evals, p.best, state, p.elapsed, eta);
   };
   std::signal(SIGINT, on_sigint);
   const tune::TuneResult r = tune::tune(tp, o, progress, &g_stop);

@@ -47,8 +47,10 @@ struct Progress {
   std::string stage;
   int evals = 0;       ///< evaluations so far in the run
   int max_evals = 0;   ///< budget of the whole run
-  double best = 0;     ///< best feasible objective so far (or best infeasible when none)
+  double best = 0;     ///< objective of the best point so far: the best feasible one, or
+                       ///< while none is feasible the least infeasible one
   bool feasible = false;
+  double violation = 0;  ///< largest constraint value at that point
   double elapsed = 0;  ///< s
 };
 
