@@ -41,8 +41,9 @@ RunMetrics measure(const sim::Problem& p, const sim::Scenario& sc, const control
   if (!sc.disturbance.pulses.empty() && !r.diverged) {
     const sim::Pulse& pulse = sc.disturbance.pulses.front();
     const int i = pulse.coord;
-    // The error level just before the pulse: from the settling time (or the last 5 s) to t0.
-    const double from = std::max(0.0, std::min(p.settings.settling_time, pulse.t0 - 5.0));
+    // The error level just before the (first) pulse: over the last 5 s before it, and not before
+    // the settling time.
+    const double from = std::clamp(std::max(p.settings.settling_time, pulse.t0 - 5.0), 0.0, pulse.t0);
     double before = 0, last_out = -1;
     for (int k = 0; k < trace.used; ++k) {
       const double t = trace.rows(k, 0);

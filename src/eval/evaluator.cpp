@@ -54,6 +54,11 @@ Evaluator::Evaluator(const sim::Problem& problem, const EvalSpec& spec,
   if (cases_.empty())
     for (size_t c = 0; c < problem.cases.size(); ++c) cases_.push_back(static_cast<int>(c));
   SLTUNE_DEMAND(!plants_.empty() && !spec_.objective.modes.empty());
+  // Case weights of this evaluator's cases; all zero (e.g. tuning one case of weight 0) means
+  // equal weights.
+  double wsum = 0;
+  for (int c : cases_) wsum += spec_.objective.case_weight.empty() ? 1.0 : spec_.objective.case_weight[c];
+  if (!(wsum > 0)) spec_.objective.case_weight.clear();
   scored_ = static_cast<int>(std::count_if(plants_.begin(), plants_.end(),
                                            [](const PlantSample& p) { return p.scored; }));
   SLTUNE_DEMAND(scored_ > 0);
@@ -136,7 +141,6 @@ void Evaluator::job_residuals(int j, const control::Design<T>& d, T* r) const {
   const int n = problem_.dof(), K = problem_.settings.steps, per = residuals_per_job();
   sim::SimSettings set = problem_.settings;
   set.mode = modes[m];
-  std::fill(r, r + per, T(0.0));
   const sim::RolloutResult<T> res = std::visit(
       [&](const auto& truth) {
         const auto& nominal = std::get<std::decay_t<decltype(truth)>>(problem_.nominal);
@@ -292,7 +296,9 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
   add("condition21", g21);
   if (con.condition21_along_run) {
     Jet g(-INFINITY);
-    for (const Slot& s : slots) g = std::max(g, (con.condition21_margin - s.margin_min) / mscale);
+    for (int j = 0; j < n; ++j)
+      if (plants_[j % np].scored)
+        g = std::max(g, (con.condition21_margin - slots[j].margin_min) / mscale);
     add("condition21_along_run", g);
   }
   const auto names = problem_.coordinates();

@@ -386,7 +386,8 @@ void read_tuning(const YamlNode& root, tune::TuneProblem& tp) {
       if (v.has("fixed")) {
         v.expect_map({"fixed"});
         ps.fixed = true;
-        ps.value = v.at("fixed", "").number();
+        const YamlNode fv = v.at("fixed", "");
+        ps.value = name.rfind("alpha", 0) == 0 ? fv.non_negative() : fv.positive();
         space.start[k] = ps.value;
         continue;
       }
@@ -457,22 +458,21 @@ void read_tuning(const YamlNode& root, tune::TuneProblem& tp) {
   }
 }
 
-}  // namespace
-
-tune::TuneProblem load_tune_problem(const std::string& path) {
-  const YamlNode root = load_yaml_file(path);
+tune::TuneProblem read_tune_problem(const YamlNode& root) {
   tune::TuneProblem tp;
   tp.sim = read_problem(root);
   read_tuning(root, tp);
   return tp;
 }
 
+}  // namespace
+
+tune::TuneProblem load_tune_problem(const std::string& path) {
+  return read_tune_problem(load_yaml_file(path));
+}
+
 tune::TuneProblem load_tune_problem_text(const std::string& text, const std::string& name) {
-  const YamlNode root = load_yaml_text(text, name);
-  tune::TuneProblem tp;
-  tp.sim = read_problem(root);
-  read_tuning(root, tp);
-  return tp;
+  return read_tune_problem(load_yaml_text(text, name));
 }
 
 sim::Problem load_problem(const std::string& path) { return load_tune_problem(path).sim; }

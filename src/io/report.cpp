@@ -138,7 +138,8 @@ std::string condition21_slice_csv(const tune::TuneProblem& problem, const D& at,
   auto range = [&](int k) {
     const auto& p = sp.p[k];
     const double v = at[k];
-    return p.fixed ? std::pair{v / 10, v * 10} : std::pair{p.lo > 0 ? p.lo : v / 10, p.hi};
+    if (p.fixed) return v > 0 ? std::pair{v / 10, v * 10} : std::pair{1e-3, 1.0};
+    return std::pair{p.lo > 0 ? p.lo : p.hi * 1e-3, p.hi};
   };
   const auto [alo, ahi] = range(4);
   const auto [klo, khi] = range(0);

@@ -208,6 +208,7 @@ YamlNode load_yaml_text(const std::string& text, const std::string& name) {
   try {
     return YamlNode(YAML::Load(text), file, "");
   } catch (const YAML::Exception& e) {
+    if (e.mark.is_null()) throw ConfigError(name, "YAML syntax error: " + e.msg);
     throw ConfigError(name, e.mark.line + 1, e.mark.column + 1, "YAML syntax error: " + e.msg);
   }
 }

@@ -83,6 +83,10 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
   if (max_evals < 1) bad("max_evals", "expected a positive number of evaluations");
   if (multistart < 1) bad("multistart", "expected at least 1 start");
   if (!(time_limit >= 0)) bad("time_limit", "expected a time >= 0 s");
+  if (std::all_of(space.p.begin(), space.p.end(),
+                  [](const ParamSpace& p) { return !p.fixed && p.lo == 0 && p.hi == 0; }))
+    bad("design", "no design space: the problem needs a 'design' section with bounds {min, max} "
+                  "or {fixed: value} for k1d, k2d, alpha1, alpha2, alpha_d, k1_0, k2_0");
   if (space.free().empty()) bad("design", "every design parameter is fixed: nothing to tune");
   for (int k : space.free()) {
     const auto& p = space.p[k];

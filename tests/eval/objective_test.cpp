@@ -233,6 +233,18 @@ TEST(RolloutCost, DivergedCostsMoreThanAnyConvergedRunBelowThePenalty) {
   }
 }
 
+// A converged run whose normalised cost would exceed the penalty is capped at it, so no diverged
+// run is ever cheaper than a converged one.
+TEST(RolloutCost, ConvergedCostIsCappedBelowEveryDivergedCost) {
+  const auto o = TwoCoordObjective();
+  const double T = 6.0, scale = 0.3;
+  for (double target : {10.0, 50.0, 1e6}) {
+    const double c = sltune::eval::rollout_cost(Converged(target * scale, 0.0, 0.0, 0.0), o, scale, T);
+    EXPECT_EQ(c, o.divergence_penalty);
+    EXPECT_GT(sltune::eval::rollout_cost(Diverged(0.999 * T), o, scale, T), c);
+  }
+}
+
 TEST(RolloutCost, JetCostCarriesTheDerivativeOfConvergedRuns) {
   const auto o = TwoCoordObjective();
   sltune::sim::RolloutResult<Jet> r;

@@ -480,6 +480,10 @@ TEST(TuneOptions, BoundsThatExcludeCondition21AreRejected) {
   EXPECT_TRUE(Rejects(Options(), Tiny().space, spec, "condition (21)"));
 }
 
+TEST(TuneOptions, MissingDesignSectionIsRejected) {
+  EXPECT_TRUE(Rejects(Options(), DesignSpace{}, Tiny().eval, "'design' section"));
+}
+
 TEST(TuneOptions, ZeroEvaluationsAreRejected) {
   TuneOptions o = Options();
   o.max_evals = 0;

@@ -271,5 +271,8 @@ int main(int argc, char** argv) {
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sltune: error: %s\n", e.what());
+    return kBadInput;
   }
 }

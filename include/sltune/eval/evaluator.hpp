@@ -69,11 +69,12 @@ class Evaluator {
   /// A design per case of the problem (indexed like problem.cases); values only.
   Evaluation evaluate_per_case(const std::vector<control::Design<double>>& designs) const;
 
-  /// Least-squares form of `evaluate` for a `mean` aggregation: residuals r with
-  /// 1/2 sum r^2 = objective (per sample and coordinate the trapezoid-weighted error and effort,
-  /// then a hinge max(0, peak|u|/limit - 1) per coordinate as a soft limit). A diverged
-  /// rollout contributes only its penalty. With `jacobian` (num_residuals() x 7, row-major),
-  /// exact derivatives with respect to the design by ceres::Jet.
+  /// Least-squares form of `evaluate` for a `mean` aggregation: per sample and coordinate the
+  /// trapezoid-weighted error and effort, so that 1/2 sum r^2 = objective while every rollout
+  /// converges, no peak limit is exceeded and no converged cost reaches the penalty cap. On top
+  /// of that: a hinge max(0, peak|u|/limit - 1) per limited coordinate (a soft limit), and a
+  /// diverged rollout, scored or stability-only, contributes its penalty as one flat residual.
+  /// With `jacobian` (num_residuals() x 7, row-major), exact derivatives by ceres::Jet.
   void residuals(const control::Design<double>& design, double* r, double* jacobian) const;
   int num_residuals() const;
 
@@ -83,7 +84,6 @@ class Evaluator {
 
   const std::vector<PlantSample>& plants() const { return plants_; }
   const std::vector<int>& cases() const { return cases_; }
-  const std::vector<sim::Mode>& modes() const { return spec_.objective.modes; }
   int jobs() const;
   int threads() const { return threads_; }
   /// Peak-|u| limit of job `job` (as in Evaluation::jobs) on coordinate i; 0 = none.

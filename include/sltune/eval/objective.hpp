@@ -48,9 +48,9 @@ struct Objective {
 double case_scale(const sim::Problem& problem, const sim::Scenario& scenario,
                   const std::vector<double>& error_weight);
 
-/// Cost of one rollout: (sum w_i ISE_i + sum rho_i int u_i^2) / scale, or for a diverged run
-/// penalty * (2 - t_fail / T): finite, larger than any converged cost, and larger the earlier
-/// the run failed.
+/// Cost of one rollout: (sum w_i ISE_i + sum rho_i int u_i^2) / scale, capped at the penalty, or
+/// for a diverged run penalty * (2 - t_fail / T): finite, above every converged cost, and larger
+/// the earlier the run failed.
 template <typename T>
 T rollout_cost(const sim::RolloutResult<T>& r, const Objective& obj, double scale,
                double horizon) {
@@ -58,7 +58,8 @@ T rollout_cost(const sim::RolloutResult<T>& r, const Objective& obj, double scal
   T c(0);
   for (size_t i = 0; i < obj.error_weight.size(); ++i)
     c += obj.error_weight[i] * r.whole.ise(i) + obj.effort_weight[i] * r.effort(i);
-  return c / scale;
+  c /= scale;
+  return value_of(c) < obj.divergence_penalty ? c : T(obj.divergence_penalty);
 }
 
 /// Aggregates `v` (one value per plant of a set) in a fixed order: the same inputs give the

@@ -74,7 +74,6 @@ struct Trace {
   int used = 0;
 
   Trace(int n, int capacity) : dof(n), rows(capacity, 1 + 5 * n + 2) {}
-  static int columns(int n) { return 1 + 5 * n + 2; }
 };
 
 /// Runs one case. `truth` is the plant simulated, `nominal` the model inside the controller.
