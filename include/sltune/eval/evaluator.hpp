@@ -63,6 +63,9 @@ class Evaluator {
   /// `threads` <= 0 uses OpenMP's default.
   Evaluator(const sim::Problem& problem, const EvalSpec& spec, std::vector<PlantSample> plants,
             std::vector<int> cases = {}, int threads = 0);
+  /// The Evaluator keeps a reference to the problem: a temporary would dangle.
+  Evaluator(sim::Problem&&, const EvalSpec&, std::vector<PlantSample>, std::vector<int> = {},
+            int = 0) = delete;
 
   /// One design for every case; with `gradient`, exact derivatives by ceres::Jet.
   Evaluation evaluate(const control::Design<double>& design, bool gradient = false) const;
