@@ -84,8 +84,7 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
   for (int c = 0; c < nc; ++c)
     for (const PlantSample& p : plants) {
       sim::Scenario s = problem.cases[c];
-      for (double& d : s.disturbance.constant) d *= p.disturbance_scale;
-      for (auto& pulse : s.disturbance.pulses) pulse.magnitude *= p.disturbance_scale;
+      s.disturbance.scale(p.disturbance_scale);
       scaled.push_back(std::move(s));
     }
   const int nt = threads > 0 ? threads : omp_get_max_threads();

@@ -72,8 +72,7 @@ Evaluator::Evaluator(const sim::Problem& problem, const EvalSpec& spec,
     for (size_t c = 0; c < problem.cases.size(); ++c)
       for (const PlantSample& p : plants_) {
         sim::Scenario s = problem.cases[c];
-        for (double& d : s.disturbance.constant) d *= p.disturbance_scale;
-        for (auto& pulse : s.disturbance.pulses) pulse.magnitude *= p.disturbance_scale;
+        s.disturbance.scale(p.disturbance_scale);
         scaled_[c].push_back(std::move(s));
       }
   }

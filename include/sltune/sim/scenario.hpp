@@ -47,6 +47,12 @@ struct Disturbance {
   std::vector<double> constant;
   std::vector<Pulse> pulses;
 
+  /// Multiplies the constant part and every pulse by `factor`.
+  void scale(double factor) {
+    for (double& d : constant) d *= factor;
+    for (Pulse& p : pulses) p.magnitude *= factor;
+  }
+
   template <int N>
   Vec<double, N> at(double t) const {
     Vec<double, N> d;
