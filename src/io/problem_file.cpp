@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <sstream>
+#include <optional>
+#include <utility>
 
 #include "design_yaml.hpp"
 #include "sltune/error.hpp"
@@ -30,6 +31,25 @@ struct Coords {
   }
 };
 
+/// What a value of `spec` must be ("a positive value", "a value >= 0"), or "" when `x` is one.
+std::string outside_domain(const model::ParamSpec& spec, double x) {
+  if (spec.domain == Domain::kPositive && !(x > 0)) return "a positive value";
+  if (spec.domain == Domain::kNonNegative && !(x >= 0)) return "a value >= 0";
+  return "";
+}
+
+/// Refuses, at `where`, a plant whose inertia matrix M(q) is not positive definite: "`subject`
+/// an inertia matrix ... expected `expected` M(q) > 0 in every configuration".
+template <class Plant>
+void check_inertia(const Plant& plant, const YamlNode& where, const std::string& subject,
+                   const std::string& expected) {
+  const double lowest = model::min_inertia_eigenvalue(plant);
+  if (!(lowest > 1e-12))
+    where.fail(subject + " an inertia matrix M(q) that is not positive definite (smallest "
+                         "eigenvalue " + format_number(lowest) + "); expected " + expected +
+               " M(q) > 0 in every configuration");
+}
+
 template <class Plant>
 Plant read_params(const YamlNode& n) {
   std::vector<std::string> names;
@@ -41,20 +61,11 @@ Plant read_params(const YamlNode& n) {
     const std::string what = "the " + std::string(spec.name) + " [" + std::string(spec.unit) + "]";
     const YamlNode v = n.at(names[i], what.c_str());
     const double x = v.number();
-    if (spec.domain == Domain::kPositive && !(x > 0))
-      v.fail("expected a positive value for " + what + ", got " + v.string());
-    if (spec.domain == Domain::kNonNegative && !(x >= 0))
-      v.fail("expected a value >= 0 for " + what + ", got " + v.string());
+    const std::string expected = outside_domain(spec, x);
+    if (!expected.empty()) v.fail("expected " + expected + " for " + what + ", got " + v.string());
     plant.p[i] = x;
   }
-  const double lowest = model::min_inertia_eigenvalue(plant);
-  if (!(lowest > 1e-12)) {
-    std::ostringstream s;
-    s << "these parameters give an inertia matrix M(q) that is not positive definite (smallest "
-         "eigenvalue "
-      << lowest << "); expected physical parameters with M(q) > 0 in every configuration";
-    n.fail(s.str());
-  }
+  check_inertia(plant, n, "these parameters give", "physical parameters with");
   return plant;
 }
 
@@ -216,26 +227,51 @@ void read_ranges(const YamlNode& n, const sim::Problem& p, eval::Uncertainty& u)
   for (const auto& [name, r] : n.entries()) {
     const int i = static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
     eval::ParamRange range{i, 0, 0};
+    std::optional<YamlNode> low;  // the node that sets range.lo
     if (r.has("relative")) {
       r.expect_map({"relative"});
-      const YamlNode rel = r.at("relative", "");
-      const double f = rel.non_negative();
-      if (!(f < 1)) rel.fail("expected a relative range below 1 (the parameter must stay positive)");
+      low = r.at("relative", "");
+      const double f = low->non_negative();
       range.lo = nominal.p[i] * (1 - f);
       range.hi = nominal.p[i] * (1 + f);
+      if (range.lo > range.hi) std::swap(range.lo, range.hi);  // a negative nominal value
     } else {
       r.expect_map({"min", "max"});
-      range.lo = r.number("min");
+      low = r.at("min", "the smallest value");
+      range.lo = low->number();
       const YamlNode hi = r.at("max", "the largest value");
       range.hi = hi.number();
       if (!(range.hi >= range.lo)) hi.fail("expected max >= min");
     }
-    const auto dom = Plant::kParams[i].domain;
-    if ((dom == Domain::kPositive && !(range.lo > 0)) ||
-        (dom == Domain::kNonNegative && !(range.lo >= 0)))
-      r.fail("the range of " + name + " reaches " + std::to_string(range.lo) +
-             "; expected values allowed for " + name);
+    const auto& spec = Plant::kParams[i];
+    const std::string expected = outside_domain(spec, range.lo);
+    if (!expected.empty())
+      low->fail("the range of the " + name + " [" + std::string(spec.unit) + "] is [" +
+                format_number(range.lo) + ", " + format_number(range.hi) + "]; expected " +
+                expected + " for every plant in it");
     u.params.push_back(range);
+  }
+  // M(q) of both plants is positive definite in every configuration exactly when expressions
+  // that grow with every parameter's magnitude are positive (ppr: J3 + m2 m3 l^2 / (m2 + m3);
+  // arm2: I2 + m2 lc2^2 and det M at cos q2 = 1), so if any plant in the box is singular, so is
+  // one of its corners, once a range that contains 0 is split there.
+  std::vector<std::vector<double>> values;
+  size_t corners = 1;
+  for (const eval::ParamRange& r : u.params) {
+    values.push_back({r.lo, r.hi});
+    if (r.lo < 0 && r.hi > 0) values.back().push_back(0.0);
+    corners *= values.back().size();
+  }
+  for (size_t c = 0; c < corners; ++c) {
+    Plant plant = nominal;
+    std::string with;
+    for (size_t j = 0, rest = c; j < values.size(); rest /= values[j].size(), ++j) {
+      const eval::ParamRange& r = u.params[j];
+      plant.p[r.index] = values[j][rest % values[j].size()];
+      with += (j ? ", " : "") + names[r.index] + " = " + format_number(plant.p[r.index]);
+    }
+    check_inertia(plant, n, "the plant with " + with + " (other parameters nominal) has",
+                  "ranges in which every plant has");
   }
 }
 
@@ -478,19 +514,21 @@ tune::TuneProblem load_tune_problem_text(const std::string& text, const std::str
 sim::Problem load_problem(const std::string& path) { return load_tune_problem(path).sim; }
 
 std::vector<const sim::Scenario*> select_cases(const sim::Problem& problem,
-                                               const std::vector<std::string>& names) {
+                                               const std::vector<std::string>& names,
+                                               const std::string& where) {
+  const std::string& blame = where.empty() ? problem.source : where;
   std::vector<const sim::Scenario*> out;
   std::vector<std::string> known;
   for (const auto& s : problem.cases) known.push_back(s.name);
   for (const auto& name : names) {
     const int i = problem.find_case(name);
     if (std::find(names.begin(), names.end(), name) != names.begin() + (&name - names.data()))
-      throw ConfigError(problem.source, "case '" + name + "' is named twice; name each case once");
+      throw ConfigError(blame, "case '" + name + "' is named twice; name each case once");
     if (i < 0) {
       std::string all;
       for (const auto& k : known) all += (all.empty() ? "" : ", ") + k;
-      throw ConfigError(problem.source, "no case '" + name + "'" + suggestion(name, known) +
-                                            "; expected one of " + all);
+      throw ConfigError(blame, "no case '" + name + "'" + suggestion(name, known) +
+                                   "; expected one of " + all);
     }
     out.push_back(&problem.cases[i]);
   }

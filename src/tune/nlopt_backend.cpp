@@ -4,18 +4,36 @@
 #include <nlopt.hpp>
 
 #include <cmath>
-#include <set>
+#include <map>
 
 #include "run.hpp"
 
 namespace sltune::tune::detail {
 namespace {
 
-bool takes_constraints(nlopt::algorithm a) {
-  static const std::set<nlopt::algorithm> kWith{
-      nlopt::LN_COBYLA, nlopt::LD_SLSQP, nlopt::LD_MMA,  nlopt::LD_CCSAQ,
-      nlopt::GN_ISRES,  nlopt::GN_AGS,   nlopt::GN_ORIG_DIRECT, nlopt::GN_ORIG_DIRECT_L};
-  return kWith.count(a) > 0;
+// The algorithms this back-end runs, each with whether it takes the inequality constraints itself;
+// the others run as AUGLAG's local optimiser, so they must keep to the bounds and need no
+// sub-optimiser of their own. Left out: AUGLAG and MLSL in all their forms (they nest a
+// sub-optimiser: inside AUGLAG they fail or crash), LN_NEWUOA (ignores the bounds; use
+// LN_NEWUOA_BOUND), GD_STOGO, GD_STOGO_RAND and GN_AGS (C++ parts that the C library linked here
+// lacks) and LD_LBFGS_NOCEDAL (not implemented by NLopt).
+const std::map<nlopt::algorithm, bool>& algorithms() {
+  static const std::map<nlopt::algorithm, bool> k{
+      {nlopt::GN_DIRECT, false},         {nlopt::GN_DIRECT_L, false},
+      {nlopt::GN_DIRECT_L_RAND, false},  {nlopt::GN_DIRECT_NOSCAL, false},
+      {nlopt::GN_DIRECT_L_NOSCAL, false}, {nlopt::GN_DIRECT_L_RAND_NOSCAL, false},
+      {nlopt::GN_ORIG_DIRECT, true},     {nlopt::GN_ORIG_DIRECT_L, true},
+      {nlopt::LD_LBFGS, false},          {nlopt::LN_PRAXIS, false},
+      {nlopt::LD_VAR1, false},           {nlopt::LD_VAR2, false},
+      {nlopt::LD_TNEWTON, false},        {nlopt::LD_TNEWTON_RESTART, false},
+      {nlopt::LD_TNEWTON_PRECOND, false}, {nlopt::LD_TNEWTON_PRECOND_RESTART, false},
+      {nlopt::GN_CRS2_LM, false},        {nlopt::LD_MMA, true},
+      {nlopt::LN_COBYLA, true},          {nlopt::LN_NEWUOA_BOUND, false},
+      {nlopt::LN_NELDERMEAD, false},     {nlopt::LN_SBPLX, false},
+      {nlopt::LN_BOBYQA, false},         {nlopt::GN_ISRES, true},
+      {nlopt::LD_SLSQP, true},           {nlopt::LD_CCSAQ, true},
+      {nlopt::GN_ESCH, false}};
+  return k;
 }
 
 double finite(double v) { return std::isfinite(v) ? v : 1e30; }
@@ -67,7 +85,7 @@ std::string run_nlopt(Run& run, const std::string& name, const std::vector<doubl
   const unsigned n = static_cast<unsigned>(run.n());
   const TuneOptions& o = run.opt;
   nlopt::srand(o.seed + static_cast<unsigned long>(run.stage));
-  const bool direct = takes_constraints(alg);
+  const bool direct = algorithms().at(alg);
   nlopt::opt opt(direct ? alg : nlopt::AUGLAG, n);
   if (!direct) {
     nlopt::opt local(alg, n);
@@ -112,6 +130,16 @@ namespace sltune::tune {
 
 bool nlopt_known(const std::string& name) {
   return static_cast<int>(nlopt_algorithm_from_string(name.c_str())) >= 0;
+}
+
+const std::vector<std::string>& nlopt_supported() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& entry : detail::algorithms())
+      out.emplace_back(nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(entry.first)));
+    return out;
+  }();
+  return names;
 }
 
 }  // namespace sltune::tune

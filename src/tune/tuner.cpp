@@ -74,11 +74,17 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
         bad("constraints.condition21_along_run", "not supported by Ceres; use an NLopt optimiser");
       continue;
     }
-    if (s.rfind("nlopt:", 0) != 0 || !nlopt_known(s.substr(6)))
-      bad("optimizer", "unknown optimiser '" + s +
-                           "'; expected ceres or nlopt:NAME with an NLopt algorithm such as "
-                           "LN_COBYLA, LN_BOBYQA, LD_SLSQP, LD_MMA, GN_ISRES, GN_DIRECT_L, "
-                           "GN_CRS2_LM");
+    const std::string name = s.rfind("nlopt:", 0) == 0 ? s.substr(6) : "";
+    const auto& supported = nlopt_supported();
+    if (std::find(supported.begin(), supported.end(), name) == supported.end()) {
+      std::string all;
+      for (const auto& a : supported) all += (all.empty() ? "" : ", ") + a;
+      bad("optimizer", (nlopt_known(name) ? "NLopt algorithm '" + s + "' is not supported (it "
+                                            "needs a sub-optimiser of its own, ignores bounds or "
+                                            "is not in this NLopt build)"
+                                          : "unknown optimiser '" + s + "'") +
+                           "; expected ceres or nlopt:NAME with NAME one of " + all);
+    }
   }
   if (max_evals < 1) bad("max_evals", "expected a positive number of evaluations");
   if (multistart < 1) bad("multistart", "expected at least 1 start");

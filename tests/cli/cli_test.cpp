@@ -148,8 +148,19 @@ TEST_F(Cli, UnknownCaseExitCode2) {
   const fs::path out = dir_ / "out";
   const RunResult r = SimulatePaper(out, " --case case_IV");
   EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(OneErrorLine(r.err, kPaper));
-  EXPECT_NE(r.err.find("no case 'case_IV'"), std::string::npos) << r.err;
+  // The name came from the command line, not from the problem file.
+  EXPECT_TRUE(OneErrorLine(r.err, "--case: no case 'case_IV'")) << r.err;
+  EXPECT_NE(r.err.find("did you mean"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("expected one of case_I, case_II, case_III"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(kPaper), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, RepeatedCaseExitCode2) {
+  const fs::path out = dir_ / "out";
+  const RunResult r = SimulatePaper(out, " --case case_II --case case_II");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, "--case: case 'case_II' is named twice")) << r.err;
   EXPECT_FALSE(fs::exists(out));
 }
 

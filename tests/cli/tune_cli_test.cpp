@@ -132,6 +132,16 @@ TEST_F(TuneCli, UnknownOptimizerExitCode2) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(TuneCli, OptimizerNeedingASubOptimiserExitCode2) {
+  const fs::path out = dir_ / "tuned";
+  const RunResult r = Tune(out, " --optimizer nlopt:G_MLSL");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, std::string(kTiny) + ": optimizer: "));
+  EXPECT_NE(r.err.find("'nlopt:G_MLSL' is not supported"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("LN_COBYLA"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST_F(TuneCli, CompareTunedWithProblemGains) {
   const fs::path out = dir_ / "tuned";
   ASSERT_EQ(Tune(out).code, 0);

@@ -529,5 +529,23 @@ TEST(ProblemFileError, SelectUnknownCase) {
   }
 }
 
+TEST(ProblemFileError, SelectedCaseErrorsBlameWhereTheNamesCameFrom) {
+  const sltune::sim::Problem p = sltune::io::load_problem_text(kBase, "base.yaml");
+  auto message = [&](const std::vector<std::string>& names, const std::string& where) {
+    try {
+      sltune::io::select_cases(p, names, where);
+    } catch (const sltune::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(message({"hodl"}, "--case"),
+            "--case: no case 'hodl' (did you mean 'hold'?); expected one of wave, hold");
+  EXPECT_EQ(message({"hold", "wave", "hold"}, "--case"),
+            "--case: case 'hold' is named twice; name each case once");
+  EXPECT_EQ(message({"hold", "hold"}, ""),
+            "base.yaml: case 'hold' is named twice; name each case once");
+}
+
 }  // namespace
 }  // namespace sltune::test

@@ -13,6 +13,7 @@
 #include "sltune/eval/sampling.hpp"
 #include "sltune/io/problem_file.hpp"
 #include "sltune/model/ppr_robot.hpp"
+#include "sltune/model/two_link_arm.hpp"
 
 namespace sltune::test {
 namespace {
@@ -188,12 +189,76 @@ TEST(TuneFile, ZeroCount) {
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "count: 0", 7), {"expected a count from 1"}));
 }
 
-TEST(TuneFile, RelativeRangeOfOneOrMore) {
-  for (const char* v : {"1", "1.5"}) {
+TEST(TuneFile, RelativeRangeReachingOutOfTheDomain) {
+  // m1 = 4 kg nominal: relative 1 reaches 0 kg, 1.2 a negative mass.
+  for (const char* v : {"1", "1.2"}) {
     SCOPED_TRACE(v);
     const std::string t =
         Replace(kBase, "m1: {relative: 0.2}", std::string("m1: {relative: ") + v + "}");
-    EXPECT_TRUE(FailsAt(t, PositionOf(t, "m1: {relative: ", 15), {"relative range below 1"}));
+    EXPECT_TRUE(FailsAt(t, PositionOf(t, "m1: {relative: ", 15),
+                        {"the range of the m1 [kg] is [", "expected a positive value"}));
+  }
+  const std::string t = Replace(kBase, "m1: {relative: 0.2}", "m1: {relative: 1}");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "m1: {relative: ", 15), {"[0, 8]"}));
+}
+
+TEST(TuneFile, RelativeRangeIsBoundedByTheDomainOnly) {
+  // J3 >= 0, so J3 = 1.7 x (1 +- 1) is allowed (and l > 0 keeps M(q) positive definite).
+  const std::string t = Replace(kBase, "J3: {relative: 0.2}", "J3: {relative: 1}");
+  const sltune::tune::TuneProblem p = sltune::io::load_tune_problem_text(t, "ok.yaml");
+  EXPECT_EQ(p.eval.uncertainty.params[3].lo, 0.0);
+  EXPECT_EQ(p.eval.uncertainty.params[3].hi, 1.7 * 2);
+}
+
+TEST(TuneFile, AbsoluteRangeReachingOutOfTheDomain) {
+  const std::string t = Replace(kBase, "l: {relative: 0.1}", "l: {min: -0.1, max: 0.9}");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "min: -0.1", 5),
+                      {"the range of the l [m] is [-0.1, 0.9]", "expected a value >= 0"}));
+}
+
+// A box whose every corner has M(q) > 0 only when J3 or l stays away from 0: at J3 = l = 0 the
+// PPR robot's theta row of M(q) is zero.
+TEST(TuneFile, RangesReachingASingularInertiaMatrix) {
+  const std::string t = Replace(Replace(kBase, "J3: {relative: 0.2}", "J3: {min: 0, max: 2}"),
+                                "l: {relative: 0.1}", "l: {min: 0, max: 0.9}");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "m1: {relative: 0.2}"),
+                      {"the plant with m1 = 3.2, m2 = 6, m3 = 10, J3 = 0, l = 0",
+                       "not positive definite",
+                       "expected ranges in which every plant has M(q) > 0"}));
+  // Either range alone is fine.
+  for (const std::string& ok : {Replace(kBase, "J3: {relative: 0.2}", "J3: {min: 0, max: 2}"),
+                                Replace(kBase, "l: {relative: 0.1}", "l: {min: 0, max: 0.9}")})
+    EXPECT_NO_THROW(sltune::io::load_tune_problem_text(ok, "ok.yaml"));
+}
+
+// The two-link arm with lc1 in a range that contains 0: M(q) is singular at q2 = 0 when
+// lc1 = I1 = I2 = 0, a point inside the box (no corner of it has lc1 = 0).
+TEST(TuneFile, ArmRangesThroughASingularInertiaMatrix) {
+  const std::string arm = ReadFile(source_path("problems/arm2_demo.yaml"));
+  const std::string ranges = R"(uncertainty:
+  parameters:
+    lc1: {min: -0.1, max: 0.5}
+    I1: {min: 0, max: 0.2}
+    I2: {min: 0, max: 0.1}
+  training: {method: corners}
+  validation: {method: uniform, count: 256, seed: 3}
+)";
+  model::TwoLinkArm weakest = std::get<model::TwoLinkArm>(
+      sltune::io::load_tune_problem_text(arm, "arm.yaml").sim.nominal);
+  weakest.p[4] = weakest.p[6] = weakest.p[7] = 0;  // lc1, I1, I2
+  ASSERT_LE(model::min_inertia_eigenvalue(weakest), 1e-12);
+  const std::string bad = arm + ranges;
+  EXPECT_TRUE(FailsAt(bad, PositionOf(bad, "lc1: {min"),
+                      {"the plant with lc1 = 0, I1 = 0, I2 = 0", "not positive definite"}));
+
+  // With lc1 kept away from 0 every sampled plant has M(q) > 0.
+  const sltune::tune::TuneProblem p = sltune::io::load_tune_problem_text(
+      arm + Replace(ranges, "lc1: {min: -0.1", "lc1: {min: 0.1"), "ok.yaml");
+  const auto plants = sltune::eval::validation_plants(p.sim, p.eval.uncertainty);
+  ASSERT_EQ(plants.size(), 256u);
+  for (const auto& s : plants) {
+    const auto& plant = std::get<model::TwoLinkArm>(s.plant);
+    EXPECT_GT(model::min_inertia_eigenvalue(plant), 1e-12) << s.label;
   }
 }
 

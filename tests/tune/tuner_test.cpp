@@ -336,25 +336,24 @@ TEST(Tune, OneAndTwoThreadsGiveTheSameBits) {
   }
 }
 
-class EveryNlopt : public ::testing::TestWithParam<const char*> {};
+// Every algorithm validate() lets through runs (inside AUGLAG when it takes only bounds).
+class EveryNlopt : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryNlopt, RunsAndIsNoWorseThanTheStart) {
   const TuneProblem& p = Tiny();
   const Start start = StartOf(p);
   TuneOptions o = Options(20);
-  o.stages = {GetParam()};
+  o.stages = {"nlopt:" + GetParam()};
+  ASSERT_NO_THROW(o.validate(p.space, p.eval));
   const TuneResult r = sltune::tune::tune(p, o);
-  ExpectSane(p, r, start, std::string(GetParam()).rfind("nlopt:LD_", 0) != 0);
+  ExpectSane(p, r, start, GetParam().rfind("LD_", 0) != 0);
   EXPECT_GT(r.evals, 1) << r.terminations.at(0);
   ASSERT_EQ(r.terminations.size(), 1u);
   EXPECT_EQ(r.terminations[0].find("failed"), std::string::npos) << r.terminations[0];
 }
 
-INSTANTIATE_TEST_SUITE_P(Tune, EveryNlopt,
-                         ::testing::Values("nlopt:LN_COBYLA", "nlopt:LN_BOBYQA", "nlopt:LD_SLSQP",
-                                           "nlopt:LD_MMA", "nlopt:GN_ISRES", "nlopt:GN_DIRECT_L",
-                                           "nlopt:GN_CRS2_LM"),
-                         [](const auto& info) { return std::string(info.param).substr(6); });
+INSTANTIATE_TEST_SUITE_P(Tune, EveryNlopt, ::testing::ValuesIn(sltune::tune::nlopt_supported()),
+                         [](const auto& info) { return info.param; });
 
 TEST(Tune, PipelineRunsEveryStage) {
   const TuneProblem& p = Tiny();
@@ -472,6 +471,26 @@ TEST(TuneOptions, UnknownAlgorithmIsRejected) {
   EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "unknown optimiser"));
   EXPECT_FALSE(sltune::tune::nlopt_known("LN_NOPE"));
   EXPECT_TRUE(sltune::tune::nlopt_known("LN_COBYLA"));
+}
+
+// NLopt algorithms that the back-end cannot run: AUGLAG and MLSL need a sub-optimiser of their
+// own (inside AUGLAG they fail or crash), LN_NEWUOA ignores the bounds, the others are not in
+// the NLopt library linked.
+TEST(TuneOptions, AlgorithmsTheBackEndCannotRunAreRejected) {
+  for (const char* name : {"AUGLAG", "AUGLAG_EQ", "LN_AUGLAG", "LD_AUGLAG", "LN_AUGLAG_EQ",
+                           "LD_AUGLAG_EQ", "G_MLSL", "G_MLSL_LDS", "GN_MLSL", "GD_MLSL",
+                           "GN_MLSL_LDS", "GD_MLSL_LDS", "LN_NEWUOA", "GD_STOGO", "GD_STOGO_RAND",
+                           "GN_AGS", "LD_LBFGS_NOCEDAL"}) {
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(sltune::tune::nlopt_known(name));
+    TuneOptions o = Options();
+    o.stages = {"nlopt:LN_COBYLA", std::string("nlopt:") + name};
+    const std::string named = "optimizer: NLopt algorithm 'nlopt:" + std::string(name) + "'";
+    EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, named + " is not supported"));
+    EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "LN_COBYLA, LN_NEWUOA_BOUND, LN_NELDERMEAD"));
+    EXPECT_THROW(sltune::tune::tune(TuneProblem{Tiny().sim, Tiny().eval, Tiny().space, o}, o),
+                 sltune::ConfigError);
+  }
 }
 
 TEST(TuneOptions, BoundsThatExcludeCondition21AreRejected) {

@@ -37,7 +37,7 @@ sim::Problem load_with_gains(const Common& c) {
 int run_simulate(const Common& c, const std::vector<std::string>& case_names,
                  const std::string& mode_name, const std::string& out_dir) {
   const sim::Problem p = load_with_gains(c);
-  const std::vector<const sim::Scenario*> cases = io::select_cases(p, case_names);
+  const std::vector<const sim::Scenario*> cases = io::select_cases(p, case_names, "--case");
   const sim::Mode mode = mode_name.empty() ? p.settings.mode
                          : mode_name == "sampled" ? sim::Mode::kSampled
                                                   : sim::Mode::kContinuous;

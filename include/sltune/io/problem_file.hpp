@@ -20,8 +20,11 @@ sim::Problem load_problem(const std::string& path);
 /// Same, from text; `name` stands for the file name in messages.
 sim::Problem load_problem_text(const std::string& text, const std::string& name);
 
-/// The cases called `names` (all cases when `names` is empty); an unknown name is a ConfigError.
+/// The cases called `names` (all cases when `names` is empty). An unknown or repeated name is a
+/// ConfigError that blames `where`, the place the names come from (e.g. "--case"; by default
+/// the problem file).
 std::vector<const sim::Scenario*> select_cases(const sim::Problem& problem,
-                                               const std::vector<std::string>& names);
+                                               const std::vector<std::string>& names,
+                                               const std::string& where = "");
 
 }  // namespace sltune::io

@@ -82,6 +82,10 @@ struct TuneResult {
 
 /// Whether `name` (e.g. "LN_COBYLA") is an NLopt algorithm.
 bool nlopt_known(const std::string& name);
+/// The NLopt algorithms the NLopt back-end runs, in NLopt's order: not AUGLAG or MLSL (they need
+/// a sub-optimiser of their own), LN_NEWUOA (ignores bounds), GD_STOGO* and GN_AGS (not in the
+/// NLopt library linked) or LD_LBFGS_NOCEDAL (not implemented by NLopt).
+const std::vector<std::string>& nlopt_supported();
 
 using ProgressFn = std::function<void(const Progress&)>;
 
