@@ -13,6 +13,7 @@ add_executable(sltune_tests
   eval/sampling_test.cpp
   eval/objective_test.cpp
   eval/evaluator_test.cpp
+  eval/compare_test.cpp
   tune/tuner_test.cpp
   io/tune_file_test.cpp
   cli/tune_cli_test.cpp

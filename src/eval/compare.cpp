@@ -151,4 +151,21 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
   return cmp;
 }
 
+bool Dominance::dominates() const {
+  return diverged == 0 && ise_ratio < 1 &&
+         std::all_of(peak_ratio.begin(), peak_ratio.end(), [](double r) { return r <= 1; });
+}
+
+std::vector<Dominance> dominance(const Comparison& c, int a, int b) {
+  std::vector<Dominance> out;
+  for (int ci = 0; ci < static_cast<int>(c.cases.size()); ++ci)
+    for (int m = 0; m < static_cast<int>(c.modes.size()); ++m) {
+      const CompareCell &x = c.at(a, ci, m), &y = c.at(b, ci, m);
+      Dominance d{ci, m, x.diverged, y.diverged, x.ise_mean / y.ise_mean, {}};
+      for (size_t i = 0; i < x.peak_u.size(); ++i) d.peak_ratio.push_back(x.peak_u[i] / y.peak_u[i]);
+      out.push_back(d);
+    }
+  return out;
+}
+
 }  // namespace sltune::eval

@@ -44,6 +44,22 @@ struct Comparison {
   const CompareCell& at(int set, int c, int m) const { return cells[set][c * modes.size() + m]; }
 };
 
+/// How set `a` fares against a reference set `b` on one (case, mode), over the plants where
+/// every compared set converges: the ratios a / b of the mean ISE and of the peak |u| per
+/// coordinate. `a` dominates when it diverges nowhere, has the lower mean ISE and no higher peak
+/// on any coordinate.
+struct Dominance {
+  int case_index = 0, mode_index = 0;
+  int diverged = 0, diverged_reference = 0;
+  double ise_ratio = 0;
+  std::vector<double> peak_ratio;
+
+  bool dominates() const;
+};
+
+/// Set `a` against set `b`, per (case, mode), case-major.
+std::vector<Dominance> dominance(const Comparison& c, int a, int b);
+
 /// Runs every gain set on every (case, mode, plant) and tabulates the metrics.
 Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
                    const std::vector<LabelledGains>& sets, const std::vector<PlantSample>& plants,
