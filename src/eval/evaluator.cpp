@@ -259,8 +259,6 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
     }
   }
   if (!obj.worst_case) total /= weight;
-  e.objective = total.a;
-  if (gradient) e.gradient = derivative(total);
 
   for (int j = 0; j < n; ++j) {
     const Slot& s = slots[j];
@@ -300,6 +298,9 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
         g = std::max(g, (con.condition21_margin - slots[j].margin_min) / mscale);
     add("condition21_along_run", g);
   }
+  // combine: dominance scores max(worst cost - 1, worst peak excess): < 0 when every (case,
+  // mode) costs less than the reference and no peak reaches its limit.
+  if (obj.dominance) total -= 1.0;
   const auto names = problem_.coordinates();
   for (size_t k = 0; k < cases_.size(); ++k)
     for (int m = 0; m < nm; ++m)
@@ -316,7 +317,10 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
         if (!limited) continue;
         add("peak_u:" + problem_.cases[cases_[k]].name + ":" +
                 std::string(sim::to_string(modes[m])) + ":" + names[i], g);
+        if (obj.dominance) total = std::max(total, g);
       }
+  e.objective = total.a;
+  if (gradient) e.gradient = derivative(total);
   if (con.no_divergence) {
     double g = 0;
     for (const Slot& s : slots)

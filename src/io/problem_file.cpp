@@ -375,9 +375,16 @@ void read_tuning(const YamlNode& root, tune::TuneProblem& tp) {
   if (auto on = root.find("objective")) {
     on->expect_map({"modes", "error_weights", "effort_weights", "case_weights", "aggregate",
                     "divergence_penalty", "normalise", "combine"});
-    if (auto cb = on->find("combine")) obj.worst_case = cb->choice({"mean", "worst"}) == "worst";
     if (auto nz = on->find("normalise"))
       obj.normalise_by_reference = nz->choice({"reference", "problem_gains"}) == "problem_gains";
+    if (auto cb = on->find("combine")) {
+      const std::string c = cb->choice({"mean", "worst", "dominance"});
+      obj.worst_case = c != "mean";
+      obj.dominance = c == "dominance";
+      if (obj.dominance && !obj.normalise_by_reference)
+        cb->fail("'dominance' scores costs against the problem's own gains; expected normalise: "
+                 "problem_gains");
+    }
     if (auto ms = on->find("modes")) {
       obj.modes.clear();
       for (const YamlNode& m : ms->items("modes")) {
@@ -461,10 +468,7 @@ void read_tuning(const YamlNode& root, tune::TuneProblem& tp) {
       o.stages.clear();
       for (const YamlNode& s : st->items("optimiser stages")) {
         const std::string name = s.string();
-        if (name != "ceres" && (name.rfind("nlopt:", 0) != 0 || !tune::nlopt_known(name.substr(6))))
-          s.fail("unknown optimiser '" + name + "'; expected ceres or nlopt:ALGORITHM (e.g. "
-                 "nlopt:LN_COBYLA, nlopt:LN_BOBYQA, nlopt:LD_SLSQP, nlopt:LD_MMA, nlopt:GN_ISRES, "
-                 "nlopt:GN_DIRECT_L, nlopt:GN_CRS2_LM)");
+        if (const std::string why = tune::stage_problem(name); !why.empty()) s.fail(why);
         if (name == "ceres" && !obj.aggregation.is_sum_of_squares())
           s.fail("Ceres minimises sums of squares and supports only objective.aggregate: mean, not " +
                  obj.aggregation.text());

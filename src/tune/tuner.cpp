@@ -56,6 +56,20 @@ void Run::to_x_gradient(const std::vector<double>& dg, const double* x, double* 
 
 }  // namespace detail
 
+std::string stage_problem(const std::string& stage) {
+  if (stage == "ceres") return "";
+  const std::string name = stage.rfind("nlopt:", 0) == 0 ? stage.substr(6) : "";
+  const auto& supported = nlopt_supported();
+  if (std::find(supported.begin(), supported.end(), name) != supported.end()) return "";
+  std::string all;
+  for (const auto& a : supported) all += (all.empty() ? "" : ", ") + a;
+  return (nlopt_known(name) ? "NLopt algorithm '" + stage + "' is not supported (it needs a "
+                              "sub-optimiser of its own, ignores bounds or is not in this NLopt "
+                              "build)"
+                            : "unknown optimiser '" + stage + "'") +
+         "; expected ceres or nlopt:NAME with NAME one of " + all;
+}
+
 void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
                            const std::string& where) const {
   auto bad = [&](const std::string& field, const std::string& msg) {
@@ -69,23 +83,18 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
                                        spec.objective.aggregation.text() +
                                        "' needs an NLopt optimiser");
       if (spec.objective.worst_case)
-        bad("objective.combine", "Ceres minimises sums of squares; 'worst' needs an NLopt optimiser");
+        bad("objective.combine", std::string("Ceres minimises sums of squares; '") +
+                                     (spec.objective.dominance ? "dominance" : "worst") +
+                                     "' needs an NLopt optimiser");
       if (spec.constraints.condition21_along_run)
         bad("constraints.condition21_along_run", "not supported by Ceres; use an NLopt optimiser");
       continue;
     }
-    const std::string name = s.rfind("nlopt:", 0) == 0 ? s.substr(6) : "";
-    const auto& supported = nlopt_supported();
-    if (std::find(supported.begin(), supported.end(), name) == supported.end()) {
-      std::string all;
-      for (const auto& a : supported) all += (all.empty() ? "" : ", ") + a;
-      bad("optimizer", (nlopt_known(name) ? "NLopt algorithm '" + s + "' is not supported (it "
-                                            "needs a sub-optimiser of its own, ignores bounds or "
-                                            "is not in this NLopt build)"
-                                          : "unknown optimiser '" + s + "'") +
-                           "; expected ceres or nlopt:NAME with NAME one of " + all);
-    }
+    if (const std::string why = stage_problem(s); !why.empty()) bad("optimizer", why);
   }
+  if (spec.objective.dominance && !spec.objective.normalise_by_reference)
+    bad("objective.combine", "'dominance' scores costs against the problem's own gains; expected "
+                             "normalise: problem_gains");
   if (max_evals < 1) bad("max_evals", "expected a positive number of evaluations");
   if (multistart < 1) bad("multistart", "expected at least 1 start");
   if (!(time_limit >= 0)) bad("time_limit", "expected a time >= 0 s");

@@ -384,6 +384,40 @@ TEST(Evaluator, RelativePeakLimitsAreTheFactorTimesTheReferencePeaks) {
   }
 }
 
+// combine: dominance = max(worst (case, mode) cost - 1, largest peak-|u| constraint), and its
+// Jet gradient is that of the active term (away from ties: at the problem's own gains every
+// (case, mode) of a case costs exactly 1, a kink of the max).
+TEST(Evaluator, DominanceIsTheLargerOfCostExcessAndPeakExcess) {
+  const auto& p = Tiny();
+  sltune::eval::EvalSpec spec = p.eval;
+  spec.objective.worst_case = spec.objective.dominance = true;
+  Evaluator ev(p.sim, spec, Training(p), {}, 2);
+  ev.set_reference(OwnGains(p));
+  ASSERT_GT(spec.constraints.peak_u_relative, 0);
+  int cost_active = 0;
+  Design slow = Probe();  // slow learning: a cost term, not a peak, is the largest
+  slow.alpha1 = slow.alpha2 = slow.alpha_d = 0.05;
+  slow.k1_0 = 0.5;
+  for (const Design& d : {Probe(), slow}) {
+    const Evaluation e = ev.evaluate(d, true);
+    ASSERT_EQ(e.diverged, 0) << "a diverged rollout has no gradient to test";
+    double want = *std::max_element(e.case_mode_cost.begin(), e.case_mode_cost.end()) - 1.0;
+    int peaks = 0;
+    for (size_t k = 0; k < e.constraints.size(); ++k)
+      if (e.constraint_names[k].rfind("peak_u:", 0) == 0) {
+        want = std::max(want, e.constraints[k]);
+        ++peaks;
+      }
+    EXPECT_GT(peaks, 0);
+    EXPECT_EQ(e.objective, want);
+    cost_active += want == *std::max_element(e.case_mode_cost.begin(), e.case_mode_cost.end()) - 1.0;
+    const std::vector<double> fd =
+        CentralDifference(d, [&](const Design& x) { return ev.evaluate(x).objective; });
+    ExpectGradientNear(e.gradient, fd, 1e-4);
+  }
+  EXPECT_EQ(cost_active, 1) << "one design should be limited by a cost, the other by a peak";
+}
+
 TEST(Evaluator, RestrictedToOneCase) {
   const auto& p = Tiny();
   const Evaluator all(p.sim, p.eval, Training(p), {}, 1), hold(p.sim, p.eval, Training(p), {1}, 1);

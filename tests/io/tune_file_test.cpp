@@ -304,6 +304,14 @@ TEST(TuneFile, UnknownMode) {
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "hybrid"), {"'hybrid'", "continuous", "sampled"}));
 }
 
+TEST(TuneFile, DominanceNeedsTheProblemGainsAsReference) {
+  const std::string t = Replace(kBase, "aggregate: mean", "aggregate: mean\n  combine: dominance");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "dominance"), {"'dominance'", "normalise: problem_gains"}));
+  const auto p = sltune::io::load_tune_problem_text(
+      Replace(t, "combine: dominance", "combine: dominance\n  normalise: problem_gains"), "ok.yaml");
+  EXPECT_TRUE(p.eval.objective.dominance && p.eval.objective.worst_case);
+}
+
 TEST(TuneFile, NegativeWeight) {
   const std::string t = Replace(kBase, "{x: 1, y: 2, theta: 3}", "{x: 1, y: -2, theta: 3}");
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "-2"), {"expected a number >= 0", "-2"}));
@@ -322,7 +330,13 @@ TEST(TuneFile, UnknownOptimiserStage) {
   const std::string t =
       Replace(kBase, "stages: [nlopt:LN_COBYLA]", "stages: [nlopt:LN_COBYLA, nlopt:XX_FOO]");
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "nlopt:XX_FOO"),
-                      {"unknown optimiser 'nlopt:XX_FOO'", "ceres", "nlopt:LN_COBYLA"}));
+                      {"unknown optimiser 'nlopt:XX_FOO'", "ceres", "nlopt:NAME", "LN_COBYLA"}));
+}
+
+TEST(TuneFile, OptimiserNeedingASubOptimiser) {
+  const std::string t = Replace(kBase, "stages: [nlopt:LN_COBYLA]", "stages: [nlopt:G_MLSL]");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "nlopt:G_MLSL"),
+                      {"'nlopt:G_MLSL' is not supported", "sub-optimiser", "LN_COBYLA"}));
 }
 
 TEST(TuneFile, ZeroMaxEvals) {

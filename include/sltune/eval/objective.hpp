@@ -41,6 +41,11 @@ struct Objective {
   /// How the (case, mode) costs combine: false = weighted mean; true = the worst weighted cost
   /// (minimax: with normalise_by_reference, "improve every case over the reference").
   bool worst_case = false;
+  /// With worst_case ("dominance"): the objective is max(worst cost - 1, largest peak-|u|
+  /// constraint value), negative exactly when the design beats the reference cost in every
+  /// (case, mode) while keeping every peak below its limit (normalise_by_reference and a peak
+  /// limit make that "dominates the reference gains").
+  bool dominance = false;
 };
 
 /// The cost scale of a case: sum_i w_i * integral of (r_i(t) - q0_i)^2 dt, the weighted ISE of

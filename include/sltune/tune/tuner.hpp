@@ -86,6 +86,8 @@ bool nlopt_known(const std::string& name);
 /// a sub-optimiser of their own), LN_NEWUOA (ignores bounds), GD_STOGO* and GN_AGS (not in the
 /// NLopt library linked) or LD_LBFGS_NOCEDAL (not implemented by NLopt).
 const std::vector<std::string>& nlopt_supported();
+/// Why `stage` ("ceres", "nlopt:NAME") cannot run, or "" when it can.
+std::string stage_problem(const std::string& stage);
 
 using ProgressFn = std::function<void(const Progress&)>;
 
