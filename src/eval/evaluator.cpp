@@ -93,6 +93,7 @@ void Evaluator::set_reference(const std::vector<control::Design<double>>& refere
   const double f = spec_.constraints.peak_u_relative;
   if (!(f > 0) && !spec_.objective.normalise_by_reference) return;
   const Evaluation e = run(reference, false);
+  reference_converged_.assign(jobs(), 1);
   const int nm = static_cast<int>(spec_.objective.modes.size()), np = static_cast<int>(plants_.size());
   const int n = problem_.dof();
   for (size_t k = 0; k < cases_.size(); ++k) {
@@ -104,6 +105,7 @@ void Evaluator::set_reference(const std::vector<control::Design<double>>& refere
       std::vector<double> largest(n, 0.0);
       for (int p = 0; p < np; ++p) {
         const JobOutcome& j = e.jobs[first + p];
+        reference_converged_[first + p] = !j.diverged;
         if (j.diverged || !plants_[p].scored) continue;
         for (int i = 0; i < n; ++i) largest[i] = std::max(largest[i], j.peak_u(i));
         cost += j.cost * scale;
@@ -238,6 +240,11 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
   // Fixed-order reduction.
   Evaluation e;
   const Objective& obj = spec_.objective;
+  // Job j enters the cost: a scored plant, and for dominance one where the reference converged.
+  auto counts = [&](int j) {
+    return plants_[j % np].scored &&
+           (!obj.dominance || reference_converged_.empty() || reference_converged_[j]);
+  };
   Jet total(0.0);
   double weight = 0;
   std::vector<Jet> per_plant;
@@ -245,9 +252,13 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
     const int c = cases_[k];
     const double w = obj.case_weight.empty() ? 1.0 : obj.case_weight[c];
     for (int m = 0; m < nm; ++m) {
+      const int first = static_cast<int>(k * nm + m) * np;
       per_plant.clear();
       for (int p = 0; p < np; ++p)
-        if (plants_[p].scored) per_plant.push_back(slots[(k * nm + m) * np + p].cost);
+        if (counts(first + p)) per_plant.push_back(slots[first + p].cost);
+      if (per_plant.empty())  // dominance, and the reference diverges on every plant: score all
+        for (int p = 0; p < np; ++p)
+          if (plants_[p].scored) per_plant.push_back(slots[first + p].cost);
       const Jet a = aggregate(obj.aggregation, per_plant);
       e.case_mode_cost.push_back(a.a);
       if (obj.worst_case) {
@@ -312,12 +323,13 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
           const double lim = plants_[p].scored ? peak_limit(first + p, i) : 0.0;
           if (!(lim > 0)) continue;
           limited = true;
-          g = std::max(g, slots[first + p].peak_u(i) / lim - 1.0);
+          const Jet excess = slots[first + p].peak_u(i) / lim - 1.0;
+          g = std::max(g, excess);
+          if (obj.dominance && counts(first + p)) total = std::max(total, excess);
         }
         if (!limited) continue;
         add("peak_u:" + problem_.cases[cases_[k]].name + ":" +
                 std::string(sim::to_string(modes[m])) + ":" + names[i], g);
-        if (obj.dominance) total = std::max(total, g);
       }
   e.objective = total.a;
   if (gradient) e.gradient = derivative(total);

@@ -384,16 +384,23 @@ TEST(Evaluator, RelativePeakLimitsAreTheFactorTimesTheReferencePeaks) {
   }
 }
 
-// combine: dominance = max(worst (case, mode) cost - 1, largest peak-|u| constraint), and its
-// Jet gradient is that of the active term (away from ties: at the problem's own gains every
-// (case, mode) of a case costs exactly 1, a kink of the max).
+// combine: dominance = max(worst (case, mode) cost - 1, largest peak / limit - 1), both over the
+// plants where the reference converges: the reference itself scores 0 (cost exactly 1 there,
+// peaks 1/f of their limits), another design the largest of those terms, recomputed here from
+// its rollouts, and its Jet gradient is that of the active term (away from ties: at the
+// reference every (case, mode) costs exactly 1, a kink of the max).
 TEST(Evaluator, DominanceIsTheLargerOfCostExcessAndPeakExcess) {
   const auto& p = Tiny();
   sltune::eval::EvalSpec spec = p.eval;
   spec.objective.worst_case = spec.objective.dominance = true;
   Evaluator ev(p.sim, spec, Training(p), {}, 2);
   ev.set_reference(OwnGains(p));
-  ASSERT_GT(spec.constraints.peak_u_relative, 0);
+  const double f = spec.constraints.peak_u_relative;
+  ASSERT_GT(f, 1);
+  const Evaluation ref = ev.evaluate_per_case(OwnGains(p));
+  ASSERT_GT(ref.diverged, 0) << "the test needs plants where the reference diverges";
+  EXPECT_NEAR(ref.objective, 0.0, 1e-12);
+  const int nm = static_cast<int>(spec.objective.modes.size()), np = static_cast<int>(ev.plants().size());
   int cost_active = 0;
   Design slow = Probe();  // slow learning: a cost term, not a peak, is the largest
   slow.alpha1 = slow.alpha2 = slow.alpha_d = 0.05;
@@ -401,16 +408,23 @@ TEST(Evaluator, DominanceIsTheLargerOfCostExcessAndPeakExcess) {
   for (const Design& d : {Probe(), slow}) {
     const Evaluation e = ev.evaluate(d, true);
     ASSERT_EQ(e.diverged, 0) << "a diverged rollout has no gradient to test";
-    double want = *std::max_element(e.case_mode_cost.begin(), e.case_mode_cost.end()) - 1.0;
-    int peaks = 0;
-    for (size_t k = 0; k < e.constraints.size(); ++k)
-      if (e.constraint_names[k].rfind("peak_u:", 0) == 0) {
-        want = std::max(want, e.constraints[k]);
-        ++peaks;
+    double worst_cost = -INFINITY, worst_peak = -INFINITY;
+    for (int cm = 0; cm < static_cast<int>(p.sim.cases.size()) * nm; ++cm) {
+      double sum = 0;
+      int n = 0;
+      for (int q = 0; q < np; ++q) {
+        const int j = cm * np + q;
+        if (ref.jobs[j].diverged) continue;
+        sum += e.jobs[j].cost;
+        ++n;
+        for (int i = 0; i < p.sim.dof(); ++i)
+          worst_peak = std::max(worst_peak, e.jobs[j].peak_u(i) / ev.peak_limit(j, i) - 1.0);
       }
-    EXPECT_GT(peaks, 0);
-    EXPECT_EQ(e.objective, want);
-    cost_active += want == *std::max_element(e.case_mode_cost.begin(), e.case_mode_cost.end()) - 1.0;
+      ASSERT_GT(n, 0);
+      worst_cost = std::max(worst_cost, sum / n - 1.0);
+    }
+    EXPECT_NEAR(e.objective, std::max(worst_cost, worst_peak), 1e-12);
+    cost_active += worst_cost > worst_peak;
     const std::vector<double> fd =
         CentralDifference(d, [&](const Design& x) { return ev.evaluate(x).objective; });
     ExpectGradientNear(e.gradient, fd, 1e-4);

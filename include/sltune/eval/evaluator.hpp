@@ -108,6 +108,7 @@ class Evaluator {
   std::vector<double> scale_;                    ///< per (problem case, mode)
   std::vector<std::vector<sim::Scenario>> scaled_;  ///< [case][plant] when disturbance varies
   std::vector<double> peak_limit_;  ///< per job and coordinate
+  std::vector<char> reference_converged_;  ///< per job, once set_reference ran
 };
 
 }  // namespace sltune::eval

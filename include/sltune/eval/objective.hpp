@@ -41,10 +41,11 @@ struct Objective {
   /// How the (case, mode) costs combine: false = weighted mean; true = the worst weighted cost
   /// (minimax: with normalise_by_reference, "improve every case over the reference").
   bool worst_case = false;
-  /// With worst_case ("dominance"): the objective is max(worst cost - 1, largest peak-|u|
-  /// constraint value), negative exactly when the design beats the reference cost in every
-  /// (case, mode) while keeping every peak below its limit (normalise_by_reference and a peak
-  /// limit make that "dominates the reference gains").
+  /// With worst_case ("dominance"): the objective is max(worst cost - 1, largest peak/limit - 1),
+  /// both over the plants where the reference gains converge (as `compare` judges), so it is
+  /// negative exactly when the design beats the reference cost in every (case, mode) and keeps
+  /// every peak below its limit there. Divergence elsewhere is left to the no-divergence
+  /// constraint.
   bool dominance = false;
 };
 
