@@ -181,6 +181,32 @@ TEST_F(TuneCli, CompareTunedWithProblemGains) {
       for (const char* m : {"continuous", "sampled"}) want.insert({cs.name, m});
     EXPECT_EQ(seen, want);
     EXPECT_EQ(c.at("rows").size(), want.size());
+    // The verdict of the tuned set against the problem's gains, read back against the rows.
+    ASSERT_EQ(c.at("dominance").size(), 1u);
+    const auto& dom = c.at("dominance")[0];
+    EXPECT_EQ(dom.at("set"), "tuned");
+    EXPECT_EQ(dom.at("reference"), "problem gains");
+    ASSERT_EQ(dom.at("per_case_mode").size(), c.at("rows").size());
+    bool all = true;
+    for (size_t k = 0; k < c.at("rows").size(); ++k) {
+      const auto &row = c.at("rows")[k], &d = dom.at("per_case_mode")[k];
+      EXPECT_EQ(d.at("case"), row.at("case"));
+      EXPECT_EQ(d.at("mode"), row.at("mode"));
+      const auto &a = row.at("sets").at("tuned"), &b = row.at("sets").at("problem gains");
+      if (a.at("ise_mean").is_null() || b.at("ise_mean").is_null()) {
+        EXPECT_FALSE(d.at("dominates").get<bool>());
+        all = false;
+        continue;
+      }
+      const double ratio = a.at("ise_mean").get<double>() / b.at("ise_mean").get<double>();
+      EXPECT_NEAR(d.at("ise_ratio").get<double>(), ratio, 1e-12 * ratio);
+      bool dominates = a.at("diverged").get<int>() == 0 && ratio < 1;
+      for (const auto& [coord, peak] : a.at("peak_abs_u").items())
+        dominates = dominates && peak.get<double>() <= b.at("peak_abs_u").at(coord).get<double>();
+      EXPECT_EQ(d.at("dominates").get<bool>(), dominates) << row.at("case") << " " << row.at("mode");
+      all = all && dominates;
+    }
+    EXPECT_EQ(dom.at("dominates_everywhere").get<bool>(), all);
   }
 }
 
