@@ -80,6 +80,12 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)
 
+# A measurement: how close one design can come to dominating a problem's own gains (README).
+add_executable(sltune_frontier bench/dominance_frontier.cpp)
+target_link_libraries(sltune_frontier PRIVATE sltune CLI11::CLI11 NLopt::nlopt)
+target_compile_options(sltune_frontier PRIVATE ${SLTUNE_WARNINGS})
+set_target_properties(sltune_frontier PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(sltune_bench bench/rollout_bench.cpp)
