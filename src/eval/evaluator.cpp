@@ -327,7 +327,7 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
           g = std::max(g, excess);
           if (obj.dominance && counts(first + p)) total = std::max(total, excess);
         }
-        if (!limited) continue;
+        if (!limited || obj.dominance) continue;  // dominance scores the peaks instead
         add("peak_u:" + problem_.cases[cases_[k]].name + ":" +
                 std::string(sim::to_string(modes[m])) + ":" + names[i], g);
       }

@@ -424,6 +424,8 @@ TEST(Evaluator, DominanceIsTheLargerOfCostExcessAndPeakExcess) {
       worst_cost = std::max(worst_cost, sum / n - 1.0);
     }
     EXPECT_NEAR(e.objective, std::max(worst_cost, worst_peak), 1e-12);
+    for (const auto& name : e.constraint_names)  // the peaks are scored, not constrained
+      EXPECT_NE(name.rfind("peak_u:", 0), 0u) << name;
     cost_active += worst_cost > worst_peak;
     const std::vector<double> fd =
         CentralDifference(d, [&](const Design& x) { return ev.evaluate(x).objective; });

@@ -44,8 +44,8 @@ struct Objective {
   /// With worst_case ("dominance"): the objective is max(worst cost - 1, largest peak/limit - 1),
   /// both over the plants where the reference gains converge (as `compare` judges), so it is
   /// negative exactly when the design beats the reference cost in every (case, mode) and keeps
-  /// every peak below its limit there. Divergence elsewhere is left to the no-divergence
-  /// constraint.
+  /// every peak below its limit there. The peak limits are then part of the score, not
+  /// constraints; divergence anywhere is left to the no-divergence constraint.
   bool dominance = false;
 };
 
