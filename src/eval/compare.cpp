@@ -156,6 +156,10 @@ bool Dominance::dominates() const {
          std::all_of(peak_ratio.begin(), peak_ratio.end(), [](double r) { return r <= 1; });
 }
 
+bool dominates_everywhere(const std::vector<Dominance>& d) {
+  return std::all_of(d.begin(), d.end(), [](const Dominance& x) { return x.dominates(); });
+}
+
 std::vector<Dominance> dominance(const Comparison& c, int a, int b) {
   std::vector<Dominance> out;
   for (int ci = 0; ci < static_cast<int>(c.cases.size()); ++ci)

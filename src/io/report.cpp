@@ -224,17 +224,17 @@ std::string comparison_json(const std::vector<eval::Comparison>& cmps) {
     const int ref = static_cast<int>(c.sets.size()) - 1;
     for (int a = 0; a < ref; ++a) {
       ordered_json rows = ordered_json::array();
-      bool all = true;
-      for (const auto& d : eval::dominance(c, a, ref)) {
+      const auto verdict = eval::dominance(c, a, ref);
+      for (const auto& d : verdict) {
         ordered_json peak;
         for (size_t i = 0; i < d.peak_ratio.size(); ++i) peak[c.coordinates[i]] = num(d.peak_ratio[i]);
         rows.push_back({{"case", c.cases[d.case_index]}, {"mode", c.modes[d.mode_index]},
                         {"diverged", d.diverged}, {"diverged_reference", d.diverged_reference},
                         {"ise_ratio", num(d.ise_ratio)}, {"peak_abs_u_ratio", peak},
                         {"dominates", d.dominates()}});
-        all = all && d.dominates();
       }
-      dom.push_back({{"set", c.sets[a]}, {"reference", c.sets[ref]}, {"dominates_everywhere", all},
+      dom.push_back({{"set", c.sets[a]}, {"reference", c.sets[ref]},
+                     {"dominates_everywhere", eval::dominates_everywhere(verdict)},
                      {"per_case_mode", rows}});
     }
     j["dominance"] = dom;
@@ -293,16 +293,15 @@ std::string comparison_markdown(const std::vector<eval::Comparison>& cmps) {
       const std::string& nb = c.sets[ref];
       s << "### " << na << " against " << nb << "\n\n| case, mode | diverged | mean ISE ratio | "
         << "peak \\|u\\| ratio (" << coords << ") | " << na << " dominates |\n|---|---|---|---|---|\n";
-      bool all = true;
-      for (const auto& d : eval::dominance(c, a, ref)) {
+      const auto verdict = eval::dominance(c, a, ref);
+      for (const auto& d : verdict) {
         std::string peaks;
         for (double r : d.peak_ratio) peaks += (peaks.empty() ? "" : " / ") + g(r, 4);
         s << "| " << c.cases[d.case_index] << ", " << c.modes[d.mode_index] << " | " << d.diverged
           << " / " << d.diverged_reference << " | " << g(d.ise_ratio, 4) << " | " << peaks << " | "
           << (d.dominates() ? "yes" : "no") << " |\n";
-        all = all && d.dominates();
       }
-      s << "\n" << na << (all ? " dominates " : " does not dominate ") << nb
+      s << "\n" << na << (eval::dominates_everywhere(verdict) ? " dominates " : " does not dominate ") << nb
         << " in every case and mode (no divergence, lower mean ISE, no higher peak |u| on any "
            "coordinate; ratios over the plants where every set converges).\n\n";
     }

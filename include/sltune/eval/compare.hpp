@@ -59,6 +59,8 @@ struct Dominance {
 
 /// Set `a` against set `b`, per (case, mode), case-major.
 std::vector<Dominance> dominance(const Comparison& c, int a, int b);
+/// Whether every (case, mode) of `d` dominates.
+bool dominates_everywhere(const std::vector<Dominance>& d);
 
 /// Runs every gain set on every (case, mode, plant) and tabulates the metrics.
 Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
