@@ -9,6 +9,10 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 option(SLTUNE_WERROR "Treat warnings as errors" OFF)
 option(SLTUNE_BUILD_TESTS "Build the tests" ON)
+# The batched rollout uses the widest SIMD vectors the compiler may target: with this on, those
+# of the building machine (results are then bitwise reproducible per machine); off for portable
+# packages (SSE2 on x86-64).
+option(SLTUNE_NATIVE "Build for this machine's instruction set (-march=native)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -18,6 +22,7 @@ find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+find_package(xsimd 8 REQUIRED)
 if(TARGET yaml-cpp AND NOT TARGET yaml-cpp::yaml-cpp)
   add_library(yaml-cpp::yaml-cpp INTERFACE IMPORTED)
   set_target_properties(yaml-cpp::yaml-cpp PROPERTIES INTERFACE_LINK_LIBRARIES yaml-cpp)
@@ -27,9 +32,15 @@ set(SLTUNE_WARNINGS -Wall -Wextra -Wpedantic)
 if(SLTUNE_WERROR)
   list(APPEND SLTUNE_WARNINGS -Werror)
 endif()
+if(SLTUNE_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 with AVX-512 reports Eigen's partial-packet loads as out of bounds (GCC bug 106247,
+  # Eigen issue 2506) and its own _mm512_undefined_pd() as uninitialised: false positives.
+  list(APPEND SLTUNE_WARNINGS -Wno-array-bounds -Wno-maybe-uninitialized -Wno-uninitialized)
+endif()
 
 add_library(sltune
   src/sim/rollout.cpp
+  src/sim/fast_rollout.cpp
   src/sim/problem.cpp
   src/eval/sampling.cpp
   src/eval/objective.cpp
@@ -52,7 +63,14 @@ target_include_directories(sltune PUBLIC
 target_link_libraries(sltune
   PUBLIC Eigen3::Eigen Ceres::ceres OpenMP::OpenMP_CXX
   PRIVATE yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt Boost::headers)
+# Header-only; its exported target also names an xtl library that Debian does not ship.
+target_include_directories(sltune SYSTEM PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_options(sltune PRIVATE ${SLTUNE_WARNINGS})
+if(SLTUNE_NATIVE)
+  # Public: Eigen's alignment of fixed-size types (a Jet's derivatives, say) depends on the
+  # instruction set, so every user of the library's types must be built with the same one.
+  target_compile_options(sltune PUBLIC -march=native)
+endif()
 
 add_executable(sltune_cli tools/sltune/main.cpp)
 set_target_properties(sltune_cli PROPERTIES OUTPUT_NAME sltune RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -29,7 +29,7 @@ void BM_Rollout(benchmark::State& state) {
   state.SetLabel(std::string(sim::to_string(set.mode)));
 }
 BENCHMARK_TEMPLATE(BM_Rollout, double)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(BM_Rollout, sim::Jet7)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_Rollout, sim::Jet8)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_Evaluate(benchmark::State& state) {
   const tune::TuneProblem& tp = robust();

@@ -26,6 +26,33 @@ double value_of(const J& j) {
   return value_of(j.a);
 }
 
+/// sin and cos of one argument. Specialise for a scalar type with a faster joint evaluation
+/// (a SIMD batch: one range reduction for both).
+template <typename T>
+struct SinCos {
+  static void eval(const T& x, T& s, T& c) {
+    using std::cos;
+    using std::sin;
+    s = sin(x);
+    c = cos(x);
+  }
+};
+/// ceres::Jet: the value's sin and cos once, then the chain rule.
+template <typename J>
+  requires requires(const J& j) { j.v; }
+struct SinCos<J> {
+  static void eval(const J& x, J& s, J& c) {
+    decltype(x.a) sa, ca;
+    SinCos<decltype(x.a)>::eval(x.a, sa, ca);
+    s = J(sa, ca * x.v);
+    c = J(ca, -sa * x.v);
+  }
+};
+template <typename T>
+void sin_cos(const T& x, T& s, T& c) {
+  SinCos<T>::eval(x, s, c);
+}
+
 /// True when the value (not the derivative part) is finite.
 template <typename T>
 bool finite_value(const T& x) {

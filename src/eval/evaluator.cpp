@@ -10,10 +10,12 @@
 namespace sltune::eval {
 namespace {
 
-using Jet = sim::Jet7;
+using Jet = sim::Jet8;
 constexpr int kD = control::Design<double>::kSize;
+constexpr int kMaxLanes = 16;
 
-/// A job's result as Jets (zero derivative part when no gradient was asked for).
+/// A job's result as Jets whose lanes are the gradient parameters (zero derivative part when
+/// no gradient was asked for).
 struct Slot {
   Jet cost;
   VecX<Jet> peak_u;
@@ -23,23 +25,49 @@ struct Slot {
   VecX<double> ise;
 };
 
+Jet widen(double x) { return Jet(x); }
+Jet widen(const Jet& x) { return x; }
+Jet widen(const sim::Jet4& x) {
+  Jet j(x.a);
+  j.v.head<4>() = x.v;
+  return j;
+}
+
 template <typename T>
 Slot to_slot(const sim::RolloutResult<T>& r, const Objective& obj, double scale, double horizon) {
   Slot s;
-  s.cost = Jet(rollout_cost(r, obj, scale, horizon));
+  s.cost = widen(rollout_cost(r, obj, scale, horizon));
   s.peak_u.resize(r.peak_u.size());
   s.ise.resize(r.whole.ise.size());
   for (int i = 0; i < r.peak_u.size(); ++i) {
-    s.peak_u(i) = Jet(r.peak_u(i));
+    s.peak_u(i) = widen(r.peak_u(i));
     s.ise(i) = value_of(r.whole.ise(i));
   }
-  s.margin_min = Jet(r.margin_min);
+  s.margin_min = widen(r.margin_min);
   s.diverged = r.diverged;
   s.t_fail = r.diverged ? r.t_fail : 0;
   return s;
 }
 
-std::vector<double> derivative(const Jet& j) { return std::vector<double>(j.v.data(), j.v.data() + kD); }
+/// `d` with derivative lane j on parameter free[j].
+template <class J>
+control::Design<J> seeded(const control::Design<double>& d, const std::vector<int>& free) {
+  control::Design<J> dj = d.cast<J>();
+  for (size_t j = 0; j < free.size(); ++j) dj[free[j]].v[static_cast<int>(j)] = 1.0;
+  return dj;
+}
+
+/// The value of x, and its derivatives in the first `nf` lanes (none for a double).
+void put(double x, double* r, double* row, int nf) {
+  *r = x;
+  if (row != nullptr) std::fill(row, row + nf, 0.0);
+}
+template <class J>
+void put(const J& x, double* r, double* row, int nf) {
+  *r = x.a;
+  if (row != nullptr)
+    for (int q = 0; q < nf; ++q) row[q] = x.v[q];
+}
 
 }  // namespace
 
@@ -79,6 +107,80 @@ Evaluator::Evaluator(const sim::Problem& problem, const EvalSpec& spec,
   const auto& lim = spec_.constraints.peak_u;
   for (int j = 0; j < jobs(); ++j)
     for (int i = 0; i < problem.dof(); ++i) peak_limit_.push_back(lim.empty() ? 0.0 : lim[i]);
+  for (const auto& c : problem.cases) grids_.push_back(sim::make_grid(c, problem.settings));
+  SLTUNE_DEMAND(sim::batch_width() <= kMaxLanes);
+  values_ = plan(false);
+  gradients_ = plan(true);
+}
+
+void Evaluator::set_gradient_parameters(std::vector<int> free) {
+  SLTUNE_DEMAND(!free.empty() && free.size() <= static_cast<size_t>(kD));
+  free_ = std::move(free);
+}
+
+Evaluator::Plan Evaluator::plan(bool gradient) const {
+  const int nm = static_cast<int>(spec_.objective.modes.size()), np = static_cast<int>(plants_.size());
+  const size_t width = static_cast<size_t>(sim::batch_width());
+  Plan pl;
+  std::vector<int> batch;
+  auto flush = [&] {
+    if (batch.empty()) return;
+    pl.items.push_back({static_cast<int>(pl.order.size()), static_cast<int>(batch.size()), false});
+    pl.order.insert(pl.order.end(), batch.begin(), batch.end());
+    batch.clear();
+  };
+  // Batches are formed by job index alone, so every plant's lane, and its result, is the same
+  // for any thread count. With gradients, each scored job runs alone with Jets.
+  for (int km = 0; km < static_cast<int>(cases_.size()) * nm; ++km) {
+    for (int p = 0; p < np; ++p) {
+      const int j = km * np + p;
+      if (gradient && plants_[p].scored) {
+        pl.items.push_back({static_cast<int>(pl.order.size()), 1, true});
+        pl.order.push_back(j);
+        continue;
+      }
+      batch.push_back(j);
+      if (batch.size() == width) flush();
+    }
+    flush();
+  }
+  return pl;
+}
+
+int Evaluator::window() const {
+  return (problem_.settings.steps + kWindows - 1) / kWindows;
+}
+
+template <class JetFn, class BatchFn>
+void Evaluator::for_items(const Plan& pl, JetFn&& jet, BatchFn&& batch) const {
+  const int nm = static_cast<int>(spec_.objective.modes.size()), np = static_cast<int>(plants_.size());
+  const int n = static_cast<int>(pl.items.size());
+#pragma omp parallel for schedule(dynamic) num_threads(threads_)
+  for (int it = 0; it < n; ++it) {
+    const Item& item = pl.items[it];
+    const int j0 = pl.order[item.first];
+    sim::SimSettings set = problem_.settings;
+    set.mode = spec_.objective.modes[(j0 / np) % nm];
+    const int c = cases_[j0 / (nm * np)];
+    std::visit(
+        [&](const auto& nominal) {
+          using P = std::decay_t<decltype(nominal)>;
+          const int* jobs = pl.order.data() + item.first;
+          if (item.jet) {
+            const int p = jobs[0] % np;
+            jet(jobs[0], std::get<P>(plants_[p].plant), nominal, scenario(c, p), grids_[c], set, c);
+            return;
+          }
+          const P* truths[kMaxLanes];
+          const sim::Scenario* scenarios[kMaxLanes];
+          for (int l = 0; l < item.count; ++l) {
+            truths[l] = &std::get<P>(plants_[jobs[l] % np].plant);
+            scenarios[l] = &scenario(c, jobs[l] % np);
+          }
+          batch(jobs, item.count, truths, scenarios, nominal, grids_[c], set, c);
+        },
+        problem_.nominal);
+  }
 }
 
 int Evaluator::jobs() const {
@@ -129,72 +231,75 @@ void Evaluator::set_reference(const std::vector<control::Design<double>>& refere
 
 int Evaluator::residuals_per_job() const {
   const int n = problem_.dof();
-  return (problem_.settings.steps + 1) * 2 * n + n;
+  return sim::num_windows(problem_.settings, window()) * 2 * n + n;
 }
 
 int Evaluator::num_residuals() const { return jobs() * residuals_per_job(); }
 
-template <typename T>
-void Evaluator::job_residuals(int j, const control::Design<T>& d, T* r) const {
-  const auto& modes = spec_.objective.modes;
-  const int nm = static_cast<int>(modes.size()), np = static_cast<int>(plants_.size());
-  const int k = j / (nm * np), c = cases_[k], m = (j / np) % nm, p = j % np;
-  const int n = problem_.dof(), K = problem_.settings.steps, per = residuals_per_job();
-  sim::SimSettings set = problem_.settings;
-  set.mode = modes[m];
-  const sim::RolloutResult<T> res = std::visit(
-      [&](const auto& truth) {
-        const auto& nominal = std::get<std::decay_t<decltype(truth)>>(problem_.nominal);
-        return sim::rollout(truth, nominal, scenario(c, p), set, d, nullptr, r);
-      },
-      plants_[p].plant);
-  const Objective& obj = spec_.objective;
-  double wsum = 0;
-  for (int cc : cases_) wsum += obj.case_weight.empty() ? 1.0 : obj.case_weight[cc];
-  const double w = (obj.case_weight.empty() ? 1.0 : obj.case_weight[c]) / (wsum * nm * scored_);
-  if (res.diverged || !plants_[p].scored) {
-    std::fill(r, r + per, T(0.0));
-    if (!res.diverged) return;
-    r[0] = T(std::sqrt(2.0 * w * value_of(rollout_cost(res, obj, scale_[c * nm + m], set.horizon()))));
-    return;
-  }
-  const double h = set.step;
-  for (int s = 0; s <= K; ++s) {
-    const double tau = (s == 0 || s == K) ? 0.5 : 1.0;
-    for (int i = 0; i < n; ++i) {
-      T* row = r + 2 * n * s;
-      row[i] *= std::sqrt(2.0 * w * tau * h * obj.error_weight[i] / scale_[c * nm + m]);
-      row[n + i] *= std::sqrt(2.0 * w * tau * h * obj.effort_weight[i] / scale_[c * nm + m]);
-    }
-  }
-  for (int i = 0; i < n; ++i) {
-    const double lim = peak_limit(j, i);
-    T* hinge = r + 2 * n * (K + 1) + i;
-    *hinge = T(0.0);
-    if (lim > 0 && value_of(res.peak_u(i)) > lim)
-      *hinge = std::sqrt(2.0 * w * obj.divergence_penalty) * (res.peak_u(i) / lim - 1.0);
-  }
-}
-
 void Evaluator::residuals(const control::Design<double>& design, double* r,
                           double* jacobian) const {
-  const int n = jobs(), per = residuals_per_job();
-  control::Design<Jet> dj = design.cast<Jet>();
-  for (int k = 0; k < kD; ++k) dj[k].v[k] = 1.0;
-#pragma omp parallel for schedule(dynamic) num_threads(threads_)
-  for (int j = 0; j < n; ++j) {
-    if (jacobian == nullptr) {
-      job_residuals(j, design, r + static_cast<size_t>(j) * per);
-      continue;
+  const Objective& obj = spec_.objective;
+  const int nm = static_cast<int>(obj.modes.size()), np = static_cast<int>(plants_.size());
+  const int n = problem_.dof(), per = residuals_per_job(), nf = static_cast<int>(free_.size());
+  const int nw = sim::num_windows(problem_.settings, window()), per_window = 2 * n;
+  double wsum = 0;
+  for (int cc : cases_) wsum += obj.case_weight.empty() ? 1.0 : obj.case_weight[cc];
+  // Job j's residuals from its rollout `res` and windows `win`.
+  auto fill = [&](int j, const auto& res, const auto* win) {
+    using S = std::decay_t<decltype(res.final_k1)>;
+    const int c = cases_[j / (nm * np)], m = (j / np) % nm, p = j % np;
+    double* rj = r + static_cast<size_t>(j) * per;
+    double* Jj = jacobian == nullptr ? nullptr : jacobian + static_cast<size_t>(j) * per * nf;
+    auto row = [&](int i) { return Jj == nullptr ? nullptr : Jj + static_cast<size_t>(i) * nf; };
+    for (int i = 0; i < per; ++i) put(0.0, rj + i, row(i), nf);
+    const double scale = scale_[c * nm + m];
+    const double w = (obj.case_weight.empty() ? 1.0 : obj.case_weight[c]) / (wsum * nm * scored_);
+    if (res.diverged) {
+      rj[0] = std::sqrt(2.0 * w * value_of(rollout_cost(res, obj, scale, problem_.settings.horizon())));
+      return;
     }
-    std::vector<Jet> rj(per);
-    job_residuals(j, dj, rj.data());
-    for (int i = 0; i < per; ++i) {
-      const size_t row = static_cast<size_t>(j) * per + i;
-      r[row] = rj[i].a;
-      for (int k = 0; k < kD; ++k) jacobian[row * kD + k] = rj[i].v[k];
+    if (!plants_[p].scored) return;
+    for (int k = 0; k < nw * per_window; ++k) {
+      const int i = k % per_window;
+      const double weight = 2.0 * w * (i < n ? obj.error_weight[i] : obj.effort_weight[i - n]) / scale;
+      using std::sqrt;
+      const S x = weight * win[k];
+      if (value_of(x) > 0) put(S(sqrt(x)), rj + k, row(k), nf);
     }
-  }
+    for (int i = 0; i < n; ++i) {
+      const double lim = peak_limit(j, i);
+      if (lim > 0 && value_of(res.peak_u(i)) > lim)
+        put(S(std::sqrt(2.0 * w * obj.divergence_penalty) * (res.peak_u(i) / lim - 1.0)),
+            rj + nw * per_window + i, row(nw * per_window + i), nf);
+    }
+  };
+  const control::Design<Jet> d8 = seeded<Jet>(design, free_);
+  const control::Design<sim::Jet4> d4 =
+      nf <= 4 ? seeded<sim::Jet4>(design, free_) : control::Design<sim::Jet4>{};
+  const int win_len = window();
+  auto jet = [&](int j, const auto& truth, const auto& nominal, const sim::Scenario& sc,
+                 const sim::CaseGrid& g, const sim::SimSettings& set, int) {
+    auto go = [&](const auto& d) {
+      using J = std::decay_t<decltype(d.k1d)>;
+      std::vector<J> win(static_cast<size_t>(nw) * per_window);
+      fill(j, sim::rollout_fast(truth, nominal, sc, g, set, d, false, win.data(), win_len),
+           win.data());
+    };
+    if (nf <= 4)
+      go(d4);
+    else
+      go(d8);
+  };
+  auto batch = [&](const int* jobs, int count, const auto* const* truths,
+                   const sim::Scenario* const* sc, const auto& nominal, const sim::CaseGrid& g,
+                   const sim::SimSettings& set, int) {
+    std::vector<double> win(static_cast<size_t>(count) * nw * per_window);
+    sim::RolloutResult<double> out[kMaxLanes];
+    sim::rollout_batch(truths, sc, count, nominal, g, set, design, false, out, win.data(), win_len);
+    for (int l = 0; l < count; ++l)
+      fill(jobs[l], out[l], win.data() + static_cast<size_t>(l) * nw * per_window);
+  };
+  for_items(jacobian == nullptr ? values_ : gradients_, jet, batch);
 }
 
 Evaluation Evaluator::evaluate(const control::Design<double>& design, bool gradient) const {
@@ -212,30 +317,37 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
   const int n = jobs();
   const double horizon = problem_.settings.horizon();
   std::vector<Slot> slots(n);
+  auto derivative = [&](const Jet& j) {
+    std::vector<double> g(kD, 0.0);
+    for (size_t q = 0; q < free_.size(); ++q) g[free_[q]] = j.v[static_cast<int>(q)];
+    return g;
+  };
   std::vector<control::Design<Jet>> jet_designs;
+  std::vector<control::Design<sim::Jet4>> jet4_designs;
+  const bool four = free_.size() <= 4;
   for (const auto& d : designs) {
-    control::Design<Jet> dj = d.cast<Jet>();
-    for (int k = 0; k < kD; ++k) dj[k].v[k] = 1.0;
-    jet_designs.push_back(dj);
+    jet_designs.push_back(seeded<Jet>(d, free_));
+    jet4_designs.push_back(four ? seeded<sim::Jet4>(d, free_) : control::Design<sim::Jet4>{});
   }
-
-#pragma omp parallel for schedule(dynamic) num_threads(threads_)
-  for (int j = 0; j < n; ++j) {
-    const int c = cases_[j / (nm * np)], m = (j / np) % nm, p = j % np;
-    sim::SimSettings set = problem_.settings;
-    set.mode = modes[m];
-    const sim::Scenario& sc = scenario(c, p);
-    slots[j] = std::visit(
-        [&](const auto& truth) {
-          const auto& nominal = std::get<std::decay_t<decltype(truth)>>(problem_.nominal);
-          if (gradient && plants_[p].scored)  // stability-only plants need no derivatives
-            return to_slot(sim::rollout(truth, nominal, sc, set, jet_designs[c]),
-                           spec_.objective, scale_[c * nm + m], horizon);
-          return to_slot(sim::rollout(truth, nominal, sc, set, designs[c]), spec_.objective,
-                         scale_[c * nm + m], horizon);
-        },
-        plants_[p].plant);
-  }
+  auto slot = [&](int j, const auto& result) {
+    const int c = cases_[j / (nm * np)], m = (j / np) % nm;
+    slots[j] = to_slot(result, spec_.objective, scale_[c * nm + m], horizon);
+  };
+  auto jet = [&](int j, const auto& truth, const auto& nominal, const sim::Scenario& sc,
+                 const sim::CaseGrid& g, const sim::SimSettings& set, int c) {
+    if (four)
+      slot(j, sim::rollout_fast(truth, nominal, sc, g, set, jet4_designs[c]));
+    else
+      slot(j, sim::rollout_fast(truth, nominal, sc, g, set, jet_designs[c]));
+  };
+  auto batch = [&](const int* jobs, int count, const auto* const* truths,
+                   const sim::Scenario* const* sc, const auto& nominal, const sim::CaseGrid& g,
+                   const sim::SimSettings& set, int c) {
+    sim::RolloutResult<double> out[kMaxLanes];
+    sim::rollout_batch(truths, sc, count, nominal, g, set, designs[c], false, out);
+    for (int l = 0; l < count; ++l) slot(jobs[l], out[l]);
+  };
+  for_items(gradient ? gradients_ : values_, jet, batch);
 
   // Fixed-order reduction.
   Evaluation e;

@@ -10,10 +10,10 @@ std::string_view to_string(Mode m) { return m == Mode::kContinuous ? "continuous
 #define SLTUNE_ROLLOUT_INSTANTIATE(P, T)                                                \
   template RolloutResult<T> rollout<P, T>(const P&, const P&, const Scenario&,          \
                                           const SimSettings&, const control::Design<T>&, \
-                                          Trace*, T*);
+                                          Trace*);
 SLTUNE_ROLLOUT_INSTANTIATE(model::PprRobot, double)
 SLTUNE_ROLLOUT_INSTANTIATE(model::TwoLinkArm, double)
-SLTUNE_ROLLOUT_INSTANTIATE(model::PprRobot, Jet7)
-SLTUNE_ROLLOUT_INSTANTIATE(model::TwoLinkArm, Jet7)
+SLTUNE_ROLLOUT_INSTANTIATE(model::PprRobot, Jet8)
+SLTUNE_ROLLOUT_INSTANTIATE(model::TwoLinkArm, Jet8)
 
 }  // namespace sltune::sim

@@ -52,7 +52,7 @@ class Condition21Barrier : public ceres::CostFunction {
   }
 
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
-    using Jet = sim::Jet7;
+    using Jet = sim::Jet8;
     const control::Design<double> d = run_.space.from_x(params[0]);
     control::Design<Jet> dj = d.cast<Jet>();
     for (int k = 0; k < kD; ++k) dj[k].v[k] = 1.0;

@@ -20,7 +20,7 @@ namespace {
 using sltune::eval::AggKind;
 using sltune::eval::Aggregation;
 using sltune::eval::aggregate;
-using Jet = sltune::sim::Jet7;
+using Jet = ceres::Jet<double, 7>;
 
 const std::vector<double> kValues{0.7, 3.25, 0.1, 2.0, 5.5, 1.3, 0.45, 2.0, 4.1, 0.9};
 

@@ -10,7 +10,7 @@
 namespace {
 
 using namespace sltune;
-using sim::Jet7;
+using sim::Jet8;
 
 double total_ise(const sim::RolloutResult<double>& r) { return r.whole.ise.sum(); }
 
@@ -25,7 +25,7 @@ TEST(JetRollout, ValuesEqualDoubleAndDerivativesMatchFiniteDifferences) {
     set.mode = mode;
     control::Design<double> d = sc.design;
     d.alpha_d = 2.0;  // the paper's 10.5 diverges in the sampled reading
-    control::Design<Jet7> dj = d.cast<Jet7>();
+    control::Design<Jet8> dj = d.cast<Jet8>();
     for (int i = 0; i < 7; ++i) dj[i].v[i] = 1.0;
     const auto rd = sim::rollout(truth, nominal, sc, set, d);
     const auto rj = sim::rollout(truth, nominal, sc, set, dj);
@@ -36,7 +36,7 @@ TEST(JetRollout, ValuesEqualDoubleAndDerivativesMatchFiniteDifferences) {
       EXPECT_NEAR(rj.peak_u(i).a, rd.peak_u(i), 1e-12 * rd.peak_u(i));
       EXPECT_NEAR(rj.final_dhat(i).a, rd.final_dhat(i), 1e-12);
     }
-    Jet7 ise_j(0.0);
+    Jet8 ise_j(0.0);
     for (int i = 0; i < 3; ++i) ise_j += rj.whole.ise(i);
     for (int k = 0; k < 7; ++k) {
       const double hk = 1e-6 * std::max(1.0, std::abs(d[k]));

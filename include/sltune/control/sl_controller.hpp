@@ -37,23 +37,31 @@ struct Design {
 
 /// Margin of condition (21): (k2 + alpha_d)(k1 + alpha_d k2d) - k1d alpha_d. The error system
 /// (20) is Hurwitz at gains (k1, k2) exactly when the margin is positive (gains and rates > 0).
-template <typename T>
-T condition21_margin(const Design<T>& d, const T& k1, const T& k2) {
+template <typename D, typename T>
+T condition21_margin(const Design<D>& d, const T& k1, const T& k2) {
   return (k2 + d.alpha_d) * (k1 + d.alpha_d * d.k2d) - d.k1d * d.alpha_d;
 }
 
 /// Control law (8) u = g^-1(-f + k1 e1 + k2 e2 + r'' - d_hat) on the nominal model, computed as
-/// B^ u = F^ + M^ v with v = k1 e1 + k2 e2 + r'' - d_hat, which needs no inverse of M^.
+/// B^ u = F^ + M^ v with v = k1 e1 + k2 e2 + r'' - d_hat, which needs no inverse of M^. `k` is
+/// the trigonometry of q (Plant::config(q)), shared with the plant's own dynamics.
+template <class Plant, typename T, int N = Plant::kDof>
+Vec<T, N> sl_control(const Plant& nominal, const typename Plant::template Config<T>& k,
+                     const Vec<T, N>& qd, const Vec<T, N>& e1, const Vec<T, N>& e2,
+                     const Vec<double, N>& rdd, const T& k1, const T& k2, const Vec<T, N>& dhat) {
+  static_assert(Plant::kIdentityInput, "plants with B(q) != I need an input-matrix solve here");
+  Mat<T, N> M;
+  Vec<T, N> F;
+  nominal.dynamics(k, qd, M, F);
+  const Vec<T, N> v = k1 * e1 + k2 * e2 + rdd.template cast<T>() - dhat;
+  return F + M * v;
+}
+
 template <class Plant, typename T, int N = Plant::kDof>
 Vec<T, N> sl_control(const Plant& nominal, const Vec<T, N>& q, const Vec<T, N>& qd,
                      const Vec<T, N>& e1, const Vec<T, N>& e2, const Vec<double, N>& rdd,
                      const T& k1, const T& k2, const Vec<T, N>& dhat) {
-  static_assert(Plant::kIdentityInput, "plants with B(q) != I need an input-matrix solve here");
-  Mat<T, N> M;
-  Vec<T, N> F;
-  nominal.dynamics(q, qd, M, F);
-  const Vec<T, N> v = k1 * e1 + k2 * e2 + rdd.template cast<T>() - dhat;
-  return F + M * v;
+  return sl_control(nominal, Plant::config(q), qd, e1, e2, rdd, k1, k2, dhat);
 }
 
 /// Time derivatives of the learned quantities (eqs. 11, 13, 14).
@@ -64,8 +72,8 @@ struct LearningRates {
 };
 
 /// Eq. (11) c = e2' + k2d e2 + k1d e1, then (13) k_i' = alpha_i c^T e_i and (14) d_hat' = -alpha_d c.
-template <typename T, int N>
-LearningRates<T, N> learning_rates(const Design<T>& d, const Vec<T, N>& e1, const Vec<T, N>& e2,
+template <typename T, int N, typename D>
+LearningRates<T, N> learning_rates(const Design<D>& d, const Vec<T, N>& e1, const Vec<T, N>& e2,
                                    const Vec<T, N>& e2dot) {
   const Vec<T, N> c = e2dot + d.k2d * e2 + d.k1d * e1;
   return {d.alpha1 * c.dot(e1), d.alpha2 * c.dot(e2), -d.alpha_d * c};

@@ -1,6 +1,8 @@
-// The Evaluator scores SL designs: it runs every (case, mode, plant) rollout of a set in
-// parallel (OpenMP; each job writes its own slot, no locks, no allocation in the time loops) and
-// reduces the slots in index order, so the result is bitwise the same for any thread count.
+// The Evaluator scores SL designs: it runs every (case, mode, plant) rollout of a set on the fast
+// path (plants of a (case, mode) in SIMD batches formed by job index; one plant at a time with
+// Jets for gradients), in parallel (OpenMP; each job writes its own slot, no locks, no allocation
+// in the time loops), and reduces the slots in index order, so the result is bitwise the same
+// for any thread count.
 #pragma once
 
 #include <string>
@@ -9,6 +11,7 @@
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/eval/objective.hpp"
 #include "sltune/eval/sampling.hpp"
+#include "sltune/sim/fast_rollout.hpp"
 #include "sltune/sim/problem.hpp"
 
 namespace sltune::eval {
@@ -67,19 +70,27 @@ class Evaluator {
   Evaluator(sim::Problem&&, const EvalSpec&, std::vector<PlantSample>, std::vector<int> = {},
             int = 0) = delete;
 
-  /// One design for every case; with `gradient`, exact derivatives by ceres::Jet.
+  /// One design for every case; with `gradient`, exact derivatives by ceres::Jet (in the
+  /// parameters of set_gradient_parameters; the others' entries are 0).
   Evaluation evaluate(const control::Design<double>& design, bool gradient = false) const;
   /// A design per case of the problem (indexed like problem.cases); values only.
   Evaluation evaluate_per_case(const std::vector<control::Design<double>>& designs) const;
 
-  /// Least-squares form of `evaluate` for a `mean` aggregation: per sample and coordinate the
-  /// trapezoid-weighted error and effort, so that 1/2 sum r^2 = objective while every rollout
-  /// converges, no peak limit is exceeded and no converged cost reaches the penalty cap. On top
-  /// of that: a hinge max(0, peak|u|/limit - 1) per limited coordinate (a soft limit), and a
-  /// diverged rollout, scored or stability-only, contributes its penalty as one flat residual.
-  /// With `jacobian` (num_residuals() x 7, row-major), exact derivatives by ceres::Jet.
+  /// Least-squares form of `evaluate` for a `mean` aggregation: per rollout, coordinate and
+  /// window of the run (kWindows of them) the square root of the weighted integral of e_i^2 and
+  /// of u_i^2 over it, so that 1/2 sum r^2 = objective while every rollout converges, no peak
+  /// limit is exceeded and no converged cost reaches the penalty cap. On top of that: a hinge
+  /// max(0, peak|u|/limit - 1) per limited coordinate (a soft limit), and a diverged rollout,
+  /// scored or stability-only, contributes its penalty as one flat residual. With `jacobian`
+  /// (num_residuals() x gradient parameters, row-major), exact derivatives by ceres::Jet.
   void residuals(const control::Design<double>& design, double* r, double* jacobian) const;
   int num_residuals() const;
+  static constexpr int kWindows = 16;
+
+  /// The design parameters (indices into Design) gradients are taken in: all by default. Fewer
+  /// make gradients cheaper (a Jet with 4 lanes instead of 8 for up to 4).
+  void set_gradient_parameters(std::vector<int> free);
+  const std::vector<int>& gradient_parameters() const { return free_; }
 
   /// Scores `reference` (one design per problem case, e.g. the problem's own gains) and derives
   /// from it the relative peak-|u| limits and, with normalise_by_reference, the case scales.
@@ -93,11 +104,25 @@ class Evaluator {
   double peak_limit(int job, int i) const { return peak_limit_[job * problem_.dof() + i]; }
 
  private:
+  /// Work for one thread: jobs order[first, first + count) of one (case, mode); with `jet`, one
+  /// scored job with derivatives, else a batch of values.
+  struct Item {
+    int first = 0, count = 0;
+    bool jet = false;
+  };
+  struct Plan {
+    std::vector<int> order;
+    std::vector<Item> items;
+  };
+  Plan plan(bool gradient) const;
   Evaluation run(const std::vector<control::Design<double>>& designs, bool gradient) const;
   const sim::Scenario& scenario(int c, int plant) const;
   int residuals_per_job() const;
-  template <typename T>
-  void job_residuals(int j, const control::Design<T>& d, T* r) const;
+  int window() const;
+  /// Runs every item of `plan` in parallel: jet(job, truth, nominal, scenario, grid, settings,
+  /// case) or batch(jobs, count, truths, scenarios, nominal, grid, settings, case).
+  template <class JetFn, class BatchFn>
+  void for_items(const Plan& plan, JetFn&& jet, BatchFn&& batch) const;
 
   const sim::Problem& problem_;
   EvalSpec spec_;
@@ -107,6 +132,9 @@ class Evaluator {
   int scored_ = 0;                               ///< plants in the cost
   std::vector<double> scale_;                    ///< per (problem case, mode)
   std::vector<std::vector<sim::Scenario>> scaled_;  ///< [case][plant] when disturbance varies
+  std::vector<sim::CaseGrid> grids_;                ///< per problem case
+  std::vector<int> free_{0, 1, 2, 3, 4, 5, 6};
+  Plan values_, gradients_;
   std::vector<double> peak_limit_;  ///< per job and coordinate
   std::vector<char> reference_converged_;  ///< per job, once set_reference ran
 };

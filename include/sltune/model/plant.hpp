@@ -26,46 +26,53 @@ struct ParamSpec {
   Domain domain;
 };
 
-/// Solves M x = b for a symmetric positive definite M by an unpivoted Cholesky factorisation.
-/// Fixed size, no heap, and it works for any scalar (double, ceres::Jet).
+/// Solves M x = b for a symmetric positive definite M by an unpivoted LDL^T factorisation: no
+/// square roots, N divisions (the pivots), so the chain of dependent operations a rollout stage
+/// waits on is short. Fixed size, no heap, and it works for any scalar (double, ceres::Jet, a
+/// SIMD batch).
 template <typename T, int N>
 Vec<T, N> solve_spd(const Mat<T, N>& M, const Vec<T, N>& b) {
-  using std::sqrt;
-  Mat<T, N> L = Mat<T, N>::Zero();
+  Mat<T, N> L;     // unit lower triangle below the diagonal; L(j, k) * D(k) kept in the upper part
+  Vec<T, N> inv;   // 1 / D(j)
   for (int j = 0; j < N; ++j) {
-    T s = M(j, j);
-    for (int k = 0; k < j; ++k) s -= L(j, k) * L(j, k);
-    L(j, j) = sqrt(s);
+    T d = M(j, j);
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(k, j);
+    inv(j) = T(1.0) / d;
     for (int i = j + 1; i < N; ++i) {
       T r = M(i, j);
-      for (int k = 0; k < j; ++k) r -= L(i, k) * L(j, k);
-      L(i, j) = r / L(j, j);
+      for (int k = 0; k < j; ++k) r -= L(i, k) * L(k, j);
+      L(j, i) = r;  // L(i, j) * D(j)
+      L(i, j) = r * inv(j);
     }
   }
-  Vec<T, N> y;
+  Vec<T, N> x;
   for (int i = 0; i < N; ++i) {
     T r = b(i);
-    for (int k = 0; k < i; ++k) r -= L(i, k) * y(k);
-    y(i) = r / L(i, i);
+    for (int k = 0; k < i; ++k) r -= L(i, k) * x(k);
+    x(i) = r;
   }
-  Vec<T, N> x;
-  for (int i = N - 1; i >= 0; --i) {
-    T r = y(i);
-    for (int k = i + 1; k < N; ++k) r -= L(k, i) * x(k);
-    x(i) = r / L(i, i);
-  }
+  for (int i = 0; i < N; ++i) x(i) *= inv(i);
+  for (int i = N - 1; i >= 0; --i)
+    for (int k = i + 1; k < N; ++k) x(i) -= L(k, i) * x(k);
   return x;
 }
 
-/// Acceleration of the plant (eq. 5 with B = I): q'' = M(q)^-1 (u - F(q, q')) + d.
-template <class Plant, typename T, int N = Plant::kDof>
-Vec<T, N> acceleration(const Plant& plant, const Vec<T, N>& q, const Vec<T, N>& qd,
-                       const Vec<T, N>& u, const Vec<double, N>& d) {
+/// Acceleration of the plant (eq. 5 with B = I) at a configuration given by its trigonometry
+/// `k` (Plant::config(q)): q'' = M(q)^-1 (u - F(q, q')) + d.
+template <class Plant, typename T, typename D, int N = Plant::kDof>
+Vec<T, N> acceleration(const Plant& plant, const typename Plant::template Config<T>& k,
+                       const Vec<T, N>& qd, const Vec<T, N>& u, const Vec<D, N>& d) {
   static_assert(Plant::kIdentityInput, "plants with B(q) != I need an input-matrix product here");
   Mat<T, N> M;
   Vec<T, N> F;
-  plant.dynamics(q, qd, M, F);
+  plant.dynamics(k, qd, M, F);
   return solve_spd<T, N>(M, u - F) + d.template cast<T>();
+}
+
+template <class Plant, typename T, int N = Plant::kDof>
+Vec<T, N> acceleration(const Plant& plant, const Vec<T, N>& q, const Vec<T, N>& qd,
+                       const Vec<T, N>& u, const Vec<double, N>& d) {
+  return acceleration(plant, Plant::config(q), qd, u, d);
 }
 
 /// Kinetic energy 1/2 q'^T M(q) q'.

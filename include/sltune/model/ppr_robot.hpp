@@ -10,7 +10,17 @@
 
 namespace sltune::model {
 
-struct PprRobot {
+/// The trigonometry of a PPR configuration, computed once per q and shared by the controller's
+/// model and the plant (whatever their parameters).
+template <typename T>
+struct PprConfig {
+  T s, c;  ///< sin theta, cos theta
+};
+
+/// `P` is the type of the physical parameters: double, or a SIMD batch holding one plant per
+/// lane (the batched rollout).
+template <typename P = double>
+struct PprRobotT {
   static constexpr int kDof = 3;
   static constexpr std::string_view kName = "ppr";
   static constexpr std::array<std::string_view, kDof> kCoords{"x", "y", "theta"};
@@ -21,29 +31,43 @@ struct PprRobot {
                                                      {"J3", "kg m^2", Domain::kNonNegative},
                                                      {"l", "m", Domain::kNonNegative}}};
   static constexpr bool kIdentityInput = true;
+  template <typename Q>
+  using With = PprRobotT<Q>;
 
-  std::array<double, kParams.size()> p{};
+  std::array<P, kParams.size()> p{};
+
+  template <typename T>
+  using Config = PprConfig<T>;
+  template <typename T>
+  static Config<T> config(const Vec<T, 3>& q) {
+    Config<T> k;
+    sin_cos(q(2), k.s, k.c);
+    return k;
+  }
 
   /// Eq. (24): M(q) and F(q, q') with M q'' + F = u.
   template <typename T>
-  void dynamics(const Vec<T, 3>& q, const Vec<T, 3>& qd, Mat<T, 3>& M, Vec<T, 3>& F) const {
-    using std::cos;
-    using std::sin;
-    const double m1 = p[0], m2 = p[1], m3 = p[2], J3 = p[3], l = p[4];
-    const double mx = m1 + m2 + m3, my = m2 + m3, J = J3 + m3 * l * l;
-    const T s = sin(q(2)), c = cos(q(2));
-    const T a = m3 * l * s, b = m3 * l * c;
-    M << T(mx), T(0), -a,  //
-        T(0), T(my), b,    //
+  void dynamics(const Config<T>& k, const Vec<T, 3>& qd, Mat<T, 3>& M, Vec<T, 3>& F) const {
+    const P &m1 = p[0], &m2 = p[1], &m3 = p[2], &J3 = p[3], &l = p[4];
+    const P mx = m1 + m2 + m3, my = m2 + m3, J = J3 + m3 * l * l;
+    const T a = m3 * l * k.s, b = m3 * l * k.c;
+    M << T(mx), T(0.0), -a,  //
+        T(0.0), T(my), b,    //
         -a, b, T(J);
     const T w2 = qd(2) * qd(2);
-    F << -b * w2, -a * w2, T(0);
+    F << -b * w2, -a * w2, T(0.0);
+  }
+  template <typename T>
+  void dynamics(const Vec<T, 3>& q, const Vec<T, 3>& qd, Mat<T, 3>& M, Vec<T, 3>& F) const {
+    dynamics(config(q), qd, M, F);
   }
 
   template <typename T>
   T potential(const Vec<T, 3>&) const {
-    return T(0);
+    return T(0.0);
   }
 };
+
+using PprRobot = PprRobotT<>;
 
 }  // namespace sltune::model

@@ -64,6 +64,10 @@ struct RolloutResult {
   T final_k1{}, final_k2{};
   VecX<T> final_dhat;
   T margin0{}, margin_min{};  ///< condition (21) margin at the initial gains, and its minimum
+  /// With a disturbance pulse (when asked for; 0 otherwise and for a diverged run): the largest
+  /// |e| on the first pulse's coordinate from its start, and the time from its start until |e|
+  /// stays within 1e-3 of its level over the 5 s before it (infinite if it never does).
+  double pulse_peak = 0, recovery = 0;
 };
 
 /// Optional per-sample record, allocated before the run. Row k holds
@@ -76,26 +80,25 @@ struct Trace {
   Trace(int n, int capacity) : dof(n), rows(capacity, 1 + 5 * n + 2) {}
 };
 
-/// Runs one case. `truth` is the plant simulated, `nominal` the model inside the controller.
-/// Never throws, never allocates inside the time loop; `trace` (if given) needs
-/// settings.steps + 1 rows. `per_sample` (if given, (steps + 1) * 2n entries) receives at
-/// sample k the error e1 in [2nk, 2nk + n) and the input u in [2nk + n, 2nk + 2n): the
-/// residuals of a least-squares fit; samples after a divergence are left as they were.
+/// Runs one case: the reference implementation (plain, one plant at a time, every stage
+/// evaluated from the scenario). `truth` is the plant simulated, `nominal` the model inside the
+/// controller. Never throws, never allocates inside the time loop; `trace` (if given) needs
+/// settings.steps + 1 rows. Fills pulse_peak and recovery.
 template <class Plant, typename T>
 RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenario& scenario,
                          const SimSettings& settings, const control::Design<T>& design,
-                         Trace* trace = nullptr, T* per_sample = nullptr);
+                         Trace* trace = nullptr);
 
-using Jet7 = ceres::Jet<double, 7>;
+using Jet8 = ceres::Jet<double, 8>;
 
 #define SLTUNE_ROLLOUT_EXTERN(P, T)                                                            \
   extern template RolloutResult<T> rollout<P, T>(const P&, const P&, const Scenario&,          \
                                                  const SimSettings&, const control::Design<T>&, \
-                                                 Trace*, T*);
+                                                 Trace*);
 SLTUNE_ROLLOUT_EXTERN(model::PprRobot, double)
 SLTUNE_ROLLOUT_EXTERN(model::TwoLinkArm, double)
-SLTUNE_ROLLOUT_EXTERN(model::PprRobot, Jet7)
-SLTUNE_ROLLOUT_EXTERN(model::TwoLinkArm, Jet7)
+SLTUNE_ROLLOUT_EXTERN(model::PprRobot, Jet8)
+SLTUNE_ROLLOUT_EXTERN(model::TwoLinkArm, Jet8)
 #undef SLTUNE_ROLLOUT_EXTERN
 
 }  // namespace sltune::sim

@@ -1,0 +1,69 @@
+// The fast rollout, the one the evaluator, compare and the tuner use: the reference of a case on
+// its time grid computed once and shared by every plant, sin/cos of q once per RK4 stage for
+// the controller and the plant, and a batch of plants advanced together in SIMD lanes (one
+// plant per lane, each diverging on its own). It computes what sim::rollout computes.
+#pragma once
+
+#include <vector>
+
+#include "sltune/sim/rollout.hpp"
+
+namespace sltune::sim {
+
+using Jet4 = ceres::Jet<double, 4>;
+
+/// r, r' and r'' of every coordinate on the RK4 time grid of a case: index 2k is the sample
+/// t_k = k h, 2k + 1 is t_k + h/2 (k = 0..steps).
+struct CaseGrid {
+  int dof = 0;
+  std::vector<double> t;          ///< [g]
+  std::vector<double> r, rd, rdd; ///< [g * dof + i]
+};
+CaseGrid make_grid(const Scenario& scenario, const SimSettings& settings);
+
+/// Plants one rollout_batch advances together: the SIMD width of this build (8 with AVX-512,
+/// 4 with AVX, 2 with SSE2).
+int batch_width();
+
+/// Runs `lanes` (1..batch_width()) plants of one case at once: truths[l] under the disturbance
+/// of scenarios[l] (they differ only in disturbance magnitudes: reference, initial state and
+/// pulse timing are scenarios[0]'s, and `grid` is its grid). Writes out[0..lanes). A partly
+/// filled batch runs the same code as a full one, so a plant's result does not depend on which
+/// batch it is in. `pulse`: also measure pulse_peak and recovery. `windows` (optional,
+/// lanes x num_windows x 2n entries, lane-major): as for rollout_fast.
+template <class Plant>
+void rollout_batch(const Plant* const* truths, const Scenario* const* scenarios, int lanes,
+                   const Plant& nominal, const CaseGrid& grid, const SimSettings& settings,
+                   const control::Design<double>& design, bool pulse, RolloutResult<double>* out,
+                   double* windows = nullptr, int window = 1);
+
+/// Windows of `window` sample intervals that cover a run (the last may be shorter).
+inline int num_windows(const SimSettings& s, int window) { return (s.steps + window - 1) / window; }
+
+/// One plant on the fast path, for T = double or a Jet (derivatives in the design's lanes).
+/// `windows` (optional, num_windows * 2n entries): per window of `window` sample intervals, the
+/// trapezoidal integrals of e_i^2 (n entries) and u_i^2 (n entries) over it.
+template <class Plant, typename T>
+RolloutResult<T> rollout_fast(const Plant& truth, const Plant& nominal, const Scenario& scenario,
+                              const CaseGrid& grid, const SimSettings& settings,
+                              const control::Design<T>& design, bool pulse = false,
+                              T* windows = nullptr, int window = 1);
+
+#define SLTUNE_FAST_EXTERN(P)                                                                   \
+  extern template void rollout_batch<P>(const P* const*, const Scenario* const*, int, const P&, \
+                                        const CaseGrid&, const SimSettings&,                    \
+                                        const control::Design<double>&, bool,                   \
+                                        RolloutResult<double>*, double*, int);                  \
+  SLTUNE_FAST_EXTERN_T(P, double)                                                               \
+  SLTUNE_FAST_EXTERN_T(P, Jet4)                                                                 \
+  SLTUNE_FAST_EXTERN_T(P, Jet8)
+#define SLTUNE_FAST_EXTERN_T(P, T)                                                         \
+  extern template RolloutResult<T> rollout_fast<P, T>(const P&, const P&, const Scenario&, \
+                                                      const CaseGrid&, const SimSettings&, \
+                                                      const control::Design<T>&, bool, T*, int);
+SLTUNE_FAST_EXTERN(model::PprRobot)
+SLTUNE_FAST_EXTERN(model::TwoLinkArm)
+#undef SLTUNE_FAST_EXTERN
+#undef SLTUNE_FAST_EXTERN_T
+
+}  // namespace sltune::sim

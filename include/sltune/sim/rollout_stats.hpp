@@ -1,0 +1,180 @@
+// What a rollout measures, sample by sample, shared by the reference rollout and the fast one:
+// lane-wise operations (a plain scalar is one lane; a SIMD batch, src/sim/simd.hpp, several
+// plants at once) and the Accumulator of a run's statistics.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "sltune/scalar.hpp"
+#include "sltune/sim/rollout.hpp"
+
+namespace sltune::sim {
+
+/// Lane-wise operations on a scalar type. A plain scalar (double, ceres::Jet) is one lane with a
+/// bool mask; comparisons of Jets compare values.
+template <typename T>
+struct Lanes {
+  using Mask = bool;
+  using Scalar = T;  ///< the value of one lane
+  static constexpr int kWidth = 1;
+  static T select(Mask m, const T& a, const T& b) { return m ? a : b; }
+  static T max(const T& a, const T& b) { return a < b ? b : a; }  // as std::max
+  static T min(const T& a, const T& b) { return b < a ? b : a; }  // as std::min
+  static T abs(const T& a) {
+    using std::abs;
+    return abs(a);
+  }
+  static Mask greater(const T& a, const T& b) { return a > b; }
+  static Mask both(Mask a, Mask b) { return a && b; }
+  static Mask but_not(Mask a, Mask b) { return a && !b; }
+  static bool any(Mask m) { return m; }
+  static bool all(Mask m) { return m; }
+  static bool lane(Mask m, int) { return m; }
+  /// Finite, and (when `bounded`) |x| <= bound.
+  static Mask ok(const T& x, bool bounded, double bound) {
+    const double v = value_of(x);
+    return std::isfinite(v) && (!bounded || std::abs(v) <= bound);
+  }
+  static Scalar get(const T& x, int) { return x; }
+};
+
+/// Accumulates the statistics of a run (of every lane of T) sample by sample. A lane is
+/// measured while it is alive; `fail` records when it diverged.
+template <typename T, int N>
+class Accumulator {
+ public:
+  using L = Lanes<T>;
+  using Mask = typename L::Mask;
+  using V = Vec<T, N>;
+  /// Error on the pulsed coordinate counts as recovered within this of its pre-pulse level.
+  static constexpr double kRecoveryTolerance = 1e-3;
+
+  /// `windows` (optional, num_windows(s, window) * 2N entries): per window of `window` sample
+  /// intervals, the trapezoidal integral of e_i^2 (N entries) then of u_i^2 (N entries), zeroed
+  /// here.
+  Accumulator(const SimSettings& s, const Scenario& sc, bool pulse, T* windows = nullptr,
+              int window = 1)
+      : h_(s.step), steps_(s.steps),
+        settle_k_(static_cast<int>(std::ceil(s.settling_time / s.step - 1e-9))),
+        windows_(windows), window_(window) {
+    for (V* v : {&ise_, &sum_sq_, &max_abs_, &ise_s_, &sum_sq_s_, &max_abs_s_, &peak_u_, &effort_,
+                 &prev_e_sq_, &prev_u_sq_, &final_error_, &final_dhat_})
+      v->setConstant(T(0.0));
+    died_.fill(-1);
+    if (windows_ != nullptr)
+      for (int i = 0; i < (s.steps + window - 1) / window * 2 * N; ++i) windows_[i] = T(0.0);
+    if (pulse && !sc.disturbance.pulses.empty()) {
+      const Pulse& p = sc.disturbance.pulses.front();
+      pulse_coord_ = p.coord;
+      pulse_t0_ = p.t0;
+      // The error level before the pulse: over the last 5 s before it, not before settling.
+      pulse_from_ = std::clamp(std::max(s.settling_time, p.t0 - 5.0), 0.0, p.t0);
+    }
+  }
+
+  /// Sample k (at t = k h) of the lanes in `alive`.
+  void add(Mask alive, int k, const V& e1, const V& u, const T& k1, const T& k2, const V& dhat,
+           const T& margin) {
+    const V e_sq = e1.cwiseProduct(e1), u_sq = u.cwiseProduct(u);
+    for (int i = 0; i < N; ++i) {
+      const T abs_e = L::abs(e1(i));
+      if (k > 0) {
+        const T de = 0.5 * h_ * (prev_e_sq_(i) + e_sq(i)), du = 0.5 * h_ * (prev_u_sq_(i) + u_sq(i));
+        ise_(i) = L::select(alive, ise_(i) + de, ise_(i));
+        effort_(i) = L::select(alive, effort_(i) + du, effort_(i));
+        if (k > settle_k_) ise_s_(i) = L::select(alive, ise_s_(i) + de, ise_s_(i));
+        if (windows_ != nullptr) {
+          T* w = windows_ + 2 * N * ((k - 1) / window_);
+          w[i] = L::select(alive, w[i] + de, w[i]);
+          w[N + i] = L::select(alive, w[N + i] + du, w[N + i]);
+        }
+      }
+      sum_sq_(i) = L::select(alive, sum_sq_(i) + e_sq(i), sum_sq_(i));
+      max_abs_(i) = L::select(alive, L::max(max_abs_(i), abs_e), max_abs_(i));
+      if (k >= settle_k_) {
+        sum_sq_s_(i) = L::select(alive, sum_sq_s_(i) + e_sq(i), sum_sq_s_(i));
+        max_abs_s_(i) = L::select(alive, L::max(max_abs_s_(i), abs_e), max_abs_s_(i));
+      }
+      peak_u_(i) = L::select(alive, L::max(peak_u_(i), L::abs(u(i))), peak_u_(i));
+    }
+    if (k == 0) {
+      margin0_ = margin_min_ = margin;
+    } else {
+      margin_min_ = L::select(alive, L::min(margin_min_, margin), margin_min_);
+    }
+    if (pulse_coord_ >= 0) watch_pulse(alive, k * h_, L::abs(e1(pulse_coord_)));
+    prev_e_sq_ = e_sq;
+    prev_u_sq_ = u_sq;
+    for (int i = 0; i < N; ++i) {
+      final_error_(i) = L::select(alive, e1(i), final_error_(i));
+      final_dhat_(i) = L::select(alive, dhat(i), final_dhat_(i));
+    }
+    final_k1_ = L::select(alive, k1, final_k1_);
+    final_k2_ = L::select(alive, k2, final_k2_);
+  }
+
+  /// The lanes in `failed` diverged in the step after sample k.
+  void fail(Mask failed, int k) {
+    for (int l = 0; l < L::kWidth; ++l)
+      if (L::lane(failed, l) && died_[l] < 0) died_[l] = k;
+  }
+
+  /// What lane `l` measured.
+  RolloutResult<typename L::Scalar> result(int l) const {
+    using S = typename L::Scalar;
+    RolloutResult<S> r;
+    r.diverged = died_[l] >= 0;
+    r.samples = r.diverged ? died_[l] + 1 : steps_ + 1;
+    if (r.diverged) r.t_fail = (died_[l] + 1) * h_;
+    auto get = [l](const V& v) {
+      VecX<S> out(N);
+      for (int i = 0; i < N; ++i) out(i) = L::get(v(i), l);
+      return out;
+    };
+    r.whole = {get(ise_), get(sum_sq_), get(max_abs_), r.samples};
+    r.settled = {get(ise_s_), get(sum_sq_s_), get(max_abs_s_), std::max(0, r.samples - settle_k_)};
+    r.peak_u = get(peak_u_);
+    r.effort = get(effort_);
+    r.final_error = get(final_error_);
+    r.final_dhat = get(final_dhat_);
+    r.final_k1 = L::get(final_k1_, l);
+    r.final_k2 = L::get(final_k2_, l);
+    r.margin0 = L::get(margin0_, l);
+    r.margin_min = L::get(margin_min_, l);
+    if (pulse_coord_ >= 0 && !r.diverged) {
+      r.pulse_peak = value_of(L::get(pulse_peak_, l));
+      const double last_out = value_of(L::get(last_out_, l));
+      r.recovery = last_out < 0 ? 0.0
+                   : last_out >= steps_ * h_ ? std::numeric_limits<double>::infinity()
+                                             : last_out + h_ - pulse_t0_;
+    }
+    return r;
+  }
+
+ private:
+  void watch_pulse(Mask alive, double t, const T& e) {
+    if (t >= pulse_from_ && t < pulse_t0_) before_ = L::select(alive, L::max(before_, e), before_);
+    if (t < pulse_t0_) return;
+    pulse_peak_ = L::select(alive, L::max(pulse_peak_, e), pulse_peak_);
+    const Mask out = L::both(alive, L::greater(e, before_ + kRecoveryTolerance));
+    last_out_ = L::select(out, T(t), last_out_);
+  }
+
+  double h_;
+  int steps_, settle_k_;
+  T* windows_;
+  int window_;
+  V ise_, sum_sq_, max_abs_, ise_s_, sum_sq_s_, max_abs_s_, peak_u_, effort_;
+  V prev_e_sq_, prev_u_sq_, final_error_, final_dhat_;
+  T final_k1_ = T(0.0), final_k2_ = T(0.0), margin0_ = T(0.0), margin_min_ = T(0.0);
+  std::array<int, L::kWidth> died_;
+  int pulse_coord_ = -1;
+  double pulse_t0_ = 0, pulse_from_ = 0;
+  T before_ = T(0.0), pulse_peak_ = T(0.0), last_out_ = T(-1.0);  // not T{x}: a batch's braces
+                                                              // take a list of lanes
+};
+
+}  // namespace sltune::sim
