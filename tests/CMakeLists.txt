@@ -6,6 +6,8 @@ add_executable(sltune_tests
   control/sl_controller_test.cpp
   sim/reference_test.cpp
   sim/rollout_test.cpp
+  sim/fast_rollout_test.cpp
+  alloc_count.cpp
   sim/jet_rollout_test.cpp
   io/problem_file_test.cpp
   io/gains_file_test.cpp

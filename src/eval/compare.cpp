@@ -17,47 +17,18 @@ struct RunMetrics {
   double margin_min = 0;
 };
 
-RunMetrics measure(const sim::Problem& p, const sim::Scenario& sc, const control::Design<double>& d,
-                   sim::Mode mode, const model::AnyPlant& truth, const Objective& obj, double tol) {
-  sim::SimSettings set = p.settings;
-  set.mode = mode;
-  sim::Trace trace(p.dof(), set.steps + 1);
-  const auto r = std::visit(
-      [&](const auto& plant) {
-        const auto& nominal = std::get<std::decay_t<decltype(plant)>>(p.nominal);
-        return sim::rollout(plant, nominal, sc, set, d, &trace);
-      },
-      truth);
-  const int n = p.dof();
+RunMetrics measure(const sim::RolloutResult<double>& r, const Objective& obj) {
   RunMetrics m;
   m.diverged = r.diverged;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < r.whole.ise.size(); ++i) {
     m.ise += obj.error_weight[i] * r.whole.ise(i);
     m.rms.push_back(r.settled.samples ? std::sqrt(r.settled.sum_sq(i) / r.settled.samples) : 0.0);
     m.max_abs.push_back(r.settled.max_abs(i));
     m.peak_u.push_back(r.peak_u(i));
   }
   m.margin_min = r.margin_min;
-  if (!sc.disturbance.pulses.empty() && !r.diverged) {
-    const sim::Pulse& pulse = sc.disturbance.pulses.front();
-    const int i = pulse.coord;
-    // The error level just before the (first) pulse: over the last 5 s before it, and not before
-    // the settling time.
-    const double from = std::clamp(std::max(p.settings.settling_time, pulse.t0 - 5.0), 0.0, pulse.t0);
-    double before = 0, last_out = -1;
-    for (int k = 0; k < trace.used; ++k) {
-      const double t = trace.rows(k, 0);
-      const double e = std::abs(trace.rows(k, 1 + 2 * n + i) - trace.rows(k, 1 + i));
-      if (t >= from && t < pulse.t0) before = std::max(before, e);
-      if (t >= pulse.t0) {
-        m.pulse_peak = std::max(m.pulse_peak, e);
-        if (e > before + tol) last_out = t;
-      }
-    }
-    m.recovery = last_out < 0 ? 0.0
-                 : last_out >= trace.rows(trace.used - 1, 0) ? INFINITY
-                                                             : last_out + p.settings.step - pulse.t0;
-  }
+  m.pulse_peak = r.pulse_peak;
+  m.recovery = r.recovery;
   return m;
 }
 
@@ -87,12 +58,33 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
       s.disturbance.scale(p.disturbance_scale);
       scaled.push_back(std::move(s));
     }
+  // Batches of plants by index within each (set, case, mode), as the Evaluator forms them.
+  const int width = sim::batch_width(), per = (np + width - 1) / width;
   const int nt = threads > 0 ? threads : omp_get_max_threads();
+  std::vector<sim::CaseGrid> grids;
+  for (const auto& c : problem.cases) grids.push_back(sim::make_grid(c, problem.settings));
 #pragma omp parallel for schedule(dynamic) num_threads(nt)
-  for (int j = 0; j < jobs; ++j) {
-    const int s = j / (nc * nm * np), c = (j / (nm * np)) % nc, m = (j / np) % nm, p = j % np;
-    runs[j] = measure(problem, scaled[c * np + p], sets[s].per_case[c], spec.objective.modes[m],
-                      plants[p].plant, spec.objective, cmp.recovery_tolerance);
+  for (int b = 0; b < ns * nc * nm * per; ++b) {
+    const int scm = b / per, s = scm / (nc * nm), c = (scm / nm) % nc, m = scm % nm;
+    const int first = (b % per) * width, lanes = std::min(width, np - first);
+    sim::SimSettings set = problem.settings;
+    set.mode = spec.objective.modes[m];
+    std::visit(
+        [&](const auto& nominal) {
+          using P = std::decay_t<decltype(nominal)>;
+          const P* truths[sim::kMaxBatchWidth];
+          const sim::Scenario* scenarios[sim::kMaxBatchWidth];
+          sim::RolloutResult<double> out[sim::kMaxBatchWidth];
+          for (int l = 0; l < lanes; ++l) {
+            truths[l] = &std::get<P>(plants[first + l].plant);
+            scenarios[l] = &scaled[c * np + first + l];
+          }
+          sim::rollout_batch(truths, scenarios, lanes, nominal, grids[c], set, sets[s].per_case[c],
+                             true, out);
+          for (int l = 0; l < lanes; ++l)
+            runs[scm * np + first + l] = measure(out[l], spec.objective);
+        },
+        problem.nominal);
   }
   auto run_at = [&](int s, int c, int m, int p) -> const RunMetrics& {
     return runs[((s * nc + c) * nm + m) * np + p];

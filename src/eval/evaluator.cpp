@@ -12,7 +12,6 @@ namespace {
 
 using Jet = sim::Jet8;
 constexpr int kD = control::Design<double>::kSize;
-constexpr int kMaxLanes = 16;
 
 /// A job's result as Jets whose lanes are the gradient parameters (zero derivative part when
 /// no gradient was asked for).
@@ -108,7 +107,6 @@ Evaluator::Evaluator(const sim::Problem& problem, const EvalSpec& spec,
   for (int j = 0; j < jobs(); ++j)
     for (int i = 0; i < problem.dof(); ++i) peak_limit_.push_back(lim.empty() ? 0.0 : lim[i]);
   for (const auto& c : problem.cases) grids_.push_back(sim::make_grid(c, problem.settings));
-  SLTUNE_DEMAND(sim::batch_width() <= kMaxLanes);
   values_ = plan(false);
   gradients_ = plan(true);
 }
@@ -171,8 +169,8 @@ void Evaluator::for_items(const Plan& pl, JetFn&& jet, BatchFn&& batch) const {
             jet(jobs[0], std::get<P>(plants_[p].plant), nominal, scenario(c, p), grids_[c], set, c);
             return;
           }
-          const P* truths[kMaxLanes];
-          const sim::Scenario* scenarios[kMaxLanes];
+          const P* truths[sim::kMaxBatchWidth];
+          const sim::Scenario* scenarios[sim::kMaxBatchWidth];
           for (int l = 0; l < item.count; ++l) {
             truths[l] = &std::get<P>(plants_[jobs[l] % np].plant);
             scenarios[l] = &scenario(c, jobs[l] % np);
@@ -294,7 +292,7 @@ void Evaluator::residuals(const control::Design<double>& design, double* r,
                    const sim::Scenario* const* sc, const auto& nominal, const sim::CaseGrid& g,
                    const sim::SimSettings& set, int) {
     std::vector<double> win(static_cast<size_t>(count) * nw * per_window);
-    sim::RolloutResult<double> out[kMaxLanes];
+    sim::RolloutResult<double> out[sim::kMaxBatchWidth];
     sim::rollout_batch(truths, sc, count, nominal, g, set, design, false, out, win.data(), win_len);
     for (int l = 0; l < count; ++l)
       fill(jobs[l], out[l], win.data() + static_cast<size_t>(l) * nw * per_window);
@@ -343,7 +341,7 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
   auto batch = [&](const int* jobs, int count, const auto* const* truths,
                    const sim::Scenario* const* sc, const auto& nominal, const sim::CaseGrid& g,
                    const sim::SimSettings& set, int c) {
-    sim::RolloutResult<double> out[kMaxLanes];
+    sim::RolloutResult<double> out[sim::kMaxBatchWidth];
     sim::rollout_batch(truths, sc, count, nominal, g, set, designs[c], false, out);
     for (int l = 0; l < count; ++l) slot(jobs[l], out[l]);
   };

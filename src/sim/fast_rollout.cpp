@@ -185,6 +185,7 @@ CaseGrid make_grid(const Scenario& sc, const SimSettings& set) {
 }
 
 int batch_width() { return Lanes<Batch>::kWidth; }
+static_assert(Lanes<Batch>::kWidth <= kMaxBatchWidth);
 
 namespace {
 

@@ -13,7 +13,6 @@ namespace sltune::tune::detail {
 namespace {
 
 constexpr int kD = control::Design<double>::kSize;
-
 class RolloutsCost : public ceres::CostFunction {
  public:
   explicit RolloutsCost(Run& run) : run_(run) {
@@ -24,19 +23,14 @@ class RolloutsCost : public ceres::CostFunction {
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
     const double* x = params[0];
     const control::Design<double> d = run_.space.from_x(x);
-    const int R = num_residuals(), n = run_.n();
-    if (jacobians == nullptr || jacobians[0] == nullptr) {
-      run_.ev.residuals(d, residuals, nullptr);
-      return true;
-    }
-    std::vector<double> J(static_cast<size_t>(R) * kD);
-    run_.ev.residuals(d, residuals, J.data());
-    std::vector<double> dx(n);
-    for (int r = 0; r < R; ++r) {
-      run_.to_x_gradient(std::vector<double>(J.begin() + static_cast<long>(r) * kD,
-                                             J.begin() + static_cast<long>(r + 1) * kD),
-                         x, jacobians[0] + static_cast<size_t>(r) * n);
-    }
+    double* J = jacobians != nullptr ? jacobians[0] : nullptr;
+    run_.ev.residuals(d, residuals, J);  // columns: the free parameters, in design units
+    if (J == nullptr) return true;
+    const int n = run_.n();
+    std::vector<double> scale(n);  // chain rule to x space, column by column, in place
+    for (int j = 0; j < n; ++j) scale[j] = run_.space.dvalue_dx(j, d);
+    for (size_t r = 0; r < static_cast<size_t>(num_residuals()); ++r)
+      for (int j = 0; j < n; ++j) J[r * n + j] *= scale[j];
     return true;
   }
 

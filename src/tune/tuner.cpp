@@ -184,6 +184,7 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
   const int budget = static_cast<int>(groups.size() * options.stages.size()) * options.max_evals;
   for (const auto& group : groups) {
     eval::Evaluator ev(sp, problem.eval, plants, group, options.threads);
+    ev.set_gradient_parameters(problem.space.free());
     ev.set_reference(own);
     DesignSpace space = problem.space;
     const int first = group.empty() ? 0 : group[0];

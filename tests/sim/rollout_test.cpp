@@ -2,27 +2,12 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 
+#include "../alloc_count.hpp"
 #include "../test_util.hpp"
 #include "sltune/io/problem_file.hpp"
 #include "sltune/sim/problem.hpp"
-
-// Counts heap allocations while `g_counting` is set (to prove the time loop allocates nothing).
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -179,11 +164,11 @@ TEST(Rollout, TimeLoopDoesNotAllocate) {
     const auto set = settings(0.05, 70, mode);
     sim::Trace trace(3, set.steps + 1);
     control::Design<double> d;
-    g_allocations = 0;
-    g_counting = true;
-    const auto r = sim::rollout(ppr_table1(), ppr_table2(), sc, set, d, &trace);
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0);
+    sim::RolloutResult<double> r;
+    const long allocations = test::allocations_during(
+        [&] { r = sim::rollout(ppr_table1(), ppr_table2(), sc, set, d, &trace); });
+    if (allocations < 0) GTEST_SKIP() << "allocations cannot be counted in this build";
+    EXPECT_EQ(allocations, 0);
     EXPECT_EQ(r.samples, set.steps + 1);
   }
 }

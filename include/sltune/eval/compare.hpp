@@ -39,7 +39,7 @@ struct Comparison {
   std::vector<std::vector<control::Design<double>>> gains;  ///< [set][case]
   std::vector<int> common;                              ///< per (case, mode)
   std::vector<std::vector<CompareCell>> cells;          ///< [set][case * modes + mode]
-  double recovery_tolerance = 1e-3;
+  double recovery_tolerance = sim::kRecoveryTolerance;
 
   const CompareCell& at(int set, int c, int m) const { return cells[set][c * modes.size() + m]; }
 };

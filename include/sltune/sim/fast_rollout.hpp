@@ -22,8 +22,9 @@ struct CaseGrid {
 CaseGrid make_grid(const Scenario& scenario, const SimSettings& settings);
 
 /// Plants one rollout_batch advances together: the SIMD width of this build (8 with AVX-512,
-/// 4 with AVX, 2 with SSE2).
+/// 4 with AVX, 2 with SSE2), at most kMaxBatchWidth.
 int batch_width();
+inline constexpr int kMaxBatchWidth = 16;
 
 /// Runs `lanes` (1..batch_width()) plants of one case at once: truths[l] under the disturbance
 /// of scenarios[l] (they differ only in disturbance magnitudes: reference, initial state and

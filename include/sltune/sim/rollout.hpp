@@ -41,6 +41,9 @@ struct SimSettings {
   double horizon() const { return step * steps; }
 };
 
+/// The error on a pulsed coordinate counts as recovered within this of its pre-pulse level.
+inline constexpr double kRecoveryTolerance = 1e-3;
+
 /// Error statistics over a window of samples (ISE by the trapezoidal rule on the sample grid).
 template <typename T>
 struct ErrorStats {
@@ -66,7 +69,7 @@ struct RolloutResult {
   T margin0{}, margin_min{};  ///< condition (21) margin at the initial gains, and its minimum
   /// With a disturbance pulse (when asked for; 0 otherwise and for a diverged run): the largest
   /// |e| on the first pulse's coordinate from its start, and the time from its start until |e|
-  /// stays within 1e-3 of its level over the 5 s before it (infinite if it never does).
+  /// stays within kRecoveryTolerance of its level over the 5 s before it (infinite if never).
   double pulse_peak = 0, recovery = 0;
 };
 

@@ -49,8 +49,6 @@ class Accumulator {
   using L = Lanes<T>;
   using Mask = typename L::Mask;
   using V = Vec<T, N>;
-  /// Error on the pulsed coordinate counts as recovered within this of its pre-pulse level.
-  static constexpr double kRecoveryTolerance = 1e-3;
 
   /// `windows` (optional, num_windows(s, window) * 2N entries): per window of `window` sample
   /// intervals, the trapezoidal integral of e_i^2 (N entries) then of u_i^2 (N entries), zeroed
