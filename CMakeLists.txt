@@ -55,8 +55,12 @@ add_library(sltune
   src/io/gains_file.cpp
   src/io/outputs.cpp
   src/io/report.cpp
+  src/version.cpp
 )
 add_library(sltune::sltune ALIAS sltune)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type_upper)
+set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SLTUNE_VERSION=\"${PROJECT_VERSION}\";SLTUNE_BUILD_INFO=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper}}, SLTUNE_NATIVE=${SLTUNE_NATIVE}\"")
 target_include_directories(sltune PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

@@ -13,6 +13,7 @@
 #include "sltune/sim/problem.hpp"
 #include "sltune/sim/rollout.hpp"
 #include "sltune/tune/tuner.hpp"
+#include "sltune/version.hpp"
 
 namespace sltune {
 using eval::Evaluator;

@@ -298,6 +298,7 @@ void Evaluator::residuals(const control::Design<double>& design, double* r,
       fill(jobs[l], out[l], win.data() + static_cast<size_t>(l) * nw * per_window);
   };
   for_items(jacobian == nullptr ? values_ : gradients_, jet, batch);
+  rollouts_ += jobs();
 }
 
 Evaluation Evaluator::evaluate(const control::Design<double>& design, bool gradient) const {
@@ -346,6 +347,7 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
     for (int l = 0; l < count; ++l) slot(jobs[l], out[l]);
   };
   for_items(gradient ? gradients_ : values_, jet, batch);
+  rollouts_ += n;
 
   // Fixed-order reduction.
   Evaluation e;

@@ -214,6 +214,7 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
     result.evaluations.push_back(run.best_eval);
     result.history.push_back(run.history);
     result.interrupted = result.interrupted || run.stopped();
+    result.rollouts += ev.rollouts();
   }
   result.evals = evals;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -5,6 +5,7 @@
 // for any thread count.
 #pragma once
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,8 @@ class Evaluator {
   const std::vector<int>& cases() const { return cases_; }
   int jobs() const;
   int threads() const { return threads_; }
+  /// Rollouts run so far by evaluate, evaluate_per_case, residuals and set_reference.
+  long rollouts() const { return rollouts_.load(); }
   /// Peak-|u| limit of job `job` (as in Evaluation::jobs) on coordinate i; 0 = none.
   double peak_limit(int job, int i) const { return peak_limit_[job * problem_.dof() + i]; }
 
@@ -135,6 +138,7 @@ class Evaluator {
   std::vector<sim::CaseGrid> grids_;                ///< per problem case
   std::vector<int> free_{0, 1, 2, 3, 4, 5, 6};
   Plan values_, gradients_;
+  mutable std::atomic<long> rollouts_{0};
   std::vector<double> peak_limit_;  ///< per job and coordinate
   std::vector<char> reference_converged_;  ///< per job, once set_reference ran
 };

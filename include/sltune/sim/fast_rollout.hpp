@@ -13,13 +13,16 @@ namespace sltune::sim {
 using Jet4 = ceres::Jet<double, 4>;
 
 /// r, r' and r'' of every coordinate on the RK4 time grid of a case: index 2k is the sample
-/// t_k = k h, 2k + 1 is t_k + h/2 (k = 0..steps).
+/// t_k = k h, 2k + 1 is t_k + h/2 (2 steps + 1 points), by the formulas of CoordReference::eval
+/// with vector sin and cos.
 struct CaseGrid {
   int dof = 0;
   std::vector<double> t;          ///< [g]
   std::vector<double> r, rd, rdd; ///< [g * dof + i]
 };
 CaseGrid make_grid(const Scenario& scenario, const SimSettings& settings);
+/// make_grid into `grid`, reusing its storage.
+void build_grid(const Scenario& scenario, const SimSettings& settings, CaseGrid& grid);
 
 /// Plants one rollout_batch advances together: the SIMD width of this build (8 with AVX-512,
 /// 4 with AVX, 2 with SSE2), at most kMaxBatchWidth.

@@ -72,6 +72,7 @@ struct TuneResult {
   std::vector<std::vector<HistoryPoint>> history;  ///< per design
   std::vector<std::string> terminations;           ///< per stage and design
   int evals = 0;
+  long rollouts = 0;  ///< every rollout run, values and gradients
   double seconds = 0;
   bool interrupted = false;
 
