@@ -37,10 +37,12 @@ add_library(sltune
   src/eval/compare.cpp
   src/tune/design_space.cpp
   src/tune/tuner.cpp
+  src/tune/tune_options.cpp
   src/tune/nlopt_backend.cpp
   src/tune/ceres_backend.cpp
   src/io/yaml_reader.cpp
   src/io/problem_file.cpp
+  src/io/tune_file.cpp
   src/io/gains_file.cpp
   src/io/outputs.cpp
   src/io/report.cpp

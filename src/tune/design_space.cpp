@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
+#include <utility>
 
 namespace sltune::tune {
 
@@ -67,6 +69,43 @@ double DesignSpace::max_condition21_margin() const {
     best = std::max(best, control::condition21_margin(d, hi(5), hi(6)));
   }
   return best;
+}
+
+std::string DesignSpace::order_problem(int k) const {
+  return p[k].hi >= p[k].lo ? "" : "expected max >= min";
+}
+
+std::string DesignSpace::lower_bound_problem(int k) const {
+  const bool rate = std::string_view(control::Design<double>::kNames[k]).starts_with("alpha");
+  if (p[k].log && !(p[k].lo > 0)) return "a log-scaled parameter needs min > 0";
+  if (!(rate ? p[k].lo >= 0 : p[k].lo > 0))
+    return rate ? "expected min >= 0 for a learning rate" : "expected min > 0 for a gain";
+  return "";
+}
+
+Condition21Slice condition21_slice(const DesignSpace& space, const control::Design<double>& at,
+                                   int n) {
+  auto range = [&](int k) {
+    const ParamSpace& p = space.p[k];
+    const double v = at[k];
+    if (p.fixed) return v > 0 ? std::pair{v / 10, v * 10} : std::pair{1e-3, 1.0};
+    return std::pair{p.lo > 0 ? p.lo : p.hi * 1e-3, p.hi};
+  };
+  const auto [alo, ahi] = range(4);
+  const auto [klo, khi] = range(0);
+  Condition21Slice s;
+  for (int i = 0; i < n; ++i) {
+    s.alpha_d.push_back(alo * std::pow(ahi / alo, i / (n - 1.0)));
+    s.k1d.push_back(klo * std::pow(khi / klo, i / (n - 1.0)));
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      control::Design<double> d = at;
+      d.alpha_d = s.alpha_d[i];
+      d.k1d = s.k1d[j];
+      s.margin.push_back(control::condition21_margin(d, d.k1_0, d.k2_0));
+    }
+  return s;
 }
 
 }  // namespace sltune::tune

@@ -1,19 +1,15 @@
 // Problem files (problems/*.yaml): the plant and its nominal model, the time grid and the cases.
-// The format is described in README.md; every mistake is reported as FILE:LINE:COL.
+// The format is described in README.md; every mistake is reported as FILE:LINE:COL. The tuning
+// sections are read by tune_file.hpp (included here, where they used to be declared).
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "sltune/io/tune_file.hpp"
 #include "sltune/sim/problem.hpp"
-#include "sltune/tune/tuner.hpp"
 
 namespace sltune::io {
-
-/// Loads and validates a problem file with its tuning sections (uncertainty, objective,
-/// constraints, design, optimizer; each optional). Throws ConfigError on any mistake.
-tune::TuneProblem load_tune_problem(const std::string& path);
-tune::TuneProblem load_tune_problem_text(const std::string& text, const std::string& name);
 
 /// Loads and validates a problem file (all of it), keeping the simulation part.
 sim::Problem load_problem(const std::string& path);

@@ -38,6 +38,21 @@ struct DesignSpace {
   bool contains(const control::Design<double>& d) const;
   /// The largest condition (21) margin at (k1_0, k2_0) any design in the box can have.
   double max_condition21_margin() const;
+
+  /// Why the bounds of parameter k are in the wrong order, or "".
+  std::string order_problem(int k) const;
+  /// Why the lower bound of parameter k cannot be searched, or "": a log scale needs min > 0,
+  /// a gain min > 0 and a learning rate min >= 0.
+  std::string lower_bound_problem(int k) const;
 };
+
+/// Condition (21) margin at (k1_0, k2_0) on an n x n log grid of (alpha_d, k1d) over the
+/// design bounds (a decade either side of a fixed value), the other parameters at `at`.
+struct Condition21Slice {
+  std::vector<double> alpha_d, k1d;  ///< n values each, increasing
+  std::vector<double> margin;        ///< margin[i * n + j] at (alpha_d[i], k1d[j])
+};
+Condition21Slice condition21_slice(const DesignSpace& space, const control::Design<double>& at,
+                                   int n = 81);
 
 }  // namespace sltune::tune

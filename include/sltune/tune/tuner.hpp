@@ -30,6 +30,9 @@ struct TuneOptions {
   int threads = 0;              ///< rollouts in parallel; <= 0: OpenMP default
   bool per_case = false;        ///< one design per case instead of one for all
 
+  /// What is wrong with option `field` ("stages", "max_evals", "multistart" or "time_limit")
+  /// taken on its own, or "" when nothing is.
+  std::string field_problem(const std::string& field) const;
   /// Throws ConfigError naming the field when an option is unusable with this problem.
   void validate(const DesignSpace& space, const eval::EvalSpec& spec,
                 const std::string& where = "options") const;
@@ -41,6 +44,7 @@ struct TuneProblem {
   eval::EvalSpec eval;
   DesignSpace space;
   TuneOptions options;
+  std::string description{};  ///< the problem file's free text
 };
 
 struct Progress {
@@ -88,6 +92,16 @@ bool nlopt_known(const std::string& name);
 const std::vector<std::string>& nlopt_supported();
 /// Why `stage` ("ceres", "nlopt:NAME") cannot run, or "" when it can.
 std::string stage_problem(const std::string& stage);
+/// Why `stage` cannot optimise `spec`, or "": stage_problem, and for Ceres ceres_problem.
+std::string stage_problem(const std::string& stage, const eval::EvalSpec& spec);
+/// Why Ceres cannot minimise `spec`, or "": it minimises sums of squares (aggregate and combine
+/// `mean`) and keeps no constraint along the run.
+std::string ceres_problem(const eval::EvalSpec& spec);
+/// Why the (case, mode) costs of `objective` cannot be combined as asked, or "": `dominance`
+/// scores against the problem's own gains, so it needs normalise: problem_gains.
+std::string combine_problem(const eval::Objective& objective);
+/// Why no design in `space` can keep a condition (21) margin above `required`, or "".
+std::string condition21_problem(const DesignSpace& space, double required);
 
 using ProgressFn = std::function<void(const Progress&)>;
 

@@ -1,0 +1,325 @@
+// The tuning sections of a problem file: uncertainty, objective, constraints, design and
+// optimizer. Each rule on the options lives in tune/; the reader applies it where it reads the
+// field and adds the field's position.
+#include "sltune/io/tune_file.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdint>
+#include <optional>
+#include <utility>
+
+#include "design_yaml.hpp"
+#include "problem_yaml.hpp"
+#include "sltune/io/outputs.hpp"
+#include "sltune/io/yaml_reader.hpp"
+
+namespace sltune::io {
+namespace {
+
+using detail::check_inertia;
+using detail::outside_domain;
+
+/// Fails at `where` with `why`, unless `why` is empty (a rule of tune/ that holds).
+void require(const YamlNode& where, const std::string& why) {
+  if (!why.empty()) where.fail(why);
+}
+
+template <class Plant>
+void read_ranges(const YamlNode& n, const sim::Problem& p, eval::Uncertainty& u) {
+  std::vector<std::string> names;
+  for (const auto& s : Plant::kParams) names.emplace_back(s.name);
+  n.expect_map(names);
+  const Plant& nominal = std::get<Plant>(p.nominal);
+  for (const auto& [name, r] : n.entries()) {
+    const int i = static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
+    eval::ParamRange range{i, 0, 0};
+    std::optional<YamlNode> low;  // the node that sets range.lo
+    if (r.has("relative")) {
+      r.expect_map({"relative"});
+      low = r.at("relative", "");
+      const double f = low->non_negative();
+      range.lo = nominal.p[i] * (1 - f);
+      range.hi = nominal.p[i] * (1 + f);
+      if (range.lo > range.hi) std::swap(range.lo, range.hi);  // a negative nominal value
+    } else {
+      r.expect_map({"min", "max"});
+      low = r.at("min", "the smallest value");
+      range.lo = low->number();
+      const YamlNode hi = r.at("max", "the largest value");
+      range.hi = hi.number();
+      if (!(range.hi >= range.lo)) hi.fail("expected max >= min");
+    }
+    const auto& spec = Plant::kParams[i];
+    const std::string expected = outside_domain(spec, range.lo);
+    if (!expected.empty())
+      low->fail("the range of the " + name + " [" + std::string(spec.unit) + "] is [" +
+                format_number(range.lo) + ", " + format_number(range.hi) + "]; expected " +
+                expected + " for every plant in it");
+    u.params.push_back(range);
+  }
+  // M(q) of both plants is positive definite in every configuration exactly when expressions
+  // that grow with every parameter's magnitude are positive (ppr: J3 + m2 m3 l^2 / (m2 + m3);
+  // arm2: I2 + m2 lc2^2 and det M at cos q2 = 1), so if any plant in the box is singular, so is
+  // one of its corners, once a range that contains 0 is split there.
+  std::vector<std::vector<double>> values;
+  size_t corners = 1;
+  for (const eval::ParamRange& r : u.params) {
+    values.push_back({r.lo, r.hi});
+    if (r.lo < 0 && r.hi > 0) values.back().push_back(0.0);
+    corners *= values.back().size();
+  }
+  for (size_t c = 0; c < corners; ++c) {
+    Plant plant = nominal;
+    std::string with;
+    for (size_t j = 0, rest = c; j < values.size(); rest /= values[j].size(), ++j) {
+      const eval::ParamRange& r = u.params[j];
+      plant.p[r.index] = values[j][rest % values[j].size()];
+      with += (j ? ", " : "") + names[r.index] + " = " + format_number(plant.p[r.index]);
+    }
+    check_inertia(plant, n, "the plant with " + with + " (other parameters nominal) has",
+                  "ranges in which every plant has");
+  }
+}
+
+std::uint64_t read_seed(const YamlNode& n) {
+  const long v = n.integer();
+  if (v < 0) n.fail("expected a seed >= 0");
+  return static_cast<std::uint64_t>(v);
+}
+
+eval::SampleSetSpec read_sample_set(const YamlNode& n) {
+  n.expect_map({"method", "count", "seed", "role"});
+  eval::SampleSetSpec s;
+  if (auto r = n.find("role")) s.scored = r->choice({"cost", "stability"}) == "cost";
+  const std::string m = n.at("method", "sobol, latin_hypercube, uniform or corners")
+                            .choice({"sobol", "latin_hypercube", "uniform", "corners"});
+  s.method = m == "sobol"             ? eval::Sampling::kSobol
+             : m == "latin_hypercube" ? eval::Sampling::kLatinHypercube
+             : m == "uniform"         ? eval::Sampling::kUniform
+                                      : eval::Sampling::kCorners;
+  if (s.method != eval::Sampling::kCorners) {
+    const YamlNode c = n.at("count", "the number of plants");
+    const long count = c.integer();
+    if (count < 1 || count > 100000) c.fail("expected a count from 1 to 100000");
+    s.count = static_cast<int>(count);
+  }
+  if (auto seed = n.find("seed")) s.seed = read_seed(*seed);
+  return s;
+}
+
+eval::Aggregation read_aggregation(const YamlNode& n) {
+  const std::string t = n.string();
+  const auto colon = t.find(':');
+  const std::string kind = t.substr(0, colon);
+  eval::Aggregation a;
+  auto param = [&](double lo, double hi, const char* what) {
+    double v = 0;
+    const std::string rest = colon == std::string::npos ? "" : t.substr(colon + 1);
+    const auto [end, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), v);
+    if (rest.empty() || ec != std::errc() || end != rest.data() + rest.size() || !(v >= lo) ||
+        !(v < hi))
+      n.fail("expected " + kind + ":" + what);
+    return v;
+  };
+  if (kind == "mean" && colon == std::string::npos) a.kind = eval::AggKind::kMean;
+  else if (kind == "worst" && colon == std::string::npos) a.kind = eval::AggKind::kWorst;
+  else if (kind == "cvar") a = {eval::AggKind::kCvar, param(0, 1, "BETA with 0 <= BETA < 1")};
+  else if (kind == "mean_std") a = {eval::AggKind::kMeanStd, param(0, 1e9, "KAPPA with KAPPA >= 0")};
+  else n.fail("unknown aggregation '" + t + "'; expected mean, worst, cvar:BETA or mean_std:KAPPA");
+  return a;
+}
+
+std::vector<double> read_weights(const std::optional<YamlNode>& n, const std::vector<std::string>& names,
+                                 double fallback) {
+  std::vector<double> w(names.size(), fallback);
+  if (!n) return w;
+  n->expect_map(names);
+  for (const auto& [k, v] : n->entries())
+    w[std::find(names.begin(), names.end(), k) - names.begin()] = v.non_negative();
+  return w;
+}
+
+sim::Mode read_mode(const YamlNode& n) {
+  return n.choice({"continuous", "sampled"}) == "sampled" ? sim::Mode::kSampled
+                                                          : sim::Mode::kContinuous;
+}
+
+bool read_flag(const YamlNode& n) { return n.choice({"true", "false"}) == "true"; }
+
+eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
+  un.expect_map({"parameters", "disturbance_scale", "include", "training", "validation"});
+  eval::Uncertainty u;
+  if (auto ps = un.find("parameters")) {
+    if (std::holds_alternative<model::PprRobot>(p.truth)) read_ranges<model::PprRobot>(*ps, p, u);
+    else read_ranges<model::TwoLinkArm>(*ps, p, u);
+  }
+  if (auto ds = un.find("disturbance_scale")) {
+    ds->expect_map({"min", "max"});
+    u.disturbance_lo = ds->at("min", "the smallest scale").non_negative();
+    const YamlNode hi = ds->at("max", "the largest scale");
+    u.disturbance_hi = hi.number();
+    if (!(u.disturbance_hi >= u.disturbance_lo)) hi.fail("expected max >= min");
+  }
+  if (auto inc = un.find("include"))
+    for (const YamlNode& i : inc->items("plants ('true' or 'nominal')")) {
+      const std::string which = i.choice({"true", "nominal"});
+      u.include.push_back(which == "true" ? p.truth : p.nominal);
+      u.include_names.push_back(which);
+    }
+  auto sets = [](const YamlNode& n) {
+    if (!n.is_sequence()) return std::vector<eval::SampleSetSpec>{read_sample_set(n)};
+    std::vector<eval::SampleSetSpec> out;
+    for (const YamlNode& i : n.items("sample sets {method, count, seed}")) out.push_back(read_sample_set(i));
+    return out;
+  };
+  if (auto t = un.find("training")) u.training = sets(*t);
+  if (auto v = un.find("validation")) u.validation = sets(*v);
+  return u;
+}
+
+eval::Objective read_objective(const std::optional<YamlNode>& on, const sim::Problem& p) {
+  const std::vector<std::string> coords = p.coordinates();
+  std::vector<std::string> case_names;
+  for (const auto& c : p.cases) case_names.push_back(c.name);
+  eval::Objective obj;
+  obj.modes = {p.settings.mode};
+  obj.error_weight = read_weights(std::nullopt, coords, 1.0);
+  obj.effort_weight = read_weights(std::nullopt, coords, 0.0);
+  obj.case_weight = read_weights(std::nullopt, case_names, 1.0);
+  if (!on) return obj;
+  on->expect_map({"modes", "error_weights", "effort_weights", "case_weights", "aggregate",
+                  "divergence_penalty", "normalise", "combine"});
+  if (auto nz = on->find("normalise"))
+    obj.normalise_by_reference = nz->choice({"reference", "problem_gains"}) == "problem_gains";
+  if (auto cb = on->find("combine")) {
+    const std::string c = cb->choice({"mean", "worst", "dominance"});
+    obj.worst_case = c != "mean";
+    obj.dominance = c == "dominance";
+    require(*cb, tune::combine_problem(obj));
+  }
+  if (auto ms = on->find("modes")) {
+    obj.modes.clear();
+    for (const YamlNode& m : ms->items("modes")) {
+      const sim::Mode mode = read_mode(m);
+      if (std::find(obj.modes.begin(), obj.modes.end(), mode) != obj.modes.end())
+        m.fail("mode listed twice");
+      obj.modes.push_back(mode);
+    }
+    if (obj.modes.empty()) ms->fail("expected at least one mode");
+  }
+  obj.error_weight = read_weights(on->find("error_weights"), coords, 1.0);
+  obj.effort_weight = read_weights(on->find("effort_weights"), coords, 0.0);
+  obj.case_weight = read_weights(on->find("case_weights"), case_names, 1.0);
+  if (auto a = on->find("aggregate")) obj.aggregation = read_aggregation(*a);
+  if (auto d = on->find("divergence_penalty")) obj.divergence_penalty = d->positive();
+  return obj;
+}
+
+eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
+  cn.expect_map({"condition21_margin", "condition21_along_run", "peak_u", "peak_u_relative",
+                 "peak_u_relative_to", "no_divergence"});
+  eval::Constraints con;
+  if (auto m = cn.find("condition21_margin")) con.condition21_margin = m->non_negative();
+  if (auto a = cn.find("condition21_along_run")) con.condition21_along_run = read_flag(*a);
+  if (auto pu = cn.find("peak_u")) con.peak_u = read_weights(pu, p.coordinates(), 0.0);
+  if (auto r = cn.find("peak_u_relative")) con.peak_u_relative = r->positive();
+  if (auto r = cn.find("peak_u_relative_to"))
+    con.peak_u_per_plant = r->choice({"set", "plant"}) == "plant";
+  if (auto nd = cn.find("no_divergence")) con.no_divergence = read_flag(*nd);
+  return con;
+}
+
+tune::DesignSpace read_design_space(const YamlNode& dn, const eval::Constraints& con) {
+  std::vector<std::string> keys = detail::design_names();
+  keys.push_back("start");
+  dn.expect_map(keys);
+  tune::DesignSpace space;
+  for (int k = 0; k < tune::DesignSpace::kSize; ++k) {
+    const std::string name(control::Design<double>::kNames[k]);
+    const YamlNode v = dn.at(name, "{min, max[, scale]} or {fixed: value}");
+    auto& ps = space.p[k];
+    if (v.has("fixed")) {
+      v.expect_map({"fixed"});
+      ps.fixed = true;
+      const YamlNode fv = v.at("fixed", "");
+      ps.value = name.rfind("alpha", 0) == 0 ? fv.non_negative() : fv.positive();
+      space.start[k] = ps.value;
+      continue;
+    }
+    v.expect_map({"min", "max", "scale"});
+    ps.lo = v.number("min");
+    const YamlNode hi = v.at("max", "the upper bound");
+    ps.hi = hi.number();
+    require(hi, space.order_problem(k));
+    if (auto sc = v.find("scale")) ps.log = sc->choice({"log", "linear"}) == "log";
+    require(v, space.lower_bound_problem(k));
+  }
+  if (auto st = dn.find("start")) {
+    st->expect_map(detail::design_names());
+    space.start = detail::read_design(*st);
+    for (int k = 0; k < tune::DesignSpace::kSize; ++k)
+      if (space.p[k].fixed) space.start[k] = space.p[k].value;  // fixed values win
+    space.start_given = true;
+    if (!space.contains(space.start)) st->fail("the start point is outside the design bounds");
+  }
+  require(dn, tune::condition21_problem(space, con.condition21_margin));
+  return space;
+}
+
+tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
+  on.expect_map({"stages", "max_evals", "time_limit", "xtol_rel", "ftol_rel", "multistart",
+                 "seed", "threads", "per_case"});
+  tune::TuneOptions o;
+  if (auto st = on.find("stages")) {
+    o.stages.clear();
+    for (const YamlNode& s : st->items("optimiser stages")) {
+      o.stages.push_back(s.string());
+      require(s, tune::stage_problem(o.stages.back(), spec));
+    }
+    require(*st, o.field_problem("stages"));
+  }
+  auto count = [&](const char* key, int& out) {
+    if (auto v = on.find(key)) {
+      const long x = v->integer();
+      if (x < -100000000 || x > 100000000) v->fail("expected a whole number between -1e8 and 1e8");
+      out = static_cast<int>(x);
+    }
+  };
+  count("max_evals", o.max_evals);
+  count("multistart", o.multistart);
+  count("threads", o.threads);
+  if (auto v = on.find("time_limit")) o.time_limit = v->number();
+  for (const char* field : {"max_evals", "multistart", "time_limit"})
+    if (auto v = on.find(field)) require(*v, o.field_problem(field));
+  if (o.threads < 0) on.at("threads", "").fail("expected a whole number >= 0");
+  if (auto v = on.find("xtol_rel")) o.xtol_rel = v->non_negative();
+  if (auto v = on.find("ftol_rel")) o.ftol_rel = v->non_negative();
+  if (auto v = on.find("seed")) o.seed = read_seed(*v);
+  if (auto v = on.find("per_case")) o.per_case = read_flag(*v);
+  return o;
+}
+
+tune::TuneProblem read_tune_problem(const YamlNode& root) {
+  tune::TuneProblem tp;
+  tp.sim = detail::read_problem(root);
+  if (auto d = root.find("description")) tp.description = d->string();
+  if (auto un = root.find("uncertainty")) tp.eval.uncertainty = read_uncertainty(*un, tp.sim);
+  tp.eval.objective = read_objective(root.find("objective"), tp.sim);
+  if (auto cn = root.find("constraints")) tp.eval.constraints = read_constraints(*cn, tp.sim);
+  if (auto dn = root.find("design")) tp.space = read_design_space(*dn, tp.eval.constraints);
+  if (auto on = root.find("optimizer")) tp.options = read_options(*on, tp.eval);
+  return tp;
+}
+
+}  // namespace
+
+tune::TuneProblem load_tune_problem(const std::string& path) {
+  return read_tune_problem(load_yaml_file(path));
+}
+
+tune::TuneProblem load_tune_problem_text(const std::string& text, const std::string& name) {
+  return read_tune_problem(load_yaml_text(text, name));
+}
+
+}  // namespace sltune::io

@@ -1,0 +1,98 @@
+// The rules a tuning run's options must follow, each in one place: TuneOptions::validate applies
+// them all, and the problem-file loader applies them where it reads a field, adding its position.
+#include <algorithm>
+#include <sstream>
+
+#include "sltune/error.hpp"
+#include "sltune/tune/tuner.hpp"
+
+namespace sltune::tune {
+
+std::string stage_problem(const std::string& stage) {
+  if (stage == "ceres") return "";
+  const std::string name = stage.rfind("nlopt:", 0) == 0 ? stage.substr(6) : "";
+  const auto& supported = nlopt_supported();
+  if (std::find(supported.begin(), supported.end(), name) != supported.end()) return "";
+  std::string all;
+  for (const auto& a : supported) all += (all.empty() ? "" : ", ") + a;
+  return (nlopt_known(name) ? "NLopt algorithm '" + stage + "' is not supported (it needs a "
+                              "sub-optimiser of its own, ignores bounds or is not in this NLopt "
+                              "build)"
+                            : "unknown optimiser '" + stage + "'") +
+         "; expected ceres or nlopt:NAME with NAME one of " + all;
+}
+
+std::string stage_problem(const std::string& stage, const eval::EvalSpec& spec) {
+  if (std::string why = stage_problem(stage); !why.empty()) return why;
+  return stage == "ceres" ? ceres_problem(spec) : "";
+}
+
+std::string ceres_problem(const eval::EvalSpec& spec) {
+  const eval::Objective& o = spec.objective;
+  const std::string squares = "Ceres minimises sums of squares and supports only ";
+  if (!o.aggregation.is_sum_of_squares())
+    return squares + "objective.aggregate: mean, not " + o.aggregation.text() +
+           "; use an NLopt optimiser";
+  if (o.worst_case)
+    return squares + "objective.combine: mean, not " + (o.dominance ? "dominance" : "worst") +
+           "; use an NLopt optimiser";
+  if (spec.constraints.condition21_along_run)
+    return "Ceres does not support constraints.condition21_along_run; use an NLopt optimiser";
+  return "";
+}
+
+std::string combine_problem(const eval::Objective& objective) {
+  if (objective.dominance && !objective.normalise_by_reference)
+    return "'dominance' scores costs against the problem's own gains; expected normalise: "
+           "problem_gains";
+  return "";
+}
+
+std::string condition21_problem(const DesignSpace& space, double required) {
+  const double best = space.max_condition21_margin();
+  if (best > required) return "";
+  std::ostringstream s;
+  s << "the design bounds exclude condition (21): the largest margin any design in them reaches "
+       "is "
+    << best << ", constraints.condition21_margin asks for more than " << required;
+  return s.str();
+}
+
+std::string TuneOptions::field_problem(const std::string& field) const {
+  if (field == "stages") return stages.empty() ? "expected at least one stage" : "";
+  if (field == "max_evals") return max_evals < 1 ? "expected a whole number >= 1" : "";
+  if (field == "multistart") return multistart < 1 ? "expected a whole number >= 1" : "";
+  if (field == "time_limit") return time_limit >= 0 ? "" : "expected a time >= 0 s";
+  SLTUNE_DEMAND(false);
+  return "";
+}
+
+void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
+                           const std::string& where) const {
+  auto check = [&](const std::string& field, const std::string& why) {
+    if (!why.empty()) throw ConfigError(where, field + ": " + why);
+  };
+  for (const char* field : {"stages", "max_evals", "multistart", "time_limit"})
+    check(std::string("optimizer.") + field, field_problem(field));
+  for (const auto& s : stages) check("optimizer", stage_problem(s, spec));
+  check("objective.combine", combine_problem(spec.objective));
+  if (std::all_of(space.p.begin(), space.p.end(),
+                  [](const ParamSpace& p) { return !p.fixed && p.lo == 0 && p.hi == 0; }))
+    check("design", "no design space: the problem needs a 'design' section with bounds {min, max} "
+                    "or {fixed: value} for k1d, k2d, alpha1, alpha2, alpha_d, k1_0, k2_0");
+  if (space.free().empty()) check("design", "every design parameter is fixed: nothing to tune");
+  for (int k : space.free()) {
+    const std::string field = "design." + std::string(control::Design<double>::kNames[k]);
+    check(field, space.order_problem(k));
+    check(field, space.lower_bound_problem(k));
+  }
+  check("design", condition21_problem(space, spec.constraints.condition21_margin));
+  const bool scored = !spec.uncertainty.include.empty() ||
+                      std::any_of(spec.uncertainty.training.begin(), spec.uncertainty.training.end(),
+                                  [](const eval::SampleSetSpec& s) { return s.scored; });
+  if (!scored)
+    check("uncertainty.training", "expected at least one training plant in the cost (a sample "
+                                  "set with role cost, or include)");
+}
+
+}  // namespace sltune::tune
