@@ -45,7 +45,8 @@ add_library(sltune
   src/io/tune_file.cpp
   src/io/gains_file.cpp
   src/io/outputs.cpp
-  src/io/report.cpp
+  src/io/tune_report.cpp
+  src/io/compare_report.cpp
 )
 add_library(sltune::sltune ALIAS sltune)
 target_include_directories(sltune PUBLIC

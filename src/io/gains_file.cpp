@@ -1,13 +1,14 @@
 #include "sltune/io/gains_file.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
-#include <cstdio>
-#include <sstream>
 
 #include "design_yaml.hpp"
 #include "sltune/error.hpp"
 #include "sltune/io/outputs.hpp"
 #include "sltune/io/yaml_reader.hpp"
+#include "text.hpp"
 
 namespace sltune::io {
 namespace {
@@ -20,26 +21,10 @@ std::string ros_double(double x) {
   return s;
 }
 
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += static_cast<char>(ch);
-    } else if (ch < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", ch);
-      out += buf;
-    } else {
-      out += static_cast<char>(ch);
-    }
-  }
-  return out + "\"";
-}
-
-void write_design(std::ostringstream& o, const control::Design<double>& d, const char* indent) {
+void emit_design(YAML::Emitter& out, const control::Design<double>& d) {
   for (int i = 0; i < control::Design<double>::kSize; ++i)
-    o << indent << control::Design<double>::kNames[i] << ": " << ros_double(d[i]) << "\n";
+    out << YAML::Key << std::string(control::Design<double>::kNames[i]) << YAML::Value
+        << ros_double(d[i]);
 }
 
 }  // namespace
@@ -86,23 +71,55 @@ GainSet load_gains(const std::string& path, const sim::Problem& problem) {
 }
 
 void write_gains(const std::string& path, const GainSet& g) {
-  std::ostringstream o;
-  o << "# SL controller gains written by sltune; a ROS 2 parameters file.\n";
-  o << g.node << ":\n  ros__parameters:\n";
-  if (g.all) write_design(o, *g.all, "    ");
+  YAML::Emitter out;
+  out << YAML::Comment("SL controller gains written by sltune; a ROS 2 parameters file.");
+  out << YAML::BeginMap << YAML::Key << g.node << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "ros__parameters" << YAML::Value << YAML::BeginMap;
+  if (g.all) emit_design(out, *g.all);
   if (!g.per_case.empty()) {
-    o << "    cases:\n";
+    out << YAML::Key << "cases" << YAML::Value << YAML::BeginMap;
     for (const auto& [name, d] : g.per_case) {
-      o << "      " << quoted(name) << ":\n";
-      write_design(o, d, "        ");
+      out << YAML::Key << YAML::DoubleQuoted << name << YAML::Value << YAML::BeginMap;
+      emit_design(out, d);
+      out << YAML::EndMap;
     }
+    out << YAML::EndMap;
   }
   if (!g.metadata.empty()) {
-    o << "    sltune:\n";
-    for (const auto& [k, v] : g.metadata) o << "      " << quoted(k) << ": " << quoted(v) << "\n";
+    out << YAML::Key << "sltune" << YAML::Value << YAML::BeginMap;
+    for (const auto& [k, v] : g.metadata)
+      out << YAML::Key << YAML::DoubleQuoted << k << YAML::Value << YAML::DoubleQuoted << v;
+    out << YAML::EndMap;
   }
-  write_file_atomic(path, o.str());
+  out << YAML::EndMap << YAML::EndMap << YAML::EndMap;
+  SLTUNE_DEMAND(out.good());
+  write_file_atomic(path, std::string(out.c_str()) + "\n");
 }
+
+GainSet gains_from_result(const tune::TuneProblem& problem, const tune::TuneOptions& options,
+                          const tune::TuneResult& result) {
+  GainSet g;
+  if (options.per_case)
+    for (size_t i = 0; i < result.designs.size(); ++i) g.per_case[result.case_names[i]] = result.designs[i];
+  else
+    g.all = result.designs.front();
+  g.metadata["problem"] = problem.sim.name;
+  if (!problem.description.empty()) g.metadata["description"] = problem.description;
+  g.metadata["problem_file"] = problem.sim.source;
+  g.metadata["optimizer"] = detail::join(options.stages, " -> ");
+  g.metadata["seed"] = std::to_string(options.seed);
+  std::vector<std::string> obj, margin;
+  for (size_t i = 0; i < result.designs.size(); ++i) {
+    const control::Design<double>& d = result.designs[i];
+    obj.push_back(format_number(result.objectives[i]));
+    margin.push_back(format_number(control::condition21_margin(d, d.k1_0, d.k2_0)));
+  }
+  g.metadata["objective"] = detail::join(obj, " ");
+  g.metadata["condition21_margin"] = detail::join(margin, " ");
+  g.metadata["feasible"] = result.feasible() ? "true" : "false";
+  return g;
+}
+
 
 void apply_gains(sim::Problem& problem, const GainSet& gains) {
   for (auto& c : problem.cases) {

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "json_values.hpp"
+#include "text.hpp"
 #include "sltune/error.hpp"
 
 namespace sltune::io {
@@ -40,9 +42,7 @@ std::string format_number(double x) {
 }
 
 std::string trace_csv(const std::vector<std::string>& columns, const sim::Trace& trace) {
-  std::string s;
-  for (size_t j = 0; j < columns.size(); ++j) s += (j ? "," : "") + columns[j];
-  s += '\n';
+  std::string s = detail::join(columns, ",") + "\n";
   for (int i = 0; i < trace.used; ++i) {
     for (int j = 0; j < trace.rows.cols(); ++j) {
       if (j) s += ',';
@@ -57,24 +57,19 @@ namespace {
 
 using nlohmann::ordered_json;
 
-ordered_json num(double x) { return std::isfinite(x) ? ordered_json(x) : ordered_json(nullptr); }
-
-ordered_json per_coord(const std::vector<std::string>& names, const VecX<double>& v) {
-  ordered_json j = ordered_json::object();
-  for (size_t i = 0; i < names.size(); ++i) j[names[i]] = num(v(i));
-  return j;
-}
+using detail::json_number;
+using detail::per_coordinate;
 
 ordered_json window(const std::vector<std::string>& names, const sim::ErrorStats<double>& w,
                     double from) {
   ordered_json j;
   j["from_t"] = from;
   j["samples"] = w.samples;
-  j["ise"] = per_coord(names, w.ise);
+  j["ise"] = per_coordinate(names, w.ise);
   VecX<double> rms = VecX<double>::Zero(w.sum_sq.size());
   if (w.samples > 0) rms = (w.sum_sq / w.samples).cwiseSqrt();
-  j["rms"] = per_coord(names, rms);
-  j["max_abs"] = per_coord(names, w.max_abs);
+  j["rms"] = per_coordinate(names, rms);
+  j["max_abs"] = per_coordinate(names, w.max_abs);
   return j;
 }
 
@@ -101,22 +96,19 @@ std::string summary_json(const sim::Problem& problem, const std::vector<CaseRun>
     c["case"] = run.scenario->name;
     c["description"] = run.scenario->description;
     c["mode"] = std::string(sim::to_string(run.mode));
-    ordered_json g;
-    for (int i = 0; i < control::Design<double>::kSize; ++i)
-      g[std::string(control::Design<double>::kNames[i])] = d[i];
-    c["gains"] = g;
+    c["gains"] = detail::design_json(d);
     c["diverged"] = r.diverged;
-    c["t_fail"] = num(r.t_fail);
+    c["t_fail"] = json_number(r.t_fail);
     c["samples"] = r.samples;
     c["whole"] = window(names, r.whole, 0.0);
     c["settled"] = window(names, r.settled, problem.settings.settling_time);
-    c["final_error"] = per_coord(names, r.final_error);
-    c["peak_abs_u"] = per_coord(names, r.peak_u);
-    c["final_k1"] = num(r.final_k1);
-    c["final_k2"] = num(r.final_k2);
-    c["final_dhat"] = per_coord(names, r.final_dhat);
-    c["condition21_margin_initial"] = num(r.margin0);
-    c["condition21_margin_min"] = num(r.margin_min);
+    c["final_error"] = per_coordinate(names, r.final_error);
+    c["peak_abs_u"] = per_coordinate(names, r.peak_u);
+    c["final_k1"] = json_number(r.final_k1);
+    c["final_k2"] = json_number(r.final_k2);
+    c["final_dhat"] = per_coordinate(names, r.final_dhat);
+    c["condition21_margin_initial"] = json_number(r.margin0);
+    c["condition21_margin_min"] = json_number(r.margin_min);
     cases.push_back(c);
   }
   root["cases"] = cases;

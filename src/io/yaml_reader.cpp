@@ -10,15 +10,12 @@
 #include <sstream>
 
 #include "sltune/error.hpp"
+#include "text.hpp"
 
 namespace sltune::io {
 namespace {
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
-  return s;
-}
+using detail::join;
 
 size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<size_t> row(b.size() + 1);

@@ -11,6 +11,7 @@
 #include "../test_util.hpp"
 #include "sltune/error.hpp"
 #include "sltune/io/problem_file.hpp"
+#include "sltune/tune/tuner.hpp"
 
 namespace sltune::test {
 namespace {
@@ -194,6 +195,52 @@ TEST_F(GainsFile, PerCaseDesignsAloneCoverEveryCase) {
   ExpectSameBits(back.per_case.at("wave"), g.per_case.at("wave"));
   ExpectSameBits(back.per_case.at("hold"), g.per_case.at("hold"));
   EXPECT_EQ(back.for_case("nope"), nullptr);
+}
+
+// Whatever a user writes in a problem's name, description or case names comes back as written:
+// quotes, backslashes, colons, '#', line breaks, tabs and non-ASCII text.
+TEST_F(GainsFile, TextFromTheProblemComesOutAsValidYaml) {
+  const std::string name = "a \"quoted\" name: # not a comment\\ ±40 % θ";
+  const std::string description = "line one: x\n  line two # two\tand a 'quote' — ü";
+  const std::string hold = "h:o#l\"d'";
+  std::string text = Replace(kProblem, "name: two_cases",
+                             R"(name: "a \"quoted\" name: # not a comment\\ ±40 % θ")" "\n"
+                             R"(description: "line one: x\n  line two # two\tand a 'quote' — ü")");
+  text = Replace(text, "  - name: hold", R"(  - name: 'h:o#l"d''')");
+  const sltune::tune::TuneProblem p = sltune::io::load_tune_problem_text(text, "odd.yaml");
+  ASSERT_EQ(p.sim.name, name);
+  ASSERT_EQ(p.description, description);
+  ASSERT_EQ(p.sim.cases[1].name, hold);
+
+  sltune::tune::TuneOptions o;
+  o.per_case = true;
+  sltune::tune::TuneResult r;
+  r.case_names = {"wave", hold};
+  r.designs = {MakeDesign({1.0, 2.0, 0.5, 0.25, 1.0, 1.0, 1.5}),
+               MakeDesign({2.0, 3.0, 0.5, 0.25, 1.0, 1.0, 1.5})};
+  r.objectives = {0.5, 0.25};
+  r.evaluations.resize(2);
+  const std::string path = (dir_ / "gains.yaml").string();
+  sltune::io::write_gains(path, sltune::io::gains_from_result(p, o, r));
+
+  const sltune::io::GainSet back = sltune::io::load_gains(path, p.sim);
+  EXPECT_EQ(back.metadata.at("problem"), name);
+  EXPECT_EQ(back.metadata.at("description"), description);
+  ASSERT_EQ(back.per_case.count(hold), 1u);
+  ExpectSameBits(back.per_case.at(hold), r.designs[1]);
+  ExpectSameBits(back.per_case.at("wave"), r.designs[0]);
+  // One line per metadata entry: a line break in a text never starts a line of its own.
+  std::istringstream lines(ReadFile(path));
+  int metadata_lines = 0;
+  bool in_metadata = false;
+  for (std::string line; std::getline(lines, line);) {
+    if (in_metadata) {
+      EXPECT_EQ(line.rfind("      \"", 0), 0u) << line;
+    }
+    metadata_lines += in_metadata;
+    in_metadata = in_metadata || line == "    sltune:";
+  }
+  EXPECT_EQ(metadata_lines, static_cast<int>(back.metadata.size()));
 }
 
 TEST_F(GainsFile, WriteIntoMissingFolderIsAConfigError) {

@@ -119,7 +119,7 @@ int run_tune(const Common& c, const TuneArgs& a) {
   io::write_file_atomic(a.out + "/report.json", io::tune_report_json(tp, o, r));
   io::write_file_atomic(a.out + "/report.md", io::tune_report_markdown(tp, o, r));
   io::write_file_atomic(a.out + "/condition21_slice.csv",
-                        io::condition21_slice_csv(tp, r.designs.front()));
+                        io::condition21_slice_csv(tune::condition21_slice(tp.space, r.designs.front())));
   std::printf("%s\n", r.brief().c_str());
   for (size_t i = 0; i < r.designs.size(); ++i) {
     std::printf("%s", r.case_names[i].empty() ? "tuned:" : (r.case_names[i] + ":").c_str());
@@ -170,7 +170,7 @@ int run_compare(const Common& c, const std::vector<std::string>& gain_files, boo
   return 0;
 }
 
-/// Runs tools/plot.py (matplotlib, Debian's /usr/bin/python3) on DIR.
+/// Runs the tools/plot package (matplotlib, Debian's /usr/bin/python3) on DIR.
 int run_plot(const std::string& dir) {
   std::vector<std::string> candidates;
   if (const char* env = std::getenv("SLTUNE_PLOT_SCRIPT")) candidates.emplace_back(env);
@@ -182,7 +182,7 @@ int run_plot(const std::string& dir) {
       script = c;
       break;
     }
-  if (script.empty()) throw ConfigError(SLTUNE_PLOT_SCRIPT_INSTALLED, "plot script not found");
+  if (script.empty()) throw ConfigError(SLTUNE_PLOT_SCRIPT_INSTALLED, "plot package not found");
   if (!std::filesystem::is_directory(dir)) throw ConfigError(dir, "not a folder");
   auto quote = [](const std::string& s) {
     std::string q = "'";

@@ -9,6 +9,7 @@
 
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/sim/problem.hpp"
+#include "sltune/tune/tuner.hpp"
 
 namespace sltune::io {
 
@@ -25,8 +26,14 @@ struct GainSet {
 /// Reads a gain file and checks it against `problem` (known cases, every case covered).
 GainSet load_gains(const std::string& path, const sim::Problem& problem);
 /// Writes `gains` atomically (temporary file, then rename). Numbers keep full precision and
-/// always have a decimal point so that ROS 2 reads them as doubles.
+/// always have a decimal point so that ROS 2 reads them as doubles; every text (case names,
+/// metadata) is a double-quoted YAML string, whatever characters it holds.
 void write_gains(const std::string& path, const GainSet& gains);
+
+/// The gain file of a tuning result, with its metadata (problem, description, optimiser,
+/// objective, condition (21) margin, seed, feasibility).
+GainSet gains_from_result(const tune::TuneProblem& problem, const tune::TuneOptions& options,
+                          const tune::TuneResult& result);
 
 /// Replaces each case's design in `problem` with the one from `gains`.
 void apply_gains(sim::Problem& problem, const GainSet& gains);
