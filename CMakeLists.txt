@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 option(SLTUNE_WERROR "Treat warnings as errors" OFF)
 option(SLTUNE_BUILD_TESTS "Build the tests" ON)
+option(SLTUNE_TOOLS "Also build the measurement tools (sltune_frontier) by default" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -84,7 +85,12 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfig.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)
 
 # A measurement: how close one design can come to dominating a problem's own gains (README).
-add_executable(sltune_frontier bench/dominance_frontier.cpp)
+# Built with -DSLTUNE_TOOLS=ON or on request: cmake --build build --target sltune_frontier.
+if(SLTUNE_TOOLS)
+  add_executable(sltune_frontier tools/frontier/main.cpp)
+else()
+  add_executable(sltune_frontier EXCLUDE_FROM_ALL tools/frontier/main.cpp)
+endif()
 target_link_libraries(sltune_frontier PRIVATE sltune CLI11::CLI11 NLopt::nlopt)
 target_compile_options(sltune_frontier PRIVATE ${SLTUNE_WARNINGS})
 set_target_properties(sltune_frontier PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
