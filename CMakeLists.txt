@@ -63,8 +63,8 @@ set_target_properties(sltune_cli PROPERTIES OUTPUT_NAME sltune RUNTIME_OUTPUT_DI
 target_link_libraries(sltune_cli PRIVATE sltune CLI11::CLI11)
 include(GNUInstallDirs)
 target_compile_definitions(sltune_cli PRIVATE
-  SLTUNE_PLOT_SCRIPT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/tools/plot.py"
-  SLTUNE_PLOT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/sltune/plot.py")
+  SLTUNE_PLOT_SCRIPT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/tools/plot"
+  SLTUNE_PLOT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/sltune/plot")
 target_compile_options(sltune_cli PRIVATE ${SLTUNE_WARNINGS})
 
 include(GNUInstallDirs)
@@ -73,7 +73,8 @@ install(TARGETS sltune EXPORT sltuneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS sltune_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES tools/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/sltune)
+install(DIRECTORY tools/plot DESTINATION ${CMAKE_INSTALL_DATADIR}/sltune
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 install(EXPORT sltuneTargets NAMESPACE sltune:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)
 configure_package_config_file(cmake/sltuneConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfig.cmake

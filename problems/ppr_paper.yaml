@@ -24,7 +24,7 @@ initial:
 
 cases:
   - name: case_I
-    description: Tracking sinusoidal trajectories
+    description: Tracking sinusoidal trajectories (the paper's Case I, Figs. 2-5)
     reference:
       x:     {cos: {amplitude: 1, omega: 1}}                   # cos t [m]
       y:     {sin: {amplitude: 1, omega: 0.25}}                # sin(t/4) [m]
@@ -32,7 +32,7 @@ cases:
     gains: {k1d: 1, k2d: 2, alpha1: 10.5, alpha2: 0.2, alpha_d: 10.5, k1_0: 1, k2_0: 1}
 
   - name: case_II
-    description: Tracking constant trajectories
+    description: Tracking constant trajectories (the paper's Case II, Figs. 6-9)
     reference:
       x:     {constant: 1}
       y:     {constant: 2}
@@ -40,7 +40,7 @@ cases:
     gains: {k1d: 1, k2d: 1.2, alpha1: 1.5, alpha2: 0.2, alpha_d: 1.5, k1_0: 1, k2_0: 1}
 
   - name: case_III
-    description: Tracking under a large external disturbance (extra 2 m/s^2 on x, 30-31 s)
+    description: Tracking under a large external disturbance (extra 2 m/s^2 on x, 30-31 s; the paper's Case III, Figs. 10-13)
     reference:
       x:     {constant: 1}
       y:     {constant: 2}
