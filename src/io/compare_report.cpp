@@ -45,12 +45,15 @@ ordered_json dominance_json(const eval::Comparison& c) {
     ordered_json rows = ordered_json::array();
     const auto verdict = eval::dominance(c, a, ref);
     for (const auto& d : verdict)
-      rows.push_back({{"case", c.cases[d.case_index]}, {"mode", c.modes[d.mode_index]},
-                      {"diverged", d.diverged}, {"diverged_reference", d.diverged_reference},
+      rows.push_back({{"case", c.cases[d.case_index]},
+                      {"mode", c.modes[d.mode_index]},
+                      {"diverged", d.diverged},
+                      {"diverged_reference", d.diverged_reference},
                       {"ise_ratio", json_number(d.ise_ratio)},
                       {"peak_abs_u_ratio", per_coordinate(c.coordinates, d.peak_ratio)},
                       {"dominates", d.dominates()}});
-    dom.push_back({{"set", c.sets[a]}, {"reference", c.sets[ref]},
+    dom.push_back({{"set", c.sets[a]},
+                   {"reference", c.sets[ref]},
                    {"dominates_everywhere", eval::dominates_everywhere(verdict)},
                    {"per_case_mode", rows}});
   }
@@ -102,15 +105,17 @@ void verdict_markdown(const eval::Comparison& c, const std::string& coords, std:
     const std::string& na = c.sets[a];
     const std::string& nb = c.sets[ref];
     s << "### " << na << " against " << nb << "\n\n| case, mode | diverged | mean ISE ratio | "
-      << "peak \\|u\\| ratio (" << coords << ") | " << na << " dominates |\n|---|---|---|---|---|\n";
+      << "peak \\|u\\| ratio (" << coords << ") | " << na
+      << " dominates |\n|---|---|---|---|---|\n";
     const auto verdict = eval::dominance(c, a, ref);
     for (const auto& d : verdict)
       s << "| " << c.cases[d.case_index] << ", " << c.modes[d.mode_index] << " | " << d.diverged
         << " / " << d.diverged_reference << " | " << short_number(d.ise_ratio, 4) << " | "
         << numbers(d.peak_ratio, 4) << " | " << (d.dominates() ? "yes" : "no") << " |\n";
-    s << "\n" << na << (eval::dominates_everywhere(verdict) ? " dominates " : " does not dominate ")
-      << nb << " in every case and mode (no divergence, lower mean ISE, no higher peak |u| on any "
-              "coordinate; ratios over the plants where every set converges).\n\n";
+    s << "\n"
+      << na << (eval::dominates_everywhere(verdict) ? " dominates " : " does not dominate ") << nb
+      << " in every case and mode (no divergence, lower mean ISE, no higher peak |u| on any "
+         "coordinate; ratios over the plants where every set converges).\n\n";
   }
 }
 
@@ -125,7 +130,8 @@ void metrics_markdown(const eval::Comparison& c, int ci, int m, const std::strin
   s << "\n";
   auto row = [&](const std::string& name, auto value) {
     s << "| " << name << " |";
-    for (size_t k = 0; k < c.sets.size(); ++k) s << " " << value(c.at(static_cast<int>(k), ci, m)) << " |";
+    for (size_t k = 0; k < c.sets.size(); ++k)
+      s << " " << value(c.at(static_cast<int>(k), ci, m)) << " |";
     s << "\n";
   };
   using Cell = eval::CompareCell;
@@ -137,10 +143,12 @@ void metrics_markdown(const eval::Comparison& c, int ci, int m, const std::strin
       [](const Cell& x) { return numbers(x.max_settled, 3); });
   row("peak \\|u\\| (" + coords + ")", [](const Cell& x) { return numbers(x.peak_u, 3); });
   if (c.at(0, ci, m).has_pulse) {
-    row("pulse: peak \\|e\\| mean / worst",
-        [](const Cell& x) { return numbers({x.pulse_peak_mean, x.pulse_peak_worst}, 3); });
-    row("pulse: recovery s mean / worst",
-        [](const Cell& x) { return numbers({x.recovery_mean, x.recovery_worst}, 3); });
+    row("pulse: peak \\|e\\| mean / worst", [](const Cell& x) {
+      return numbers({x.pulse_peak_mean, x.pulse_peak_worst}, 3);
+    });
+    row("pulse: recovery s mean / worst", [](const Cell& x) {
+      return numbers({x.recovery_mean, x.recovery_worst}, 3);
+    });
   }
   row("min (21) margin", [](const Cell& x) { return short_number(x.margin_min); });
   s << "\n";
@@ -175,7 +183,8 @@ std::string comparison_markdown(const std::vector<eval::Comparison>& cmps) {
     const std::string coords = detail::join(c.coordinates, "/");
     verdict_markdown(c, coords, s);
     for (int ci = 0; ci < static_cast<int>(c.cases.size()); ++ci)
-      for (int m = 0; m < static_cast<int>(c.modes.size()); ++m) metrics_markdown(c, ci, m, coords, s);
+      for (int m = 0; m < static_cast<int>(c.modes.size()); ++m)
+        metrics_markdown(c, ci, m, coords, s);
   }
   return s.str();
 }

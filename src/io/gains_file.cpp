@@ -42,8 +42,9 @@ GainSet load_gains(const std::string& path, const sim::Problem& problem) {
     root.fail("expected a ROS 2 parameters file with one node: 'NODE: ros__parameters: {...}'");
   GainSet g;
   g.node = top[0].first;
-  const YamlNode params = top[0].second.expect_map({"ros__parameters"}).at(
-      "ros__parameters", "the SL design parameters");
+  const YamlNode params = top[0]
+                              .second.expect_map({"ros__parameters"})
+                              .at("ros__parameters", "the SL design parameters");
   std::vector<std::string> keys = detail::design_names();
   keys.insert(keys.end(), {"cases", "sltune"});
   params.expect_map(keys);
@@ -56,7 +57,8 @@ GainSet load_gains(const std::string& path, const sim::Problem& problem) {
       if (problem.find_case(name) < 0) {
         std::vector<std::string> known;
         for (const auto& c : problem.cases) known.push_back(c.name);
-        design.fail("case '" + name + "' is not in problem " + problem.name + suggestion(name, known));
+        design.fail("case '" + name + "' is not in problem " + problem.name +
+                    suggestion(name, known));
       }
       design.expect_map(names);
       g.per_case[name] = detail::read_design(design);
@@ -66,7 +68,8 @@ GainSet load_gains(const std::string& path, const sim::Problem& problem) {
     for (const auto& [k, v] : meta->entries()) g.metadata[k] = v.string();  // entries() checks keys
   for (const auto& c : problem.cases)
     if (g.for_case(c.name) == nullptr)
-      params.fail("no gains for case '" + c.name + "'; expected k1d ... k2_0 for all cases or under cases." + c.name);
+      params.fail("no gains for case '" + c.name +
+                  "'; expected k1d ... k2_0 for all cases or under cases." + c.name);
   return g;
 }
 
@@ -100,7 +103,8 @@ GainSet gains_from_result(const tune::TuneProblem& problem, const tune::TuneOpti
                           const tune::TuneResult& result) {
   GainSet g;
   if (options.per_case)
-    for (size_t i = 0; i < result.designs.size(); ++i) g.per_case[result.case_names[i]] = result.designs[i];
+    for (size_t i = 0; i < result.designs.size(); ++i)
+      g.per_case[result.case_names[i]] = result.designs[i];
   else
     g.all = result.designs.front();
   g.metadata["problem"] = problem.sim.name;
@@ -119,7 +123,6 @@ GainSet gains_from_result(const tune::TuneProblem& problem, const tune::TuneOpti
   g.metadata["feasible"] = result.feasible() ? "true" : "false";
   return g;
 }
-
 
 void apply_gains(sim::Problem& problem, const GainSet& gains) {
   for (auto& c : problem.cases) {

@@ -164,7 +164,8 @@ sim::Scenario read_case(const YamlNode& c, const sim::Problem& p, const Coords& 
   const YamlNode ref = c.at("reference", "a reference per coordinate");
   ref.expect_map(coords.names);
   for (size_t i = 0; i < n; ++i)
-    s.reference.push_back(read_reference(ref.at(coords.names[i], "its reference"), coords.angular[i]));
+    s.reference.push_back(
+        read_reference(ref.at(coords.names[i], "its reference"), coords.angular[i]));
   const auto dist = c.has("disturbance") ? c.find("disturbance") : default_dist;
   s.disturbance.constant.assign(n, 0.0);
   if (dist) s.disturbance = read_disturbance(*dist, coords);

@@ -28,8 +28,10 @@ void check_inertia(const Plant& plant, const YamlNode& where, const std::string&
                    const std::string& expected) {
   const double lowest = model::min_inertia_eigenvalue(plant);
   if (!(lowest > 1e-12))
-    where.fail(subject + " an inertia matrix M(q) that is not positive definite (smallest "
-                         "eigenvalue " + format_number(lowest) + "); expected " + expected +
+    where.fail(subject +
+               " an inertia matrix M(q) that is not positive definite (smallest "
+               "eigenvalue " +
+               format_number(lowest) + "); expected " + expected +
                " M(q) > 0 in every configuration");
 }
 

@@ -122,16 +122,21 @@ eval::Aggregation read_aggregation(const YamlNode& n) {
       n.fail("expected " + kind + ":" + what);
     return v;
   };
-  if (kind == "mean" && colon == std::string::npos) a.kind = eval::AggKind::kMean;
-  else if (kind == "worst" && colon == std::string::npos) a.kind = eval::AggKind::kWorst;
-  else if (kind == "cvar") a = {eval::AggKind::kCvar, param(0, 1, "BETA with 0 <= BETA < 1")};
-  else if (kind == "mean_std") a = {eval::AggKind::kMeanStd, param(0, 1e9, "KAPPA with KAPPA >= 0")};
-  else n.fail("unknown aggregation '" + t + "'; expected mean, worst, cvar:BETA or mean_std:KAPPA");
+  if (kind == "mean" && colon == std::string::npos)
+    a.kind = eval::AggKind::kMean;
+  else if (kind == "worst" && colon == std::string::npos)
+    a.kind = eval::AggKind::kWorst;
+  else if (kind == "cvar")
+    a = {eval::AggKind::kCvar, param(0, 1, "BETA with 0 <= BETA < 1")};
+  else if (kind == "mean_std")
+    a = {eval::AggKind::kMeanStd, param(0, 1e9, "KAPPA with KAPPA >= 0")};
+  else
+    n.fail("unknown aggregation '" + t + "'; expected mean, worst, cvar:BETA or mean_std:KAPPA");
   return a;
 }
 
-std::vector<double> read_weights(const std::optional<YamlNode>& n, const std::vector<std::string>& names,
-                                 double fallback) {
+std::vector<double> read_weights(const std::optional<YamlNode>& n,
+                                 const std::vector<std::string>& names, double fallback) {
   std::vector<double> w(names.size(), fallback);
   if (!n) return w;
   n->expect_map(names);
@@ -151,8 +156,10 @@ eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
   un.expect_map({"parameters", "disturbance_scale", "include", "training", "validation"});
   eval::Uncertainty u;
   if (auto ps = un.find("parameters")) {
-    if (std::holds_alternative<model::PprRobot>(p.truth)) read_ranges<model::PprRobot>(*ps, p, u);
-    else read_ranges<model::TwoLinkArm>(*ps, p, u);
+    if (std::holds_alternative<model::PprRobot>(p.truth))
+      read_ranges<model::PprRobot>(*ps, p, u);
+    else
+      read_ranges<model::TwoLinkArm>(*ps, p, u);
   }
   if (auto ds = un.find("disturbance_scale")) {
     ds->expect_map({"min", "max"});
@@ -170,7 +177,8 @@ eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
   auto sets = [](const YamlNode& n) {
     if (!n.is_sequence()) return std::vector<eval::SampleSetSpec>{read_sample_set(n)};
     std::vector<eval::SampleSetSpec> out;
-    for (const YamlNode& i : n.items("sample sets {method, count, seed}")) out.push_back(read_sample_set(i));
+    for (const YamlNode& i : n.items("sample sets {method, count, seed}"))
+      out.push_back(read_sample_set(i));
     return out;
   };
   if (auto t = un.find("training")) u.training = sets(*t);
@@ -268,8 +276,8 @@ tune::DesignSpace read_design_space(const YamlNode& dn, const eval::Constraints&
 }
 
 tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
-  on.expect_map({"stages", "max_evals", "time_limit", "xtol_rel", "ftol_rel", "multistart",
-                 "seed", "threads", "per_case"});
+  on.expect_map({"stages", "max_evals", "time_limit", "xtol_rel", "ftol_rel", "multistart", "seed",
+                 "threads", "per_case"});
   tune::TuneOptions o;
   if (auto st = on.find("stages")) {
     o.stages.clear();

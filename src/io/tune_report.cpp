@@ -18,10 +18,39 @@ std::string sampling_text(const std::vector<eval::SampleSetSpec>& sets) {
   for (const auto& set : sets) {
     std::ostringstream s;
     s << kMethods[static_cast<int>(set.method)];
-    if (set.method != eval::Sampling::kCorners) s << " " << set.count << " (seed " << set.seed << ")";
+    if (set.method != eval::Sampling::kCorners)
+      s << " " << set.count << " (seed " << set.seed << ")";
     parts.push_back(s.str());
   }
   return parts.empty() ? "none" : detail::join(parts, " + ");
+}
+
+/// Design `i` of `r`: its gains, (21) margin, objective, constraints and history.
+ordered_json result_json(const tune::TuneResult& r, size_t i) {
+  using detail::json_number;
+  const D& d = r.designs[i];
+  const eval::Evaluation& e = r.evaluations[i];
+  ordered_json x;
+  x["case"] = r.case_names[i].empty() ? ordered_json(nullptr) : ordered_json(r.case_names[i]);
+  x["design"] = detail::design_json(d);
+  x["condition21_margin"] = control::condition21_margin(d, d.k1_0, d.k2_0);
+  x["objective"] = json_number(r.objectives[i]);
+  ordered_json cons;
+  for (size_t k = 0; k < e.constraints.size(); ++k)
+    cons[e.constraint_names[k]] = json_number(e.constraints[k]);
+  x["constraints"] = cons;
+  x["training_diverged"] = e.diverged;
+  x["case_mode_cost"] = e.case_mode_cost;
+  ordered_json hist = ordered_json::array();
+  for (const auto& h : r.history[i])
+    hist.push_back({{"eval", h.eval},
+                    {"stage", r.stages[h.stage]},
+                    {"value", json_number(h.value)},
+                    {"violation", json_number(h.violation)},
+                    {"best", json_number(h.best)},
+                    {"feasible", h.feasible}});
+  x["history"] = hist;
+  return x;
 }
 
 }  // namespace
@@ -32,16 +61,10 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
   j["problem"] = problem.sim.name;
   j["description"] = problem.description;
   j["problem_file"] = problem.sim.source;
-  ordered_json opt;
-  opt["stages"] = o.stages;
-  opt["max_evals"] = o.max_evals;
-  opt["multistart"] = o.multistart;
-  opt["xtol_rel"] = o.xtol_rel;
-  opt["ftol_rel"] = o.ftol_rel;
-  opt["time_limit"] = o.time_limit;
-  opt["seed"] = o.seed;
-  opt["per_case"] = o.per_case;
-  j["optimizer"] = opt;
+  j["optimizer"] = {
+      {"stages", o.stages},     {"max_evals", o.max_evals}, {"multistart", o.multistart},
+      {"xtol_rel", o.xtol_rel}, {"ftol_rel", o.ftol_rel},   {"time_limit", o.time_limit},
+      {"seed", o.seed},         {"per_case", o.per_case}};
   const auto& u = problem.eval.uncertainty;
   j["training"] = sampling_text(u.training);
   j["validation"] = sampling_text(u.validation);
@@ -57,27 +80,7 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
   j["constraint_tolerance"] = tune::kFeasibilityTolerance;
   j["terminations"] = r.terminations;
   ordered_json results = ordered_json::array();
-  for (size_t i = 0; i < r.designs.size(); ++i) {
-    ordered_json x;
-    x["case"] = r.case_names[i].empty() ? ordered_json(nullptr) : ordered_json(r.case_names[i]);
-    x["design"] = detail::design_json(r.designs[i]);
-    const D& d = r.designs[i];
-    x["condition21_margin"] = control::condition21_margin(d, d.k1_0, d.k2_0);
-    x["objective"] = detail::json_number(r.objectives[i]);
-    const eval::Evaluation& e = r.evaluations[i];
-    ordered_json cons;
-    for (size_t k = 0; k < e.constraints.size(); ++k) cons[e.constraint_names[k]] = detail::json_number(e.constraints[k]);
-    x["constraints"] = cons;
-    x["training_diverged"] = e.diverged;
-    x["case_mode_cost"] = e.case_mode_cost;
-    ordered_json hist = ordered_json::array();
-    for (const auto& h : r.history[i])
-      hist.push_back({{"eval", h.eval}, {"stage", r.stages[h.stage]}, {"value", detail::json_number(h.value)},
-                      {"violation", detail::json_number(h.violation)}, {"best", detail::json_number(h.best)},
-                      {"feasible", h.feasible}});
-    x["history"] = hist;
-    results.push_back(x);
-  }
+  for (size_t i = 0; i < r.designs.size(); ++i) results.push_back(result_json(r, i));
   j["results"] = results;
   j["condition21_slice"] = {{"file", "condition21_slice.csv"},
                             {"axes", {"alpha_d", "k1d"}},
@@ -102,8 +105,9 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
   s << "# Tuning report: " << problem.sim.name << "\n\n";
   if (!problem.description.empty()) s << problem.description << "\n\n";
   s << "- problem file: `" << problem.sim.source << "`\n";
-  s << "- optimiser: " << detail::join(o.stages, " -> ") << ", " << o.max_evals << " evaluations per stage, seed "
-    << o.seed << (o.multistart > 1 ? ", " + std::to_string(o.multistart) + " starts" : "") << "\n";
+  s << "- optimiser: " << detail::join(o.stages, " -> ") << ", " << o.max_evals
+    << " evaluations per stage, seed " << o.seed
+    << (o.multistart > 1 ? ", " + std::to_string(o.multistart) + " starts" : "") << "\n";
   s << "- training plants: " << sampling_text(u.training);
   for (const auto& n : u.include_names) s << " + " << n;
   s << "; validation plants: " << sampling_text(u.validation) << "\n";
@@ -115,10 +119,13 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
     << "\n";
   s << "- result: " << r.brief() << "\n\n";
   for (size_t i = 0; i < r.designs.size(); ++i) {
-    s << "## " << (r.case_names[i].empty() ? "Tuned gains (one set for every case)" : "Tuned gains for " + r.case_names[i])
+    s << "## "
+      << (r.case_names[i].empty() ? "Tuned gains (one set for every case)"
+                                  : "Tuned gains for " + r.case_names[i])
       << "\n\n| parameter |";
     for (const auto& c : problem.sim.cases)
-      if (r.case_names[i].empty() || c.name == r.case_names[i]) s << " problem (" << c.name << ") |";
+      if (r.case_names[i].empty() || c.name == r.case_names[i])
+        s << " problem (" << c.name << ") |";
     s << " tuned |\n|---|";
     for (const auto& c : problem.sim.cases)
       if (r.case_names[i].empty() || c.name == r.case_names[i]) s << "---|";
@@ -126,17 +133,20 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
     for (int k = 0; k < D::kSize; ++k) {
       s << "| " << D::kNames[k] << " |";
       for (const auto& c : problem.sim.cases)
-        if (r.case_names[i].empty() || c.name == r.case_names[i]) s << " " << detail::short_number(c.design[k]) << " |";
+        if (r.case_names[i].empty() || c.name == r.case_names[i])
+          s << " " << detail::short_number(c.design[k]) << " |";
       s << " " << detail::short_number(r.designs[i][k]) << " |\n";
     }
     const D& d = r.designs[i];
-    s << "\nCondition (21) margin at the initial gains: " << detail::short_number(control::condition21_margin(d, d.k1_0, d.k2_0))
-      << ". Training objective " << detail::short_number(r.objectives[i]) << ", " << r.evaluations[i].diverged
-      << " diverged training rollouts.\n\n";
+    s << "\nCondition (21) margin at the initial gains: "
+      << detail::short_number(control::condition21_margin(d, d.k1_0, d.k2_0))
+      << ". Training objective " << detail::short_number(r.objectives[i]) << ", "
+      << r.evaluations[i].diverged << " diverged training rollouts.\n\n";
     const eval::Evaluation& e = r.evaluations[i];
     s << "| constraint (<= 0 when met) | value |\n|---|---|\n";
     for (size_t k = 0; k < e.constraints.size(); ++k)
-      s << "| " << e.constraint_names[k] << " | " << detail::short_number(e.constraints[k]) << " |\n";
+      s << "| " << e.constraint_names[k] << " | " << detail::short_number(e.constraints[k])
+        << " |\n";
     s << "\n";
   }
   s << "Stages ended: ";

@@ -15,10 +15,12 @@ std::string stage_problem(const std::string& stage) {
   if (std::find(supported.begin(), supported.end(), name) != supported.end()) return "";
   std::string all;
   for (const auto& a : supported) all += (all.empty() ? "" : ", ") + a;
-  return (nlopt_known(name) ? "NLopt algorithm '" + stage + "' is not supported (it needs a "
-                              "sub-optimiser of its own, ignores bounds or is not in this NLopt "
-                              "build)"
-                            : "unknown optimiser '" + stage + "'") +
+  return (nlopt_known(name)
+              ? "NLopt algorithm '" + stage +
+                    "' is not supported (it needs a "
+                    "sub-optimiser of its own, ignores bounds or is not in this NLopt "
+                    "build)"
+              : "unknown optimiser '" + stage + "'") +
          "; expected ceres or nlopt:NAME with NAME one of " + all;
 }
 
@@ -78,8 +80,9 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
   check("objective.combine", combine_problem(spec.objective));
   if (std::all_of(space.p.begin(), space.p.end(),
                   [](const ParamSpace& p) { return !p.fixed && p.lo == 0 && p.hi == 0; }))
-    check("design", "no design space: the problem needs a 'design' section with bounds {min, max} "
-                    "or {fixed: value} for k1d, k2d, alpha1, alpha2, alpha_d, k1_0, k2_0");
+    check("design",
+          "no design space: the problem needs a 'design' section with bounds {min, max} "
+          "or {fixed: value} for k1d, k2d, alpha1, alpha2, alpha_d, k1_0, k2_0");
   if (space.free().empty()) check("design", "every design parameter is fixed: nothing to tune");
   for (int k : space.free()) {
     const std::string field = "design." + std::string(control::Design<double>::kNames[k]);
@@ -87,12 +90,14 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
     check(field, space.lower_bound_problem(k));
   }
   check("design", condition21_problem(space, spec.constraints.condition21_margin));
-  const bool scored = !spec.uncertainty.include.empty() ||
-                      std::any_of(spec.uncertainty.training.begin(), spec.uncertainty.training.end(),
-                                  [](const eval::SampleSetSpec& s) { return s.scored; });
+  const bool scored =
+      !spec.uncertainty.include.empty() ||
+      std::any_of(spec.uncertainty.training.begin(), spec.uncertainty.training.end(),
+                  [](const eval::SampleSetSpec& s) { return s.scored; });
   if (!scored)
-    check("uncertainty.training", "expected at least one training plant in the cost (a sample "
-                                  "set with role cost, or include)");
+    check("uncertainty.training",
+          "expected at least one training plant in the cost (a sample "
+          "set with role cost, or include)");
 }
 
 }  // namespace sltune::tune

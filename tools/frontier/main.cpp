@@ -10,11 +10,10 @@
 //   sltune_frontier PROBLEM [--cases 0,1,2] [--modes cs] [--training] [--algorithm GN_CRS2_LM]
 //                   [--evals N] [--start k1d,k2d,alpha1,alpha2,alpha_d,k1_0,k2_0] [--threads N]
 #include <CLI/CLI.hpp>
-#include <nlopt.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <nlopt.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -98,7 +97,8 @@ struct Search {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Best attainable dominance of one design over a problem's own gains (a measurement)"};
+  CLI::App app{
+      "Best attainable dominance of one design over a problem's own gains (a measurement)"};
   std::string problem, cases_arg, modes = "cs", algorithm = "GN_CRS2_LM", start;
   bool training = false;
   int evals = 0, threads = 0;
@@ -129,7 +129,8 @@ int main(int argc, char** argv) {
                        threads};
     D d0 = sub.cases.front().design;
     const auto values = split(start);
-    for (int k = 0; k < D::kSize && k < static_cast<int>(values.size()); ++k) d0[k] = std::stod(values[k]);
+    for (int k = 0; k < D::kSize && k < static_cast<int>(values.size()); ++k)
+      d0[k] = std::stod(values[k]);
     tune::DesignSpace& space = tp.space;
     space.start = space.project(d0);
     std::printf("start:");

@@ -5,7 +5,7 @@ import math
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402,F401  (the figure modules take plt from here)
+import matplotlib.pyplot as plt  # noqa: E402  (the figure modules take plt from here)
 from matplotlib import ticker  # noqa: E402
 
 FIGSIZE = (16, 10)

@@ -14,8 +14,8 @@ namespace sltune::io {
 std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneOptions& options,
                              const tune::TuneResult& result);
 /// report.md: the same for people, with the tuned gains beside the problem's own.
-std::string tune_report_markdown(const tune::TuneProblem& problem,
-                                 const tune::TuneOptions& options, const tune::TuneResult& result);
+std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::TuneOptions& options,
+                                 const tune::TuneResult& result);
 
 /// condition21_slice.csv: one row alpha_d,k1d,margin per grid point, alpha_d-major.
 std::string condition21_slice_csv(const tune::Condition21Slice& slice);
