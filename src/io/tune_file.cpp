@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <utility>
+#include <variant>
 
 #include "design_yaml.hpp"
 #include "problem_yaml.hpp"
@@ -155,12 +156,9 @@ bool read_flag(const YamlNode& n) { return n.choice({"true", "false"}) == "true"
 eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
   un.expect_map({"parameters", "disturbance_scale", "include", "training", "validation"});
   eval::Uncertainty u;
-  if (auto ps = un.find("parameters")) {
-    if (std::holds_alternative<model::PprRobot>(p.truth))
-      read_ranges<model::PprRobot>(*ps, p, u);
-    else
-      read_ranges<model::TwoLinkArm>(*ps, p, u);
-  }
+  if (auto ps = un.find("parameters"))
+    std::visit([&](const auto& plant) { read_ranges<std::decay_t<decltype(plant)>>(*ps, p, u); },
+               p.truth);
   if (auto ds = un.find("disturbance_scale")) {
     ds->expect_map({"min", "max"});
     u.disturbance_lo = ds->at("min", "the smallest scale").non_negative();
