@@ -3,19 +3,22 @@
 
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/io/yaml_reader.hpp"
+#include "sltune/tune/design_space.hpp"
 
 namespace sltune::io::detail {
 
-/// Reads the seven design parameters from `n` (other keys are the caller's to check). Learning
-/// rates may be 0 (no adaptation); gains must be positive (paper, Section 3).
+/// The value of design parameter k at `v`: a learning rate may be 0 (no adaptation), a gain
+/// must be positive (paper, Section 3).
+inline double read_design_value(const YamlNode& v, int k) {
+  return tune::DesignSpace::is_rate(k) ? v.non_negative() : v.positive();
+}
+
+/// Reads the seven design parameters from `n` (other keys are the caller's to check).
 inline control::Design<double> read_design(const YamlNode& n) {
   using D = control::Design<double>;
   D d;
-  for (int i = 0; i < D::kSize; ++i) {
-    const std::string name(D::kNames[i]);
-    const YamlNode v = n.at(name, "a number");
-    d[i] = name.rfind("alpha", 0) == 0 ? v.non_negative() : v.positive();
-  }
+  for (int i = 0; i < D::kSize; ++i)
+    d[i] = read_design_value(n.at(std::string(D::kNames[i]), "a number"), i);
   return d;
 }
 

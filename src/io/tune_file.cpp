@@ -249,7 +249,7 @@ tune::DesignSpace read_design_space(const YamlNode& dn, const eval::Constraints&
       v.expect_map({"fixed"});
       ps.fixed = true;
       const YamlNode fv = v.at("fixed", "");
-      ps.value = name.rfind("alpha", 0) == 0 ? fv.non_negative() : fv.positive();
+      ps.value = detail::read_design_value(fv, k);
       space.start[k] = ps.value;
       continue;
     }

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string_view>
 #include <utility>
 
 namespace sltune::tune {
@@ -76,7 +75,7 @@ std::string DesignSpace::order_problem(int k) const {
 }
 
 std::string DesignSpace::lower_bound_problem(int k) const {
-  const bool rate = std::string_view(control::Design<double>::kNames[k]).starts_with("alpha");
+  const bool rate = is_rate(k);
   if (p[k].log && !(p[k].lo > 0)) return "a log-scaled parameter needs min > 0";
   if (!(rate ? p[k].lo >= 0 : p[k].lo > 0))
     return rate ? "expected min >= 0 for a learning rate" : "expected min > 0 for a gain";

@@ -39,6 +39,12 @@ struct DesignSpace {
   /// The largest condition (21) margin at (k1_0, k2_0) any design in the box can have.
   double max_condition21_margin() const;
 
+  /// Whether parameter k is a learning rate (alpha1, alpha2, alpha_d: >= 0, 0 switches learning
+  /// off) rather than a gain (> 0), paper Section 3.
+  static bool is_rate(int k) {
+    return control::Design<double>::kNames[k].starts_with("alpha");
+  }
+
   /// Why the bounds of parameter k are in the wrong order, or "".
   std::string order_problem(int k) const;
   /// Why the lower bound of parameter k cannot be searched, or "": a log scale needs min > 0,
