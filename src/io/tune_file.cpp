@@ -14,6 +14,7 @@
 #include "problem_yaml.hpp"
 #include "sltune/io/outputs.hpp"
 #include "sltune/io/yaml_reader.hpp"
+#include "text.hpp"
 
 namespace sltune::io {
 namespace {
@@ -72,13 +73,14 @@ void read_ranges(const YamlNode& n, const sim::Problem& p, eval::Uncertainty& u)
   }
   for (size_t c = 0; c < corners; ++c) {
     Plant plant = nominal;
-    std::string with;
+    std::vector<std::string> with;
     for (size_t j = 0, rest = c; j < values.size(); rest /= values[j].size(), ++j) {
       const eval::ParamRange& r = u.params[j];
       plant.p[r.index] = values[j][rest % values[j].size()];
-      with += (j ? ", " : "") + names[r.index] + " = " + format_number(plant.p[r.index]);
+      with.push_back(names[r.index] + " = " + format_number(plant.p[r.index]));
     }
-    check_inertia(plant, n, "the plant with " + with + " (other parameters nominal) has",
+    check_inertia(plant, n,
+                  "the plant with " + detail::join(with) + " (other parameters nominal) has",
                   "ranges in which every plant has");
   }
 }
@@ -285,11 +287,11 @@ tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
     }
     require(*st, o.field_problem("stages"));
   }
-  auto count = [&](const char* key, int& out) {
+  auto count = [&](const char* key, int& out) {  // the lower bounds are the options' rules
     if (auto v = on.find(key)) {
       const long x = v->integer();
-      if (x < -100000000 || x > 100000000) v->fail("expected a whole number between -1e8 and 1e8");
-      out = static_cast<int>(x);
+      if (x > 100000000) v->fail("expected a whole number up to 1e8");
+      out = static_cast<int>(std::max(x, -1L));
     }
   };
   count("max_evals", o.max_evals);
