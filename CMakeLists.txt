@@ -9,7 +9,6 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 option(SLTUNE_WERROR "Treat warnings as errors" OFF)
 option(SLTUNE_BUILD_TESTS "Build the tests" ON)
-option(SLTUNE_TOOLS "Also build the measurement tools (sltune_frontier) by default" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -87,6 +86,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfig.cmake
 
 # A measurement: how close one design can come to dominating a problem's own gains (README).
 # Built with -DSLTUNE_TOOLS=ON or on request: cmake --build build --target sltune_frontier.
+option(SLTUNE_TOOLS "Also build the measurement tools (sltune_frontier) by default" OFF)
 if(SLTUNE_TOOLS)
   add_executable(sltune_frontier tools/frontier/main.cpp)
 else()
