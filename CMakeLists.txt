@@ -48,13 +48,16 @@ add_library(sltune
   src/eval/compare.cpp
   src/tune/design_space.cpp
   src/tune/tuner.cpp
+  src/tune/tune_options.cpp
   src/tune/nlopt_backend.cpp
   src/tune/ceres_backend.cpp
   src/io/yaml_reader.cpp
   src/io/problem_file.cpp
+  src/io/tune_file.cpp
   src/io/gains_file.cpp
   src/io/outputs.cpp
-  src/io/report.cpp
+  src/io/tune_report.cpp
+  src/io/compare_report.cpp
   src/version.cpp
 )
 add_library(sltune::sltune ALIAS sltune)
@@ -81,8 +84,8 @@ set_target_properties(sltune_cli PROPERTIES OUTPUT_NAME sltune RUNTIME_OUTPUT_DI
 target_link_libraries(sltune_cli PRIVATE sltune CLI11::CLI11)
 include(GNUInstallDirs)
 target_compile_definitions(sltune_cli PRIVATE
-  SLTUNE_PLOT_SCRIPT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/tools/plot.py"
-  SLTUNE_PLOT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/sltune/plot.py")
+  SLTUNE_PLOT_SCRIPT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/tools/plot"
+  SLTUNE_PLOT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/sltune/plot")
 target_compile_options(sltune_cli PRIVATE ${SLTUNE_WARNINGS})
 
 include(GNUInstallDirs)
@@ -91,7 +94,8 @@ install(TARGETS sltune EXPORT sltuneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS sltune_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES tools/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/sltune)
+install(DIRECTORY tools/plot DESTINATION ${CMAKE_INSTALL_DATADIR}/sltune
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 install(EXPORT sltuneTargets NAMESPACE sltune:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)
 configure_package_config_file(cmake/sltuneConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfig.cmake
@@ -103,7 +107,13 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sltuneConfig.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)
 
 # A measurement: how close one design can come to dominating a problem's own gains (README).
-add_executable(sltune_frontier bench/dominance_frontier.cpp)
+# Built with -DSLTUNE_TOOLS=ON or on request: cmake --build build --target sltune_frontier.
+option(SLTUNE_TOOLS "Also build the measurement tools (sltune_frontier) by default" OFF)
+if(SLTUNE_TOOLS)
+  add_executable(sltune_frontier tools/frontier/main.cpp)
+else()
+  add_executable(sltune_frontier EXCLUDE_FROM_ALL tools/frontier/main.cpp)
+endif()
 target_link_libraries(sltune_frontier PRIVATE sltune CLI11::CLI11 NLopt::nlopt)
 target_compile_options(sltune_frontier PRIVATE ${SLTUNE_WARNINGS})
 set_target_properties(sltune_frontier PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
