@@ -79,13 +79,15 @@ if(SLTUNE_NATIVE)
   target_compile_options(sltune PUBLIC -march=native)
 endif()
 
-add_executable(sltune_cli tools/sltune/main.cpp)
+add_executable(sltune_cli tools/sltune/main.cpp tools/sltune/bench.cpp)
 set_target_properties(sltune_cli PROPERTIES OUTPUT_NAME sltune RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(sltune_cli PRIVATE sltune CLI11::CLI11)
+target_link_libraries(sltune_cli PRIVATE sltune CLI11::CLI11 nlohmann_json::nlohmann_json)
 include(GNUInstallDirs)
 target_compile_definitions(sltune_cli PRIVATE
   SLTUNE_PLOT_SCRIPT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/tools/plot"
-  SLTUNE_PLOT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/sltune/plot")
+  SLTUNE_PLOT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/sltune/plot"
+  SLTUNE_PROBLEMS_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/problems"
+  SLTUNE_PROBLEMS_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/sltune/problems")
 target_compile_options(sltune_cli PRIVATE ${SLTUNE_WARNINGS})
 
 include(GNUInstallDirs)
@@ -94,6 +96,7 @@ install(TARGETS sltune EXPORT sltuneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS sltune_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY problems DESTINATION ${CMAKE_INSTALL_DATADIR}/sltune)
 install(DIRECTORY tools/plot DESTINATION ${CMAKE_INSTALL_DATADIR}/sltune
         FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 install(EXPORT sltuneTargets NAMESPACE sltune:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sltune)

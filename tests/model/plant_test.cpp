@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 
 #include "../test_util.hpp"
@@ -128,11 +130,29 @@ TEST(Plant, Rk4ConvergesAtFourthOrderOnThePpr) {
   EXPECT_NEAR(e2 / e3, 16.0, 2.5);
 }
 
+// Every size up to kMaxDof (the adjugate for 2 and 3, LDL^T above), on SPD matrices with a
+// condition number of about 100, against Eigen's LDL^T; only the upper triangle is read.
+template <int N>
+void ExpectSolveSpdMatchesEigen() {
+  std::srand(N);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Mat<double, N> Q = Mat<double, N>::Random().householderQr().householderQ();
+    Vec<double, N> eig = Vec<double, N>::Random().cwiseAbs() * 99.0;
+    eig(0) = 1.0;
+    Mat<double, N> A = Q * eig.asDiagonal() * Q.transpose();
+    const Vec<double, N> b = Vec<double, N>::Random();
+    const Vec<double, N> want = A.ldlt().solve(b);
+    A.template triangularView<Eigen::StrictlyLower>().setConstant(NAN);
+    EXPECT_LT((model::solve_spd<double, N>(A, b) - want).norm(), 1e-13 * 100 * want.norm())
+        << "N = " << N;
+  }
+}
+
 TEST(Plant, SolveSpdMatchesEigen) {
-  Mat<double, 3> A;
-  A << 4, 1, -0.5, 1, 3, 0.2, -0.5, 0.2, 2;
-  const Vec<double, 3> b(1, -2, 0.5);
-  EXPECT_LT((model::solve_spd<double, 3>(A, b) - A.ldlt().solve(b)).norm(), 1e-14);
+  ExpectSolveSpdMatchesEigen<2>();
+  ExpectSolveSpdMatchesEigen<3>();
+  ExpectSolveSpdMatchesEigen<4>();
+  ExpectSolveSpdMatchesEigen<6>();
 }
 
 TEST(Plant, MinInertiaEigenvalueDetectsSingularInertia) {

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "bench.hpp"
 #include "sltune/sltune.hpp"
 
 namespace {
@@ -170,6 +171,12 @@ int run_compare(const Common& c, const std::vector<std::string>& gain_files, boo
   return 0;
 }
 
+/// A shipped problem: in the source tree this program was built from, else where it is installed.
+std::string shipped(const std::string& name) {
+  const std::string source = std::string(SLTUNE_PROBLEMS_SOURCE) + "/" + name;
+  return std::filesystem::exists(source) ? source : std::string(SLTUNE_PROBLEMS_INSTALLED) + "/" + name;
+}
+
 /// Runs the tools/plot package (matplotlib, Debian's /usr/bin/python3) on DIR.
 int run_plot(const std::string& dir) {
   std::vector<std::string> candidates;
@@ -254,6 +261,15 @@ int main(int argc, char** argv) {
   std::string plot_dir;
   plot_cmd->add_option("dir", plot_dir, "folder with simulate/tune/compare outputs")->required();
 
+  auto* bench_cmd = app.add_subcommand("bench", "Time rollouts, batches, gradients, threads and a tune");
+  cli::BenchArgs bargs;
+  bench_cmd->add_option("problem", bargs.problem, "problem file (default: the shipped ppr_robust.yaml)");
+  bench_cmd->add_option("--threads", bargs.threads, "threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  bench_cmd->add_flag("--json", bargs.json, "print one JSON object");
+  bench_cmd->add_flag("--skip-tune", bargs.skip_tune, "leave out the default tune");
+  bench_cmd->add_flag("--scaling", bargs.scaling, "also evaluations of 64..4096 plants, 35..140 s");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -267,6 +283,10 @@ int main(int argc, char** argv) {
     if (tune_cmd->parsed()) return run_tune(common, targs);
     if (cmp_cmd->parsed()) return run_compare(common, cmp_gains, cmp_paper, cmp_threads, cmp_out);
     if (plot_cmd->parsed()) return run_plot(plot_dir);
+    if (bench_cmd->parsed()) {
+      if (bargs.problem.empty()) bargs.problem = shipped("ppr_robust.yaml");
+      return cli::run_bench(bargs);
+    }
     return run_check(common);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());

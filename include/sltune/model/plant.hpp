@@ -26,34 +26,48 @@ struct ParamSpec {
   Domain domain;
 };
 
-/// Solves M x = b for a symmetric positive definite M by an unpivoted LDL^T factorisation: no
-/// square roots, N divisions (the pivots), so the chain of dependent operations a rollout stage
-/// waits on is short. Fixed size, no heap, and it works for any scalar (double, ceres::Jet, a
-/// SIMD batch).
+/// Solves M x = b for a symmetric positive definite M (only its upper triangle is read). For
+/// N = 2 and 3 by the adjugate (one division: the stage of a rollout that waits on this solve
+/// waits the least), above by an unpivoted LDL^T factorisation (no square roots). Fixed size,
+/// no heap, any scalar (double, ceres::Jet, a SIMD batch).
 template <typename T, int N>
 Vec<T, N> solve_spd(const Mat<T, N>& M, const Vec<T, N>& b) {
-  Mat<T, N> L;     // unit lower triangle below the diagonal; L(j, k) * D(k) kept in the upper part
-  Vec<T, N> inv;   // 1 / D(j)
-  for (int j = 0; j < N; ++j) {
-    T d = M(j, j);
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(k, j);
-    inv(j) = T(1.0) / d;
-    for (int i = j + 1; i < N; ++i) {
-      T r = M(i, j);
-      for (int k = 0; k < j; ++k) r -= L(i, k) * L(k, j);
-      L(j, i) = r;  // L(i, j) * D(j)
-      L(i, j) = r * inv(j);
-    }
-  }
   Vec<T, N> x;
-  for (int i = 0; i < N; ++i) {
-    T r = b(i);
-    for (int k = 0; k < i; ++k) r -= L(i, k) * x(k);
-    x(i) = r;
+  if constexpr (N == 2) {
+    const T inv = T(1.0) / (M(0, 0) * M(1, 1) - M(0, 1) * M(0, 1));
+    x(0) = (M(1, 1) * b(0) - M(0, 1) * b(1)) * inv;
+    x(1) = (M(0, 0) * b(1) - M(0, 1) * b(0)) * inv;
+  } else if constexpr (N == 3) {
+    const T c00 = M(1, 1) * M(2, 2) - M(1, 2) * M(1, 2), c01 = M(0, 2) * M(1, 2) - M(0, 1) * M(2, 2),
+            c02 = M(0, 1) * M(1, 2) - M(1, 1) * M(0, 2), c11 = M(0, 0) * M(2, 2) - M(0, 2) * M(0, 2),
+            c12 = M(0, 1) * M(0, 2) - M(0, 0) * M(1, 2), c22 = M(0, 0) * M(1, 1) - M(0, 1) * M(0, 1);
+    const T inv = T(1.0) / (M(0, 0) * c00 + M(0, 1) * c01 + M(0, 2) * c02);
+    x(0) = (c00 * b(0) + c01 * b(1) + c02 * b(2)) * inv;
+    x(1) = (c01 * b(0) + c11 * b(1) + c12 * b(2)) * inv;
+    x(2) = (c02 * b(0) + c12 * b(1) + c22 * b(2)) * inv;
+  } else {
+    Mat<T, N> L;    // unit lower triangle below the diagonal; L(j, k) * D(k) in the upper part
+    Vec<T, N> inv;  // 1 / D(j)
+    for (int j = 0; j < N; ++j) {
+      T d = M(j, j);
+      for (int k = 0; k < j; ++k) d -= L(j, k) * L(k, j);
+      inv(j) = T(1.0) / d;
+      for (int i = j + 1; i < N; ++i) {
+        T r = M(j, i);
+        for (int k = 0; k < j; ++k) r -= L(i, k) * L(k, j);
+        L(j, i) = r;  // L(i, j) * D(j)
+        L(i, j) = r * inv(j);
+      }
+    }
+    for (int i = 0; i < N; ++i) {
+      T r = b(i);
+      for (int k = 0; k < i; ++k) r -= L(i, k) * x(k);
+      x(i) = r;
+    }
+    for (int i = 0; i < N; ++i) x(i) *= inv(i);
+    for (int i = N - 1; i >= 0; --i)
+      for (int k = i + 1; k < N; ++k) x(i) -= L(k, i) * x(k);
   }
-  for (int i = 0; i < N; ++i) x(i) *= inv(i);
-  for (int i = N - 1; i >= 0; --i)
-    for (int k = i + 1; k < N; ++k) x(i) -= L(k, i) * x(k);
   return x;
 }
 

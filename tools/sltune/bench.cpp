@@ -1,0 +1,215 @@
+#include "bench.hpp"
+
+#include <ceres/jet.h>
+#include <omp.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "sltune/sim/fast_rollout.hpp"
+#include "sltune/sltune.hpp"
+
+namespace sltune::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Median wall time of f() in seconds over repeats after `warmup` calls: at least `min_reps`
+/// repeats and about `budget` seconds in all.
+template <class F>
+double median_s(F&& f, int warmup = 3, double budget = 1.0, int min_reps = 7) {
+  for (int i = 0; i < warmup; ++i) f();
+  std::vector<double> t;
+  const auto start = Clock::now();
+  while (static_cast<int>(t.size()) < min_reps ||
+         (std::chrono::duration<double>(Clock::now() - start).count() < budget && t.size() < 5000)) {
+    const auto t0 = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+  return t[t.size() / 2];
+}
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+void note(bool quiet, const char* what) {
+  if (!quiet) std::fprintf(stderr, "bench: %s\n", what);
+}
+
+/// Peak resident memory (MB) of one evaluation of `count` validation-like plants, measured in a
+/// child process so that nothing else this process did counts.
+double peak_rss_mb(const tune::TuneProblem& tp, int count, int threads, double& seconds) {
+  int fds[2];
+  if (pipe(fds) != 0) return -1;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    eval::Uncertainty u = tp.eval.uncertainty;
+    u.validation = {{eval::Sampling::kUniform, count, 7, true}};
+    eval::Evaluator ev(tp.sim, tp.eval, eval::validation_plants(tp.sim, u), {}, threads);
+    const auto t0 = Clock::now();
+    ev.evaluate(tp.space.start);
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const ssize_t written = write(fds[1], &s, sizeof s);
+    _exit(written == sizeof s ? 0 : 1);
+  }
+  close(fds[1]);
+  rusage ru{};
+  int status = 0;
+  seconds = -1;
+  if (read(fds[0], &seconds, sizeof seconds) != sizeof seconds) seconds = -1;
+  close(fds[0]);
+  if (pid < 0 || wait4(pid, &status, 0, &ru) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return -1;
+  return static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
+
+}  // namespace
+
+int run_bench(const BenchArgs& args) {
+  const tune::TuneProblem tp = io::load_tune_problem(args.problem);
+  const int threads = args.threads > 0 ? args.threads : omp_get_max_threads();
+  const bool quiet = args.json && ::isatty(STDERR_FILENO) == 0;
+  nlohmann::ordered_json j;
+  j["problem"] = args.problem;
+  j["cpu"] = cpu_model();
+  j["cores"] = omp_get_num_procs();
+  j["threads"] = threads;
+  j["build"] = build_info();
+  j["batch_width"] = sim::batch_width();
+
+  // Before any parallel region in this process: the child forks a clean OpenMP runtime.
+  note(quiet, "peak memory of a 10,000-plant evaluation (child process)");
+  double rss_eval_s = 0;
+  const double rss = peak_rss_mb(tp, 10000, threads, rss_eval_s);
+
+  const sim::Problem& p = tp.sim;
+  const sim::Scenario& sc = p.cases.front();
+  sim::SimSettings set = p.settings;
+  set.mode = sim::Mode::kContinuous;
+  const auto validation = eval::validation_plants(p, tp.eval.uncertainty);
+  sim::visit_plants(p, [&](const auto& truth, const auto& nominal) {
+    using P = std::decay_t<decltype(truth)>;
+    note(quiet, "one rollout, one plant at a time");
+    sim::CaseGrid grid = sim::make_grid(sc, set);
+    j["case"] = sc.name;
+    j["case1_rollout_us"] = 1e6 * median_s([&] { sim::rollout_fast(truth, nominal, sc, grid, set, sc.design); });
+    j["case1_reference_rollout_us"] = 1e6 * median_s([&] { sim::rollout(truth, nominal, sc, set, sc.design); });
+    j["case1_grid_us"] = 1e6 * median_s([&] { sim::build_grid(sc, set, grid); });
+
+    note(quiet, "a batch of mismatched plants, its grid built inside the timed region");
+    const int w = std::min<int>(sim::batch_width(), static_cast<int>(validation.size()));
+    std::vector<sim::Scenario> scaled;
+    const P* truths[sim::kMaxBatchWidth];
+    const sim::Scenario* scenarios[sim::kMaxBatchWidth];
+    for (int l = 0; l < w; ++l) {
+      scaled.push_back(sc);
+      scaled.back().disturbance.scale(validation[l].disturbance_scale);
+    }
+    for (int l = 0; l < w; ++l) {
+      truths[l] = &std::get<P>(validation[l].plant);
+      scenarios[l] = &scaled[l];
+    }
+    sim::RolloutResult<double> out[sim::kMaxBatchWidth];
+    j["case1_rollout_us_batch"] = 1e6 / w * median_s([&] {
+      sim::build_grid(sc, set, grid);
+      sim::rollout_batch(truths, scenarios, w, nominal, grid, set, sc.design, false, out);
+    });
+
+    note(quiet, "cost and gradient in all 7 design parameters");
+    control::Design<sim::Jet8> dj = sc.design.template cast<sim::Jet8>();
+    for (int k = 0; k < control::Design<double>::kSize; ++k) dj[k].v[k] = 1.0;
+    const double value = j["case1_rollout_us"];
+    const double grad = 1e6 * median_s([&] { sim::rollout_fast(truth, nominal, sc, grid, set, dj); });
+    j["value_and_gradient_over_value"] = grad / value;
+    j["value_and_gradient_path"] = "scalar against scalar: one plant, forward mode (ceres::Jet<double, 8>)";
+    j["value_us_per_rollout"] = value;
+    j["value_and_gradient_us_per_rollout"] = grad;
+  });
+
+  note(quiet, "a 256-plant evaluation, 1 thread and all");
+  {
+    eval::Uncertainty u = tp.eval.uncertainty;
+    u.validation = {{eval::Sampling::kUniform, 256, 2, true}};
+    const auto plants = eval::validation_plants(p, u);
+    const eval::Evaluator one(p, tp.eval, plants, {}, 1), all(p, tp.eval, plants, {}, threads);
+    const double t1 = median_s([&] { one.evaluate(tp.space.start); }, 1, 3.0, 5);
+    const double tn = median_s([&] { all.evaluate(tp.space.start); }, 1, 3.0, 5);
+    j["evaluation_256_ms_1_thread"] = 1e3 * t1;
+    j["evaluation_256_ms"] = 1e3 * tn;
+    j["thread_speedup"] = t1 / tn;
+  }
+
+  note(quiet, "one evaluation of the training set");
+  {
+    const eval::Evaluator ev(p, tp.eval, eval::training_plants(p, tp.eval.uncertainty), {}, threads);
+    j["evaluation_rollouts"] = ev.jobs();
+    j["evaluation_ms"] = 1e3 * median_s([&] { ev.evaluate(tp.space.start); }, 1, 2.0, 5);
+    j["evaluation_gradient_ms"] = 1e3 * median_s([&] { ev.evaluate(tp.space.start, true); }, 1, 3.0, 3);
+  }
+
+  if (!args.skip_tune) {
+    note(quiet, "the problem's default tune");
+    tune::TuneOptions o = tp.options;
+    o.threads = threads;
+    const tune::TuneResult r = tune::tune(tp, o);
+    j["tune_s"] = r.seconds;
+    j["tune_evaluations"] = r.evals;
+    j["tune_rollouts"] = r.rollouts;
+    j["tune_rollouts_per_s"] = static_cast<double>(r.rollouts) / r.seconds;
+  }
+  if (args.scaling) {
+    note(quiet, "scaling with plants and horizon");
+    auto evaluation = [&](const sim::Problem& prob, int plants) {
+      eval::Uncertainty u = tp.eval.uncertainty;
+      u.validation = {{eval::Sampling::kUniform, plants, 2, true}};
+      const eval::Evaluator ev(prob, tp.eval, eval::validation_plants(prob, u), {}, threads);
+      const double s = median_s([&] { ev.evaluate(tp.space.start); }, 1, 2.0, 3);
+      return nlohmann::ordered_json{{"plants", plants},
+                                    {"diverged", ev.evaluate(tp.space.start).diverged},
+                                    {"horizon_s", prob.settings.horizon()},
+                                    {"rollouts", ev.jobs()},
+                                    {"ms", 1e3 * s},
+                                    {"us_per_rollout", 1e6 * s / ev.jobs()}};
+    };
+    for (int n : {64, 256, 1024, 4096}) j["scaling_plants"].push_back(evaluation(p, n));
+    for (double horizon : {35.0, 70.0, 140.0}) {
+      sim::Problem longer = p;
+      longer.settings.steps = static_cast<int>(std::lround(horizon / p.settings.step));
+      j["scaling_horizon"].push_back(evaluation(longer, 256));
+    }
+  }
+  j["peak_rss_mb"] = rss;
+  j["peak_rss_evaluation_s"] = rss_eval_s;
+  j["peak_rss_plants"] = 10000;
+
+  if (args.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  for (const auto& [key, v] : j.items()) {
+    if (v.is_array()) {
+      for (const auto& row : v) std::printf("%-34s %s\n", key.c_str(), row.dump().c_str());
+    } else if (v.is_number_float())
+      std::printf("%-34s %12.4g\n", key.c_str(), v.get<double>());
+    else
+      std::printf("%-34s %12s\n", key.c_str(), v.is_string() ? v.get<std::string>().c_str() : v.dump().c_str());
+  }
+  return 0;
+}
+
+}  // namespace sltune::cli
