@@ -5,13 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 namespace sltune::eval {
 namespace {
 
 struct RunMetrics {
   bool diverged = false;
-  double ise = 0;
+  double ise = 0, rms_norm = 0;
   std::vector<double> rms, max_abs, peak_u;
   double pulse_peak = 0, recovery = 0;
   double margin_min = 0;
@@ -23,9 +24,11 @@ RunMetrics measure(const sim::RolloutResult<double>& r, const Objective& obj) {
   for (int i = 0; i < r.whole.ise.size(); ++i) {
     m.ise += obj.error_weight[i] * r.whole.ise(i);
     m.rms.push_back(r.settled.samples ? std::sqrt(r.settled.sum_sq(i) / r.settled.samples) : 0.0);
+    m.rms_norm += m.rms.back() * m.rms.back();
     m.max_abs.push_back(r.settled.max_abs(i));
     m.peak_u.push_back(r.peak_u(i));
   }
+  m.rms_norm = std::sqrt(m.rms_norm);
   m.margin_min = r.margin_min;
   m.pulse_peak = r.pulse_peak;
   m.recovery = r.recovery;
@@ -111,7 +114,10 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
           const RunMetrics& r = run_at(s, c, m, p);
           cell.diverged += r.diverged;
           cell.margin_min = std::min(cell.margin_min, r.margin_min);
-          cell.ise_per_plant.push_back(r.diverged ? std::numeric_limits<double>::quiet_NaN() : r.ise);
+          const double nan = std::numeric_limits<double>::quiet_NaN();
+          cell.ise_per_plant.push_back(r.diverged ? nan : r.ise);
+          cell.rms_per_plant.push_back(r.diverged ? nan : r.rms_norm);
+          cell.peak_per_plant.push_back(r.diverged ? std::vector<double>(n, nan) : r.peak_u);
         }
         for (int p : common) {
           const RunMetrics& r = run_at(s, c, m, p);
@@ -152,15 +158,129 @@ bool dominates_everywhere(const std::vector<Dominance>& d) {
   return std::all_of(d.begin(), d.end(), [](const Dominance& x) { return x.dominates(); });
 }
 
-std::vector<Dominance> dominance(const Comparison& c, int a, int b) {
+std::vector<Dominance> dominance(const Comparison& c, int a, int b, int resamples,
+                                 std::uint64_t seed) {
   std::vector<Dominance> out;
+  const int n = static_cast<int>(c.coordinates.size()), ns = static_cast<int>(c.sets.size());
   for (int ci = 0; ci < static_cast<int>(c.cases.size()); ++ci)
     for (int m = 0; m < static_cast<int>(c.modes.size()); ++m) {
       const CompareCell &x = c.at(a, ci, m), &y = c.at(b, ci, m);
-      Dominance d{ci, m, x.diverged, y.diverged, x.ise_mean / y.ise_mean, {}};
-      for (size_t i = 0; i < x.peak_u.size(); ++i) d.peak_ratio.push_back(x.peak_u[i] / y.peak_u[i]);
+      // The plants where every set converges, as the cells' statistics.
+      std::vector<int> common;
+      for (int p = 0; p < c.plants; ++p) {
+        bool all = true;
+        for (int s = 0; s < ns; ++s) all = all && !std::isnan(c.at(s, ci, m).ise_per_plant[p]);
+        if (all) common.push_back(p);
+      }
+      // The ratios on plants `idx` (with repeats): mean ISE, worst ISE, mean RMS, peak per coordinate.
+      auto ratios = [&](const std::vector<int>& idx) {
+        std::vector<double> sum(3 + n, 0.0), ref(3 + n, 0.0);
+        for (int p : idx) {
+          sum[0] += x.ise_per_plant[p], ref[0] += y.ise_per_plant[p];
+          sum[1] = std::max(sum[1], x.ise_per_plant[p]), ref[1] = std::max(ref[1], y.ise_per_plant[p]);
+          sum[2] += x.rms_per_plant[p], ref[2] += y.rms_per_plant[p];
+          for (int i = 0; i < n; ++i) {
+            sum[3 + i] = std::max(sum[3 + i], x.peak_per_plant[p][i]);
+            ref[3 + i] = std::max(ref[3 + i], y.peak_per_plant[p][i]);
+          }
+        }
+        for (size_t k = 0; k < sum.size(); ++k) sum[k] /= ref[k];
+        return sum;
+      };
+      Dominance d{ci, m, x.diverged, y.diverged, x.ise_mean / y.ise_mean,
+                  x.ise_worst / y.ise_worst, 0, {}, {}, {}, {}, {}};
+      for (int i = 0; i < n; ++i) d.peak_ratio.push_back(x.peak_u[i] / y.peak_u[i]);
+      d.peak_ci.resize(n);
+      if (!common.empty()) {
+        d.rms_ratio = ratios(common)[2];
+        // Paired bootstrap: resample the common plants with replacement, the same plants for
+        // both sets; the 2.5 and 97.5 percentiles of each ratio.
+        std::mt19937_64 rng(stream_seed(seed, static_cast<std::uint64_t>(ci * c.modes.size() + m)));
+        std::vector<std::vector<double>> draws(3 + n);
+        std::vector<int> idx(common.size());
+        for (int r = 0; r < resamples; ++r) {
+          for (int& p : idx) p = common[static_cast<size_t>((rng() >> 11) * 0x1.0p-53 * common.size())];
+          const std::vector<double> v = ratios(idx);
+          for (size_t k = 0; k < v.size(); ++k) draws[k].push_back(v[k]);
+        }
+        auto interval = [&](std::vector<double>& v) {
+          if (v.empty()) return Interval{};
+          std::sort(v.begin(), v.end());
+          const auto at = [&](double q) { return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)]; };
+          return Interval{at(0.025), at(0.975)};
+        };
+        d.ise_ci = interval(draws[0]);
+        d.worst_ci = interval(draws[1]);
+        d.rms_ci = interval(draws[2]);
+        for (int i = 0; i < n; ++i) d.peak_ci[i] = interval(draws[3 + i]);
+      } else {
+        d.rms_ratio = std::numeric_limits<double>::quiet_NaN();
+      }
       out.push_back(d);
     }
+  return out;
+}
+
+LabelledGains problem_gains(const sim::Problem& problem) {
+  LabelledGains l{"problem gains", {}};
+  for (const auto& c : problem.cases) l.per_case.push_back(c.design);
+  return l;
+}
+
+std::vector<Comparison> compare_standard(const sim::Problem& problem, const EvalSpec& spec,
+                                         const std::vector<LabelledGains>& sets, int threads) {
+  std::vector<Comparison> out;
+  const auto validation = validation_plants(problem, spec.uncertainty);
+  if (!validation.empty())
+    out.push_back(compare(problem, spec, sets, validation, "validation set", threads));
+  out.push_back(compare(problem, spec, sets, {{problem.truth, 1.0, "true"}},
+                        "the problem's true plant", threads));
+  return out;
+}
+
+VerdictSummary summarise(const std::vector<Dominance>& verdict) {
+  VerdictSummary s;
+  int n = 0;
+  auto up = [](double& to, double v) {
+    if (std::isfinite(v)) to = std::max(to, v);
+  };
+  for (const Dominance& d : verdict) {
+    s.diverged += d.diverged;
+    up(s.ise_ratio_max, d.ise_ratio);
+    up(s.worst_ratio_max, d.worst_ratio);
+    up(s.rms_ratio_max, d.rms_ratio);
+    for (double p : d.peak_ratio) up(s.peak_ratio_max, p);
+    if (std::isfinite(d.ise_ratio)) s.ise_ratio_mean += d.ise_ratio, ++n;
+  }
+  s.ise_ratio_mean = n > 0 ? s.ise_ratio_mean / n : std::numeric_limits<double>::quiet_NaN();
+  return s;
+}
+
+Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, double unseen) {
+  Adoption out;
+  auto fail = [&](const std::string& why) {
+    out.adopt = false;
+    out.reasons.push_back(why);
+  };
+  for (const Comparison& c : cmps) {
+    const double allowance = c.plants == 1 ? budget : unseen;
+    for (const Dominance& d : dominance(c, a, static_cast<int>(c.sets.size()) - 1, 0)) {
+      const std::string where = c.cases[d.case_index] + ", " + c.modes[d.mode_index] + " (" +
+                                c.plant_set + ")";
+      auto ratio = [](double r) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.3g", r);
+        return std::string(b);
+      };
+      if (d.diverged > 0) fail(where + ": diverges on " + std::to_string(d.diverged) + " plant(s)");
+      if (d.ise_ratio >= 1) fail(where + ": mean ISE " + ratio(d.ise_ratio) + " x the reference's");
+      if (d.worst_ratio > 1) fail(where + ": worst plant's ISE " + ratio(d.worst_ratio) + " x");
+      for (size_t i = 0; i < d.peak_ratio.size() && allowance > 0; ++i)
+        if (d.peak_ratio[i] > allowance)
+          fail(where + ": peak |u_" + c.coordinates[i] + "| " + ratio(d.peak_ratio[i]) +
+               " x, above " + ratio(allowance));
+    }
+  }
   return out;
 }
 

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "sltune/error.hpp"
 
@@ -191,9 +192,12 @@ const sim::Scenario& Evaluator::scenario(int c, int plant) const {
 
 void Evaluator::set_reference(const std::vector<control::Design<double>>& reference) {
   const double f = spec_.constraints.peak_u_relative;
-  if (!(f > 0) && !spec_.objective.normalise_by_reference) return;
   const Evaluation e = run(reference, false);
   reference_converged_.assign(jobs(), 1);
+  reference_peak_u_.clear();
+  reference_cost_.assign(jobs(), 0.0);
+  for (const JobOutcome& j : e.jobs)
+    for (int i = 0; i < problem_.dof(); ++i) reference_peak_u_.push_back(j.peak_u(i));
   const int nm = static_cast<int>(spec_.objective.modes.size()), np = static_cast<int>(plants_.size());
   const int n = problem_.dof();
   for (size_t k = 0; k < cases_.size(); ++k) {
@@ -206,6 +210,7 @@ void Evaluator::set_reference(const std::vector<control::Design<double>>& refere
       for (int p = 0; p < np; ++p) {
         const JobOutcome& j = e.jobs[first + p];
         reference_converged_[first + p] = !j.diverged;
+        reference_cost_[first + p] = j.cost * scale;  // unnormalised: at the scale it was run
         if (j.diverged || !plants_[p].scored) continue;
         for (int i = 0; i < n; ++i) largest[i] = std::max(largest[i], j.peak_u(i));
         cost += j.cost * scale;
@@ -214,9 +219,10 @@ void Evaluator::set_reference(const std::vector<control::Design<double>>& refere
       for (int p = 0; p < np && f > 0; ++p) {
         const JobOutcome& j = e.jobs[first + p];
         if (!plants_[p].scored) continue;
+        const bool own_plant = spec_.constraints.peak_u_per_plant || plants_[p].included;
         for (int i = 0; i < n; ++i) {
-          const bool own = spec_.constraints.peak_u_per_plant && !j.diverged;
-          const double ref = f * (own ? j.peak_u(i) : largest[i]);
+          const bool own = own_plant && !j.diverged;
+          const double ref = f * (1.0 - kPeakLimitInset) * (own ? j.peak_u(i) : largest[i]);
           double& lim = peak_limit_[(first + p) * n + i];
           if (ref > 0) lim = lim > 0 ? std::min(lim, ref) : ref;
         }
@@ -225,6 +231,32 @@ void Evaluator::set_reference(const std::vector<control::Design<double>>& refere
         scale = cost / converged;
     }
   }
+}
+
+std::vector<double> Evaluator::peak_ratios(const Evaluation& e) const {
+  SLTUNE_DEMAND(!reference_peak_u_.empty() && static_cast<int>(e.jobs.size()) == jobs());
+  const int n = problem_.dof(), np = static_cast<int>(plants_.size());
+  std::vector<double> out;
+  for (int first = 0; first < jobs(); first += np)
+    for (int i = 0; i < n; ++i) {
+      double a = 0, b = 0;
+      bool any = false;
+      for (int j = first; j < first + np; ++j) {
+        if (!plants_[j - first].scored || !reference_converged_[j] || e.jobs[j].diverged) continue;
+        a = std::max(a, e.jobs[j].peak_u(i));
+        b = std::max(b, reference_peak_u_[static_cast<size_t>(j) * n + i]);
+        any = true;
+      }
+      out.push_back(any && b > 0 ? a / b : std::numeric_limits<double>::quiet_NaN());
+    }
+  return out;
+}
+
+void Evaluator::scale_peak_limits(const std::vector<double>& factor) {
+  const int n = problem_.dof(), np = static_cast<int>(plants_.size());
+  SLTUNE_DEMAND(static_cast<int>(factor.size()) * np == jobs() * n);
+  for (int j = 0; j < jobs(); ++j)
+    for (int i = 0; i < n; ++i) peak_limit_[static_cast<size_t>(j) * n + i] *= factor[(j / np) * n + i];
 }
 
 int Evaluator::residuals_per_job() const {
@@ -373,6 +405,10 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
           if (plants_[p].scored) per_plant.push_back(slots[first + p].cost);
       const Jet a = aggregate(obj.aggregation, per_plant);
       e.case_mode_cost.push_back(a.a);
+      if (obj.worst_case && !obj.dominance) {
+        e.terms.push_back(w * a.a);
+        if (gradient) e.term_gradients.push_back(derivative(w * a));
+      }
       if (obj.worst_case) {
         total = k == 0 && m == 0 ? Jet(w * a) : std::max(total, Jet(w * a));
       } else {
@@ -443,13 +479,35 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
         add("peak_u:" + problem_.cases[cases_[k]].name + ":" +
                 std::string(sim::to_string(modes[m])) + ":" + names[i], g);
       }
+  // Do no harm against the reference in the tail (costs compared unnormalised: the reference's
+  // were taken before set_reference rescaled the cases).
+  const bool ref = !reference_cost_.empty();
+  for (size_t k = 0; k < cases_.size() && ref; ++k)
+    for (int m = 0; m < nm; ++m) {
+      const int first = static_cast<int>(k * nm + m) * np;
+      const std::string cm = problem_.cases[cases_[k]].name + ":" + std::string(sim::to_string(modes[m]));
+      const double scale = scale_[cases_[k] * nm + m];
+      Jet worst(-INFINITY);
+      double ref_worst = 0;
+      for (int p = 0; p < np; ++p) {
+        const int j = first + p;
+        if (!plants_[p].scored || !reference_converged_[j]) continue;
+        worst = std::max(worst, slots[j].cost);
+        ref_worst = std::max(ref_worst, reference_cost_[j]);
+      }
+      if (con.worst_cost_relative > 0 && ref_worst > 0)
+        add("worst_cost:" + cm, worst * (scale / ref_worst) - con.worst_cost_relative);
+    }
   e.objective = total.a;
   if (gradient) e.gradient = derivative(total);
   if (con.no_divergence) {
     double g = 0;
     for (const Slot& s : slots)
       if (s.diverged) g += 2.0 - s.t_fail / horizon;
-    add("no_divergence", Jet(g));
+    // Each diverged run adds 2 - t_fail/T >= 1, so met exactly when none diverges; -0.5 rather
+    // than 0 then, because a constraint held at 0 with zero gradient looks active to an
+    // optimiser and stalls conservative ones (MMA, CCSAQ: any step would break it).
+    add("no_divergence", Jet(g - 0.5));
   }
   if (!gradient) e.constraint_gradients.clear();
   return e;

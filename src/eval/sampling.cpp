@@ -92,13 +92,17 @@ std::vector<PlantSample> validation_plants(const sim::Problem& problem, const Un
   return draw_plants(problem, u, u.validation, false, "validation");
 }
 
+std::vector<PlantSample> holdout_plants(const sim::Problem& problem, const Uncertainty& u) {
+  return draw_plants(problem, u, u.holdout, false, "holdout");
+}
+
 std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertainty& u,
                                      const std::vector<SampleSetSpec>& specs, bool with_include,
                                      const std::string& prefix) {
   std::vector<PlantSample> out;
   if (with_include)
     for (size_t i = 0; i < u.include.size(); ++i)
-      out.push_back({u.include[i], 1.0, u.include_names[i]});
+      out.push_back({u.include[i], 1.0, u.include_names[i], true, true});
   const int dims = u.dims();
   int label = 0;
   for (const SampleSetSpec& spec : specs) {

@@ -338,7 +338,8 @@ TEST(Evaluator, ReferenceGainsCostOnePerCaseOverItsConvergedRuns) {
 }
 
 // Relative peak limits: f x the largest peak of the reference gains over the plants of the
-// (case, mode), or with peak_u_per_plant f x the reference's own peak on each plant.
+// (case, mode), or with peak_u_per_plant f x the reference's own peak on each plant; on an
+// included plant (here the true one) always its own. Each stands kPeakLimitInset inside.
 TEST(Evaluator, RelativePeakLimitsAreTheFactorTimesTheReferencePeaks) {
   const auto& p = Tiny();
   const double f = p.eval.constraints.peak_u_relative;
@@ -364,7 +365,9 @@ TEST(Evaluator, RelativePeakLimitsAreTheFactorTimesTheReferencePeaks) {
       for (int q = 0; q < np; ++q) {
         const auto& j = e.jobs[first + q];
         for (int i = 0; i < n; ++i) {
-          const double want = f * (per_plant && !j.diverged ? j.peak_u(i) : largest[i]);
+          const bool own = (per_plant || ev.plants()[q].included) && !j.diverged;
+          const double want =
+              f * (1 - sltune::eval::kPeakLimitInset) * (own ? j.peak_u(i) : largest[i]);
           EXPECT_NEAR(ev.peak_limit(static_cast<int>(first) + q, i), want, 1e-14 * want)
               << "job " << first + q << " coordinate " << i;
         }
@@ -378,7 +381,9 @@ TEST(Evaluator, RelativePeakLimitsAreTheFactorTimesTheReferencePeaks) {
                                  ":" + p.sim.coordinates()[i];
         const auto it = std::find(e.constraint_names.begin(), e.constraint_names.end(), name);
         ASSERT_NE(it, e.constraint_names.end()) << name;
-        EXPECT_NEAR(e.constraints[it - e.constraint_names.begin()], 1.0 / f - 1.0, 1e-12) << name;
+        EXPECT_NEAR(e.constraints[it - e.constraint_names.begin()],
+                    1.0 / (f * (1 - sltune::eval::kPeakLimitInset)) - 1.0, 1e-12)
+            << name;
       }
     }
   }

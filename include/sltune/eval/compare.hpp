@@ -3,6 +3,8 @@
 // |u|, the response to disturbance pulses, the minimum condition (21) margin and divergences.
 #pragma once
 
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -30,6 +32,8 @@ struct CompareCell {
                                                      ///< within tolerance; inf if never
   double margin_min = 0;  ///< smallest condition (21) margin along any run
   std::vector<double> ise_per_plant;  ///< every plant in order; NaN where the run diverged
+  std::vector<double> rms_per_plant;  ///< settled RMS error (all coordinates) per plant; NaN ditto
+  std::vector<std::vector<double>> peak_per_plant;  ///< [plant][coordinate]; NaN ditto
 };
 
 struct Comparison {
@@ -44,21 +48,33 @@ struct Comparison {
   const CompareCell& at(int set, int c, int m) const { return cells[set][c * modes.size() + m]; }
 };
 
+/// A 95 % interval of a ratio (NaN without plants to resample).
+struct Interval {
+  double lo = std::numeric_limits<double>::quiet_NaN(), hi = lo;
+};
+
 /// How set `a` fares against a reference set `b` on one (case, mode), over the plants where
-/// every compared set converges: the ratios a / b of the mean ISE and of the peak |u| per
-/// coordinate. `a` dominates when it diverges nowhere, has the lower mean ISE and no higher peak
-/// on any coordinate.
+/// every compared set converges: the ratios a / b of the mean ISE, of the worst plant's ISE, of
+/// the mean settled RMS error (all coordinates) and of the peak |u| per coordinate (the largest
+/// over those plants), each with a 95 % interval from a paired bootstrap over the plants. `a`
+/// dominates when it diverges nowhere, has the lower mean ISE and no higher peak on any
+/// coordinate.
 struct Dominance {
   int case_index = 0, mode_index = 0;
   int diverged = 0, diverged_reference = 0;
-  double ise_ratio = 0;
+  double ise_ratio = 0, worst_ratio = 0, rms_ratio = 0;
   std::vector<double> peak_ratio;
+  Interval ise_ci, worst_ci, rms_ci;
+  std::vector<Interval> peak_ci;
 
   bool dominates() const;
 };
 
-/// Set `a` against set `b`, per (case, mode), case-major.
-std::vector<Dominance> dominance(const Comparison& c, int a, int b);
+/// Set `a` against set `b`, per (case, mode), case-major; the bootstrap draws `resamples`
+/// resamples of the plants from a stream seeded by `seed` (the same inputs give the same
+/// intervals).
+std::vector<Dominance> dominance(const Comparison& c, int a, int b, int resamples = 2000,
+                                 std::uint64_t seed = 1);
 /// Whether every (case, mode) of `d` dominates.
 bool dominates_everywhere(const std::vector<Dominance>& d);
 
@@ -66,5 +82,32 @@ bool dominates_everywhere(const std::vector<Dominance>& d);
 Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
                    const std::vector<LabelledGains>& sets, const std::vector<PlantSample>& plants,
                    const std::string& plant_set, int threads = 0);
+
+/// The problem's own gains (per case), labelled "problem gains".
+LabelledGains problem_gains(const sim::Problem& problem);
+/// `sets` on the problem's validation plants (if it has any), then on its true plant: what the
+/// compare command tabulates.
+std::vector<Comparison> compare_standard(const sim::Problem& problem, const EvalSpec& spec,
+                                         const std::vector<LabelledGains>& sets, int threads = 0);
+
+/// One comparison's verdict in a few numbers, over its (case, mode)s: the largest mean-ISE,
+/// worst-plant-ISE, settled-RMS and peak |u| ratios, the mean of the mean-ISE ratios and the
+/// divergences of the set (where the reference diverges everywhere, NaN ratios are skipped).
+struct VerdictSummary {
+  double ise_ratio_max = 0, ise_ratio_mean = 0, worst_ratio_max = 0, rms_ratio_max = 0,
+         peak_ratio_max = 0;
+  int diverged = 0;
+};
+VerdictSummary summarise(const std::vector<Dominance>& verdict);
+
+/// Whether to adopt set `a` over the reference (the last set) on comparisons `cmps`: in every
+/// (case, mode) it diverges nowhere, has a lower mean ISE and a worst plant no costlier, and its
+/// peak |u| ratios stay within `budget` on a single plant (the true one) and within `unseen` on
+/// a set of plants (0: no peak condition); else the reasons, one line each.
+struct Adoption {
+  bool adopt = true;
+  std::vector<std::string> reasons;
+};
+Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, double unseen);
 
 }  // namespace sltune::eval

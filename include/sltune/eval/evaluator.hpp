@@ -17,6 +17,11 @@
 
 namespace sltune::eval {
 
+/// Relative peak limits stand this far inside their budget (f x the reference's peak): an
+/// optimiser's constraint counts as met up to a tolerance of 1e-6, and a met limit must keep
+/// the peak within the budget.
+inline constexpr double kPeakLimitInset = 2e-6;
+
 /// Constraints of a tuning problem, each as a value g(x) <= 0 when met.
 struct Constraints {
   double condition21_margin = 0;       ///< (21) margin at (k1_0, k2_0) must be >= this
@@ -28,6 +33,13 @@ struct Constraints {
   /// ... or, when set, on each plant: this x the peak of the own gains on the same plant.
   bool peak_u_per_plant = false;
   bool no_divergence = true;           ///< no training rollout may diverge
+  /// > 0: the peak ratio allowed on the held-out plants (uncertainty.holdout: the largest peak
+  /// over them against the reference's largest, as compare judges a set), >= peak_u_relative:
+  /// the budget plus the excess accepted on plants the optimiser never saw; 0: the budget.
+  double peak_u_unseen = 0;
+  /// > 0: per (case, mode), the costliest scored plant may cost at most this x the reference's
+  /// costliest (over the plants where the reference converges): no worse in the tail.
+  double worst_cost_relative = 0;
 };
 
 /// Everything beyond the simulation that defines how designs are scored.
@@ -55,6 +67,11 @@ struct Evaluation {
   std::vector<double> constraints;           ///< <= 0 when met
   std::vector<std::vector<double>> constraint_gradients;  ///< per constraint, 7 entries
   std::vector<double> case_mode_cost;        ///< aggregated cost per (case, mode), case-major
+  /// With combine: worst, the weighted (case, mode) costs whose largest is the objective (so an
+  /// optimiser can minimise it as t subject to term <= t: the epigraph form); with `gradient`
+  /// their derivatives, 7 entries each.
+  std::vector<double> terms;
+  std::vector<std::vector<double>> term_gradients;
   std::vector<JobOutcome> jobs;              ///< (case, mode, plant), case-major
   int diverged = 0;
 
@@ -105,6 +122,12 @@ class Evaluator {
   long rollouts() const { return rollouts_.load(); }
   /// Peak-|u| limit of job `job` (as in Evaluation::jobs) on coordinate i; 0 = none.
   double peak_limit(int job, int i) const { return peak_limit_[job * problem_.dof() + i]; }
+  /// Per (case, mode, coordinate), case-major: the largest peak |u| of `e` over the scored plants
+  /// where it and the reference both converge, over the reference's largest there (as compare
+  /// judges a set); NaN where there is no such plant. Needs set_reference.
+  std::vector<double> peak_ratios(const Evaluation& e) const;
+  /// Multiplies the peak limits of every plant of (case, mode, coordinate) k by factor[k].
+  void scale_peak_limits(const std::vector<double>& factor);
 
  private:
   /// Work for one thread: jobs order[first, first + count) of one (case, mode); with `jet`, one
@@ -141,6 +164,8 @@ class Evaluator {
   mutable std::atomic<long> rollouts_{0};
   std::vector<double> peak_limit_;  ///< per job and coordinate
   std::vector<char> reference_converged_;  ///< per job, once set_reference ran
+  std::vector<double> reference_peak_u_;   ///< per job and coordinate, once set_reference ran
+  std::vector<double> reference_cost_;     ///< per job, once set_reference ran
 };
 
 }  // namespace sltune::eval

@@ -33,6 +33,9 @@ struct Uncertainty {
   std::vector<model::AnyPlant> include;           ///< plants always in the training set
   std::vector<std::string> include_names;
   std::vector<SampleSetSpec> training, validation;  ///< each a union of sets
+  /// Held out from the optimiser: picks among restarts and calibrates the peak limits (a part of
+  /// the training data the cost never sees; never the validation set).
+  std::vector<SampleSetSpec> holdout;
 
   int dims() const;
 };
@@ -43,6 +46,9 @@ struct PlantSample {
   double disturbance_scale = 1;
   std::string label;  ///< "true", "train:3", "validation:17", ...
   bool scored = true; ///< in the cost and peak limits; false: only must not diverge
+  /// An included plant (uncertainty.include: the true plant, say), which compare judges on its
+  /// own: its relative peak limits are the reference's peaks on it, not the largest over the set.
+  bool included = false;
 };
 
 /// `count` points of [0,1)^dims (row-major: point i is [i*dims, (i+1)*dims)).
@@ -56,6 +62,7 @@ std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertai
 /// The training set (with the included plants) and the validation set.
 std::vector<PlantSample> training_plants(const sim::Problem& problem, const Uncertainty& u);
 std::vector<PlantSample> validation_plants(const sim::Problem& problem, const Uncertainty& u);
+std::vector<PlantSample> holdout_plants(const sim::Problem& problem, const Uncertainty& u);
 
 /// A scalar mixing function: the seed of the stream of sample `index`.
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t index);
