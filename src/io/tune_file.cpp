@@ -156,7 +156,7 @@ sim::Mode read_mode(const YamlNode& n) {
 bool read_flag(const YamlNode& n) { return n.choice({"true", "false"}) == "true"; }
 
 eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
-  un.expect_map({"parameters", "disturbance_scale", "include", "training", "validation"});
+  un.expect_map({"parameters", "disturbance_scale", "include", "training", "validation", "holdout"});
   eval::Uncertainty u;
   if (auto ps = un.find("parameters"))
     std::visit([&](const auto& plant) { read_ranges<std::decay_t<decltype(plant)>>(*ps, p, u); },
@@ -183,6 +183,7 @@ eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
   };
   if (auto t = un.find("training")) u.training = sets(*t);
   if (auto v = un.find("validation")) u.validation = sets(*v);
+  if (auto h = un.find("holdout")) u.holdout = sets(*h);
   return u;
 }
 
@@ -226,7 +227,8 @@ eval::Objective read_objective(const std::optional<YamlNode>& on, const sim::Pro
 
 eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
   cn.expect_map({"condition21_margin", "condition21_along_run", "peak_u", "peak_u_relative",
-                 "peak_u_relative_to", "no_divergence"});
+                 "peak_u_relative_to", "peak_u_unseen", "worst_cost_relative",
+                 "no_divergence"});
   eval::Constraints con;
   if (auto m = cn.find("condition21_margin")) con.condition21_margin = m->non_negative();
   if (auto a = cn.find("condition21_along_run")) con.condition21_along_run = read_flag(*a);
@@ -235,6 +237,12 @@ eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
   if (auto r = cn.find("peak_u_relative_to"))
     con.peak_u_per_plant = r->choice({"set", "plant"}) == "plant";
   if (auto nd = cn.find("no_divergence")) con.no_divergence = read_flag(*nd);
+  if (auto u = cn.find("peak_u_unseen")) {
+    con.peak_u_unseen = u->positive();
+    if (!(con.peak_u_relative > 0) || con.peak_u_unseen < con.peak_u_relative)
+      u->fail("expected a ratio >= constraints.peak_u_relative (the budget it relaxes)");
+  }
+  if (auto w = cn.find("worst_cost_relative")) con.worst_cost_relative = w->positive();
   return con;
 }
 
@@ -276,8 +284,8 @@ tune::DesignSpace read_design_space(const YamlNode& dn, const eval::Constraints&
 }
 
 tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
-  on.expect_map({"stages", "max_evals", "time_limit", "xtol_rel", "ftol_rel", "multistart", "seed",
-                 "threads", "per_case"});
+  on.expect_map({"stages", "max_evals", "time_limit", "xtol_rel", "ftol_rel", "multistart",
+                 "restarts", "seed", "threads", "per_case"});
   tune::TuneOptions o;
   if (auto st = on.find("stages")) {
     o.stages.clear();
@@ -296,10 +304,12 @@ tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
   };
   count("max_evals", o.max_evals);
   count("multistart", o.multistart);
+  count("restarts", o.restarts);
   count("threads", o.threads);
   if (auto v = on.find("time_limit")) o.time_limit = v->number();
-  for (const char* field : {"max_evals", "multistart", "time_limit"})
+  for (const char* field : {"max_evals", "multistart", "restarts", "time_limit"})
     if (auto v = on.find(field)) require(*v, o.field_problem(field));
+  if (auto v = on.find("restarts")) require(*v, o.restarts_problem(spec));
   if (o.threads < 0) on.at("threads", "").fail("expected a whole number >= 0");
   if (auto v = on.find("xtol_rel")) o.xtol_rel = v->non_negative();
   if (auto v = on.find("ftol_rel")) o.ftol_rel = v->non_negative();

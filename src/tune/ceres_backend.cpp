@@ -5,6 +5,7 @@
 // that leaves the region makes the cost fail to evaluate, so the trust region shrinks.
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "run.hpp"
@@ -86,15 +87,6 @@ std::string run_ceres(Run& run, const std::vector<double>& x0, int max_iteration
   std::vector<double> x = x0;
   const auto lo = run.space.lower(), hi = run.space.upper();
   for (int j = 0; j < n; ++j) x[j] = std::clamp(x[j], lo[j], hi[j]);
-  ceres::Problem::Options po;
-  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  problem.AddResidualBlock(new RolloutsCost(run), nullptr, x.data());
-  problem.AddResidualBlock(new Condition21Barrier(run, run.condition21_margin), nullptr, x.data());
-  for (int j = 0; j < n; ++j) {
-    problem.SetParameterLowerBound(x.data(), j, lo[j]);
-    problem.SetParameterUpperBound(x.data(), j, hi[j]);
-  }
   {
     // Ceres cannot start outside the barrier's domain.
     double r = 0;
@@ -103,23 +95,55 @@ std::string run_ceres(Run& run, const std::vector<double>& x0, int max_iteration
       return "start point violates condition (21) with the required margin; Ceres needs a "
              "feasible start (run an NLopt stage first)";
   }
-  Monitor monitor(run, x.data());
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = max_iterations;
-  so.function_tolerance = run.opt.ftol_rel;
-  so.parameter_tolerance = run.opt.xtol_rel;
-  so.num_threads = 1;  // the cost function runs its rollouts in parallel itself
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  so.update_state_every_iteration = true;
-  so.callbacks.push_back(&monitor);
-  if (run.opt.time_limit > 0) so.max_solver_time_in_seconds = run.opt.time_limit;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  // Ceres keeps bounds by truncating steps, which zig-zags slowly along a bound the optimum
+  // presses on. So: solve, hold the parameters that ended on a bound there, solve again (an
+  // active set), until no new parameter reaches a bound.
+  std::vector<int> held;
+  std::string ended;
+  int iterations = 0;
+  for (int pass = 0; pass <= n && iterations < max_iterations && !run.stopped(); ++pass) {
+    ceres::Problem::Options po;
+    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    po.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    problem.AddResidualBlock(new RolloutsCost(run), nullptr, x.data());
+    problem.AddResidualBlock(new Condition21Barrier(run, run.condition21_margin), nullptr, x.data());
+    for (int j = 0; j < n; ++j) {
+      problem.SetParameterLowerBound(x.data(), j, lo[j]);
+      problem.SetParameterUpperBound(x.data(), j, hi[j]);
+    }
+    if (static_cast<int>(held.size()) == n) break;
+    if (!held.empty()) problem.SetManifold(x.data(), new ceres::SubsetManifold(n, held));
+    Monitor monitor(run, x.data());
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = max_iterations - iterations;
+    so.function_tolerance = run.opt.ftol_rel;
+    so.parameter_tolerance = run.opt.xtol_rel;
+    so.num_threads = 1;  // the cost function runs its rollouts in parallel itself
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    so.update_state_every_iteration = true;
+    so.callbacks.push_back(&monitor);
+    if (run.opt.time_limit > 0) so.max_solver_time_in_seconds = run.opt.time_limit;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    iterations += static_cast<int>(summary.iterations.size());
+    ended = std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " +
+            summary.message;
+    const size_t before = held.size();
+    for (int j = 0; j < n; ++j) {
+      const double tol = 1e-9 * std::max(1.0, std::abs(x[j]));
+      const bool at_bound = x[j] <= lo[j] + tol || x[j] >= hi[j] - tol;
+      if (at_bound && std::find(held.begin(), held.end(), j) == held.end()) held.push_back(j);
+    }
+    if (held.size() == before || summary.termination_type == ceres::FAILURE ||
+        summary.termination_type == ceres::USER_FAILURE)
+      break;
+    std::sort(held.begin(), held.end());
+  }
   run.evaluate(x.data(), false);
-  return std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " +
-         summary.message;
+  return ended + (held.empty() ? "" : " (" + std::to_string(held.size()) + " on bounds)");
 }
 
 }  // namespace sltune::tune::detail

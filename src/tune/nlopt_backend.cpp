@@ -3,6 +3,7 @@
 // is always finite (diverged rollouts carry a finite penalty), since NLopt cannot skip a point.
 #include <nlopt.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -44,23 +45,40 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   const eval::Evaluation& e = run.evaluate(x, grad != nullptr);
   if (grad != nullptr) {
     run.to_x_gradient(e.gradient, x, grad);
-    for (unsigned j = 0; j < n; ++j) grad[j] = finite(grad[j]);
+    for (unsigned j = 0; j < n; ++j) grad[j] = finite(run.objective_scale * grad[j]);
   }
-  return finite(e.objective);
+  return finite(run.objective_scale * e.objective);
 }
 
+/// The constraints g(x) <= 0 of the design, and in the epigraph form (x has one more entry, t,
+/// after the design's) the terms of the objective: term_k(x) - t <= 0.
 void constraints(unsigned m, double* result, unsigned n, const double* x, double* grad,
                  void* data) {
   Run& run = *static_cast<Run*>(data);
   if (run.stopped()) throw nlopt::forced_stop();
+  const bool epigraph = static_cast<int>(n) == run.n() + 1;
   const eval::Evaluation& e = run.evaluate(x, grad != nullptr);
+  const unsigned mc = static_cast<unsigned>(e.constraints.size());
   for (unsigned i = 0; i < m; ++i) {
-    result[i] = finite(e.constraints[i]);
-    if (grad != nullptr) {
-      run.to_x_gradient(e.constraint_gradients[i], x, grad + i * n);
-      for (unsigned j = 0; j < n; ++j) grad[i * n + j] = finite(grad[i * n + j]);
-    }
+    const bool term = i >= mc;
+    const double s = term ? run.objective_scale : 1.0;
+    result[i] = finite(term ? s * e.terms[i - mc] - x[n - 1] : e.constraints[i]);
+    if (grad == nullptr) continue;
+    double* g = grad + i * n;
+    run.to_x_gradient(term ? e.term_gradients[i - mc] : e.constraint_gradients[i], x, g);
+    for (unsigned j = 0; j < static_cast<unsigned>(run.n()); ++j) g[j] = finite(s * g[j]);
+    if (epigraph) g[n - 1] = term ? -1.0 : 0.0;
   }
+}
+
+/// The epigraph objective: t, the last entry of x.
+double epigraph_objective(unsigned n, const double* x, double* grad, void* data) {
+  if (static_cast<Run*>(data)->stopped()) throw nlopt::forced_stop();
+  if (grad != nullptr) {
+    std::fill(grad, grad + n, 0.0);
+    grad[n - 1] = 1.0;
+  }
+  return x[n - 1];
 }
 
 std::string result_text(nlopt::result r) {
@@ -82,9 +100,36 @@ std::string result_text(nlopt::result r) {
 std::string run_nlopt(Run& run, const std::string& name, const std::vector<double>& x0,
                       int max_evals) {
   const auto alg = static_cast<nlopt::algorithm>(nlopt_algorithm_from_string(name.c_str()));
-  const unsigned n = static_cast<unsigned>(run.n());
+  const unsigned nd = static_cast<unsigned>(run.n());
   const TuneOptions& o = run.opt;
-  nlopt::srand(o.seed + static_cast<unsigned long>(run.stage));
+  nlopt::srand(run.seed + static_cast<unsigned long>(run.stage));
+  std::vector<double> x = x0, lo = run.space.lower(), hi = run.space.upper();
+  for (unsigned j = 0; j < nd; ++j) x[j] = std::clamp(x[j], lo[j], hi[j]);
+  const eval::Evaluation& e0 = run.evaluate(x.data(), false);
+  const unsigned mc = static_cast<unsigned>(e0.constraints.size());
+  // The optimiser sees the objective scaled to about 1 at the start: what an algorithm takes as
+  // a small or large change (MMA's conservative models, say) should not depend on the units.
+  run.objective_scale = std::isfinite(e0.objective) && std::abs(e0.objective) > 1e-12
+                            ? 1.0 / std::abs(e0.objective)
+                            : 1.0;
+  // A local search minimises a largest-of-terms objective (combine: worst) in epigraph form,
+  // min t subject to term_k(x) <= t: a linear objective and smooth constraints instead of the
+  // kinks of a max, on which COBYLA's linear models and SLSQP's quadratic ones stall. A global
+  // search keeps the max (t would be one more dimension to sample).
+  const bool epigraph = !e0.terms.empty() && name.rfind("G", 0) != 0;
+  const unsigned n = nd + (epigraph ? 1 : 0), m = mc + (epigraph ? static_cast<unsigned>(e0.terms.size()) : 0);
+  // NLopt's default first step (a quarter of the box) overshoots into diverging gains; start
+  // with a step of about 30 % on log-scaled parameters (a tenth of the range otherwise).
+  std::vector<double> step(nd);
+  const std::vector<int> free = run.space.free();
+  for (unsigned j = 0; j < nd; ++j) step[j] = run.space.p[free[j]].log ? 0.3 : 0.1 * (hi[j] - lo[j]);
+  if (epigraph) {
+    const double t0 = run.objective_scale * *std::max_element(e0.terms.begin(), e0.terms.end());
+    x.push_back(t0);
+    lo.push_back(0.0);
+    hi.push_back(std::max(1.0, 4.0 * t0));
+    step.push_back(0.1 * std::max(t0, 1e-3));
+  }
   const bool direct = algorithms().at(alg);
   nlopt::opt opt(direct ? alg : nlopt::AUGLAG, n);
   if (!direct) {
@@ -94,23 +139,17 @@ std::string run_nlopt(Run& run, const std::string& name, const std::vector<doubl
     local.set_maxeval(std::max(10, max_evals / 4));
     opt.set_local_optimizer(local);
   }
-  opt.set_lower_bounds(run.space.lower());
-  opt.set_upper_bounds(run.space.upper());
-  opt.set_min_objective(objective, &run);
-  const unsigned m = static_cast<unsigned>(run.evaluate(x0.data(), false).constraints.size());
+  opt.set_lower_bounds(lo);
+  opt.set_upper_bounds(hi);
+  if (epigraph)
+    opt.set_min_objective(epigraph_objective, &run);
+  else
+    opt.set_min_objective(objective, &run);
   opt.add_inequality_mconstraint(constraints, &run, std::vector<double>(m, kFeasTol / 10));
   opt.set_xtol_rel(o.xtol_rel);
   opt.set_ftol_rel(o.ftol_rel);
   opt.set_maxeval(max_evals);
   if (o.time_limit > 0) opt.set_maxtime(o.time_limit);
-  std::vector<double> x = x0;
-  const auto lo = run.space.lower(), hi = run.space.upper();
-  for (unsigned j = 0; j < n; ++j) x[j] = std::clamp(x[j], lo[j], hi[j]);
-  // NLopt's default first step (a quarter of the box) overshoots into diverging gains; start
-  // with a step of about 30 % on log-scaled parameters (a tenth of the range otherwise).
-  std::vector<double> step(n);
-  const std::vector<int> free = run.space.free();
-  for (unsigned j = 0; j < n; ++j) step[j] = run.space.p[free[j]].log ? 0.3 : 0.1 * (hi[j] - lo[j]);
   opt.set_initial_step(step);
   double f = 0;
   try {

@@ -28,6 +28,8 @@ class Run {
   const DesignSpace& space;
   const TuneOptions& opt;
   double condition21_margin = 0;  ///< required (21) margin at (k1_0, k2_0)
+  std::uint64_t seed = 1;         ///< of this run's stochastic stages (per restart)
+  double objective_scale = 1;     ///< the objective as an optimiser sees it: times this
   int stage = 0;
   std::string stage_name;
   int n() const { return static_cast<int>(space.free().size()); }

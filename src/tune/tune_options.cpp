@@ -43,6 +43,13 @@ std::string ceres_problem(const eval::EvalSpec& spec) {
   return "";
 }
 
+std::string TuneOptions::restarts_problem(const eval::EvalSpec& spec) const {
+  if (restarts > 1 && spec.uncertainty.holdout.empty())
+    return "restarts are chosen by how they do on held-out plants; add uncertainty.holdout (a "
+           "sample set the optimiser never sees, e.g. {method: sobol, count: 64, seed: 5})";
+  return "";
+}
+
 std::string combine_problem(const eval::Objective& objective) {
   if (objective.dominance && !objective.normalise_by_reference)
     return "'dominance' scores costs against the problem's own gains; expected normalise: "
@@ -64,6 +71,7 @@ std::string TuneOptions::field_problem(const std::string& field) const {
   if (field == "stages") return stages.empty() ? "expected at least one stage" : "";
   if (field == "max_evals") return max_evals < 1 ? "expected a whole number >= 1" : "";
   if (field == "multistart") return multistart < 1 ? "expected a whole number >= 1" : "";
+  if (field == "restarts") return restarts < 1 ? "expected a whole number >= 1" : "";
   if (field == "time_limit") return time_limit >= 0 ? "" : "expected a time >= 0 s";
   SLTUNE_DEMAND(false);
   return "";
@@ -74,8 +82,9 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
   auto check = [&](const std::string& field, const std::string& why) {
     if (!why.empty()) throw ConfigError(where, field + ": " + why);
   };
-  for (const char* field : {"stages", "max_evals", "multistart", "time_limit"})
+  for (const char* field : {"stages", "max_evals", "multistart", "restarts", "time_limit"})
     check(std::string("optimizer.") + field, field_problem(field));
+  check("optimizer.restarts", restarts_problem(spec));
   for (const auto& s : stages) check("optimizer", stage_problem(s, spec));
   check("objective.combine", combine_problem(spec.objective));
   if (std::all_of(space.p.begin(), space.p.end(),

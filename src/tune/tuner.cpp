@@ -2,6 +2,8 @@
 
 #include <boost/random/sobol.hpp>
 #include <algorithm>
+#include <memory>
+#include <optional>
 #include <cmath>
 #include <sstream>
 
@@ -94,6 +96,62 @@ std::vector<std::vector<double>> starts(const DesignSpace& space, const std::vec
 
 }  // namespace
 
+namespace {
+
+/// Runs `stages` (indices into options.stages) on `run`, each from the best point so far;
+/// returns how each ended.
+std::vector<std::string> run_stages(detail::Run& run, const TuneOptions& options,
+                                    const std::vector<int>& stages, const std::string& prefix) {
+  std::vector<std::string> ends;
+  for (int s : stages) {
+    if (run.stopped()) break;
+    const std::string& stage = options.stages[s];
+    run.stage = s;
+    run.stage_name = prefix + stage;
+    const int n_starts = is_local(stage) ? options.multistart : 1;
+    const int per_start = std::max(1, options.max_evals / n_starts);
+    std::string term;
+    for (const auto& x0 : starts(run.space, run.best_x, n_starts, run.seed + s)) {
+      if (run.stopped()) break;
+      term = stage == "ceres" ? detail::run_ceres(run, x0, per_start)
+                              : detail::run_nlopt(run, stage.substr(6), x0, per_start);
+    }
+    ends.push_back(prefix + stage + ": " + term);
+  }
+  return ends;
+}
+
+/// The start of restart `r` > 0: `start` moved by a seeded uniform step of up to kRestartSpread in
+/// each searched coordinate (x space: on a log scale a factor of 0.61 to 1.65), in the box.
+std::vector<double> restart_start(const DesignSpace& space, const control::Design<double>& start,
+                                  std::uint64_t seed) {
+  std::vector<double> x = space.to_x(start);
+  const auto lo = space.lower(), hi = space.upper();
+  const std::vector<double> u =
+      eval::unit_points(eval::Sampling::kUniform, 1, static_cast<int>(x.size()), seed);
+  for (size_t j = 0; j < x.size(); ++j)
+    x[j] = std::clamp(x[j] + kRestartSpread * (2 * u[j] - 1), lo[j], hi[j]);
+  return x;
+}
+
+double violation(const eval::Evaluation& e) {
+  double v = 0;
+  for (double g : e.constraints) v = std::max(v, g);
+  return v;
+}
+
+/// Whether a run (its training feasibility, its held-out evaluation) beats another: feasible on
+/// the training plants first, then on the held-out ones, then the lower held-out objective (or,
+/// while infeasible there, the smaller violation).
+bool better(bool train_a, const eval::Evaluation& a, bool train_b, const eval::Evaluation& b) {
+  if (train_a != train_b) return train_a;
+  const bool fa = a.feasible(detail::kFeasTol), fb = b.feasible(detail::kFeasTol);
+  if (fa != fb) return fa;
+  return fa ? a.objective < b.objective : violation(a) < violation(b);
+}
+
+}  // namespace
+
 TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const ProgressFn& progress,
                 const std::atomic<bool>* stop) {
   options.validate(problem.space, problem.eval, problem.sim.source);
@@ -101,6 +159,10 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
   const sim::Problem& sp = problem.sim;
   const auto& unc = problem.eval.uncertainty;
   const std::vector<eval::PlantSample> plants = eval::training_plants(sp, unc);
+  const std::vector<eval::PlantSample> held = eval::holdout_plants(sp, unc);
+  const auto& con = problem.eval.constraints;
+  const double unseen = con.peak_u_unseen > 0 ? con.peak_u_unseen : con.peak_u_relative;
+  const bool calibrate = !held.empty() && con.peak_u_relative > 0;
 
   std::vector<std::vector<int>> groups;
   if (options.per_case)
@@ -110,48 +172,131 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
 
   std::vector<control::Design<double>> own;
   for (const auto& c : sp.cases) own.push_back(c.design);
+  std::vector<int> all_stages;
+  for (size_t s = 0; s < options.stages.size(); ++s) all_stages.push_back(static_cast<int>(s));
 
   TuneResult result;
   result.stages = options.stages;
   int evals = 0;
-  const int budget = static_cast<int>(groups.size() * options.stages.size()) * options.max_evals;
+  const int budget = static_cast<int>(groups.size()) * options.max_evals *
+                     static_cast<int>(all_stages.size()) *
+                     (options.restarts + (calibrate ? kCalibrationRounds : 0));
   for (const auto& group : groups) {
     eval::Evaluator ev(sp, problem.eval, plants, group, options.threads);
     ev.set_gradient_parameters(problem.space.free());
     ev.set_reference(own);
+    std::optional<eval::Evaluator> hold;  // judged with the peak ratio allowed on unseen plants
+    eval::EvalSpec hold_spec = problem.eval;
+    hold_spec.constraints.peak_u_relative = unseen;
+    if (!held.empty()) {
+      hold.emplace(sp, hold_spec, held, group, options.threads);
+      hold->set_reference(own);
+    }
     DesignSpace space = problem.space;
     const int first = group.empty() ? 0 : group[0];
     space.start = space.project(space.start_given ? space.start : sp.cases[first].design);
-    detail::Run run(ev, space, options, progress, stop, &evals, budget, t0);
-    run.condition21_margin = problem.eval.constraints.condition21_margin;
-    std::vector<double> x = space.to_x(space.start);
-    run.stage_name = "start";
-    run.evaluate(x.data(), false);
-    for (size_t s = 0; s < options.stages.size() && !run.stopped(); ++s) {
-      const std::string& stage = options.stages[s];
-      run.stage = static_cast<int>(s);
-      run.stage_name = stage;
-      const int n_starts = is_local(stage) ? options.multistart : 1;
-      const int per_start = std::max(1, options.max_evals / n_starts);
-      std::string term;
-      for (const auto& x0 : starts(space, run.best_x, n_starts, options.seed + s)) {
-        if (run.stopped()) break;
-        term = stage == "ceres" ? detail::run_ceres(run, x0, per_start)
-                                : detail::run_nlopt(run, stage.substr(6), x0, per_start);
+    auto new_run = [&](std::uint64_t seed, const std::vector<double>& x, const std::string& label) {
+      auto run = std::make_unique<detail::Run>(ev, space, options, progress, stop, &evals, budget, t0);
+      run->condition21_margin = problem.eval.constraints.condition21_margin;
+      run->seed = seed;
+      run->stage_name = label;
+      run->evaluate(x.data(), false);
+      return run;
+    };
+    // Runs of the whole pipeline from the start, each seeded apart: `restarts` of them, then
+    // (peak calibration) while the best run's held-out peak ratios exceed the allowance, at most
+    // kCalibrationRounds more, with the training limits of each offending (case, mode,
+    // coordinate) tightened by its excess (and 0.5 % more). The held-out plants pick the best.
+    std::unique_ptr<detail::Run> best;
+    Holdout ho;
+    std::vector<HistoryPoint> history;
+    const int n = sp.dof();
+    std::vector<double> scale(calibrate ? ev.jobs() / static_cast<int>(plants.size()) * n : 0, 1.0);
+    ho.peak_scale = scale;
+    for (int r = 0; !(best && best->stopped()); ++r) {
+      if (r >= options.restarts) {
+        if (!calibrate || ho.calibration_rounds == kCalibrationRounds) break;
+        const std::vector<double> ratio = hold->peak_ratios(ho.evaluation);
+        std::vector<double> factor(ratio.size(), 1.0);
+        for (size_t k = 0; k < ratio.size(); ++k)
+          if (ratio[k] > unseen) factor[k] = unseen / ratio[k] * 0.995;
+        if (std::all_of(factor.begin(), factor.end(), [](double f) { return f == 1.0; })) break;
+        ev.scale_peak_limits(factor);
+        for (size_t k = 0; k < factor.size(); ++k) scale[k] *= factor[k];
+        ++ho.calibration_rounds;
       }
-      result.terminations.push_back(stage + ": " + term);
+      const std::string prefix = hold ? "run " + std::to_string(r + 1) + ": " : "";
+      const std::uint64_t seed = r == 0 ? options.seed : eval::stream_seed(options.seed, r);
+      auto run = new_run(seed, r == 0 ? space.to_x(space.start) : restart_start(space, space.start, seed),
+                         prefix + "start");
+      for (auto& t : run_stages(*run, options, all_stages, prefix)) result.terminations.push_back(t);
+      history.insert(history.end(), run->history.begin(), run->history.end());
+      if (!hold) {
+        best = std::move(run);
+        continue;
+      }
+      const eval::Evaluation e = hold->evaluate(space.from_x(run->best_x.data()));
+      ho.restart_objectives.push_back(e.objective);
+      ho.restart_feasible.push_back(e.feasible(detail::kFeasTol));
+      std::string broken;
+      for (size_t k = 0; k < e.constraints.size(); ++k)
+        if (e.constraints[k] > detail::kFeasTol)
+          broken += (broken.empty() ? "" : ", ") + e.constraint_names[k] + " " +
+                    std::to_string(e.constraints[k]);
+      ho.restart_violations.push_back(broken);
+      if (!best || better(run->best_feasible, e, best->best_feasible, ho.evaluation)) {
+        ho.chosen = r;
+        ho.evaluation = e;
+        ho.peak_scale = scale;
+        best = std::move(run);
+      }
     }
+    if (hold) ho.peak_ratio = hold->peak_ratios(ho.evaluation);
     result.case_names.push_back(group.empty() ? "" : sp.cases[first].name);
-    result.designs.push_back(space.from_x(run.best_x.data()));
-    result.objectives.push_back(run.best_value);
-    result.evaluations.push_back(run.best_eval);
-    result.history.push_back(run.history);
-    result.interrupted = result.interrupted || run.stopped();
-    result.rollouts += ev.rollouts();
+    result.designs.push_back(space.from_x(best->best_x.data()));
+    result.objectives.push_back(best->best_value);
+    result.evaluations.push_back(best->best_eval);
+    result.training_peak_ratio.push_back(ev.peak_ratios(best->best_eval));
+    result.history.push_back(history);
+    if (hold) result.holdout.push_back(ho);
+    result.interrupted = result.interrupted || best->stopped();
+    result.rollouts += ev.rollouts() + (hold ? hold->rollouts() : 0);
   }
   result.evals = evals;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions& options,
+                                   std::vector<double> budgets, const ProgressFn& progress,
+                                   const std::atomic<bool>* stop) {
+  if (options.per_case)
+    throw ConfigError(problem.sim.source, "--front tunes one design for all cases; drop --per-case");
+  if (budgets.empty() || std::any_of(budgets.begin(), budgets.end(), [](double b) { return !(b > 0); }))
+    throw ConfigError(problem.sim.source, "--front: expected peak budgets > 0, e.g. 1.0,1.05,1.1");
+  std::sort(budgets.begin(), budgets.end());
+  budgets.erase(std::unique(budgets.begin(), budgets.end()), budgets.end());
+  const auto& con = problem.eval.constraints;
+  const double excess = con.peak_u_unseen > 0 ? con.peak_u_unseen - con.peak_u_relative : 0;
+  std::string local = options.stages.back();
+  for (const auto& s : options.stages)
+    if (is_local(s)) local = s;
+  std::vector<FrontPoint> front;
+  for (double b : budgets) {
+    if (stop != nullptr && stop->load()) break;
+    TuneProblem p = problem;
+    p.eval.constraints.peak_u_relative = b;
+    if (excess > 0) p.eval.constraints.peak_u_unseen = b + excess;
+    TuneOptions o = options;
+    if (!front.empty()) {
+      p.space.start = front.back().result.designs.front();
+      p.space.start_given = true;
+      o.stages = {local};
+      o.restarts = 1;
+    }
+    front.push_back({b, tune(p, o, progress, stop)});
+  }
+  return front;
 }
 
 }  // namespace sltune::tune

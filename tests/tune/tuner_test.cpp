@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
+
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -513,6 +515,108 @@ TEST(TuneOptions, NoStagesAreRejected) {
   TuneOptions o = Options();
   o.stages.clear();
   EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "optimizer"));
+}
+
+TEST(TuneOptions, RestartsNeedHeldOutPlants) {
+  TuneOptions o = Options();
+  o.restarts = 3;
+  ASSERT_TRUE(Tiny().eval.uncertainty.holdout.empty());
+  EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "uncertainty.holdout"));
+  o.restarts = 0;
+  EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "restarts"));
+}
+
+// Every back-end the README lists, on tests/data/known_optimum.yaml: the model is exact and
+// nothing disturbs or learns, so each coordinate's error obeys e'' + k2 e' + k1 e = 0 from
+// e(0) = r, with ISE r^2 (k1 + k2^2) / (2 k1 k2). Its minimum over k1_0 in [0.5, 4], k2_0 in
+// [0.5, 8] is at k1_0 = 4 (the bound), k2_0 = sqrt(4) = 2; the cost, ISE over the ISE of a robot
+// that never moves (r^2 T, T = 12 s), is then 8 / (2 * 4 * 2 * 12) = 1/24.
+struct KnownOptimumCase {
+  const char* stage;
+  int evals;
+  double tol;  ///< relative, on k1_0 and k2_0
+};
+
+class KnownOptimum : public testing::TestWithParam<KnownOptimumCase> {};
+
+TEST_P(KnownOptimum, TheBackEndFindsTheClosedFormOptimum) {
+  static const TuneProblem p =
+      sltune::io::load_tune_problem(sltune::test::source_path("tests/data/known_optimum.yaml"));
+  TuneOptions o = p.options;
+  o.stages = {GetParam().stage};
+  o.max_evals = GetParam().evals;
+  o.threads = 1;
+  const TuneResult r = sltune::tune::tune(p, o);
+  ASSERT_TRUE(r.feasible()) << r.brief();
+  const double tol = GetParam().tol;
+  EXPECT_NEAR(r.designs[0].k1_0, 4.0, 4.0 * tol) << r.brief();
+  EXPECT_NEAR(r.designs[0].k2_0, 2.0, 2.0 * tol) << r.brief();
+  // RK4 at 10 ms and the trapezoidal ISE are this close to the continuous-time closed form.
+  EXPECT_NEAR(r.objectives[0], 1.0 / 24, 1e-3 / 24 + (1.0 / 24) * tol * tol);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Tune, KnownOptimum,
+    testing::Values(KnownOptimumCase{"ceres", 50, 0.01}, KnownOptimumCase{"nlopt:LD_SLSQP", 100, 0.01},
+                    KnownOptimumCase{"nlopt:LD_MMA", 100, 0.01},
+                    KnownOptimumCase{"nlopt:LN_COBYLA", 300, 0.01},
+                    KnownOptimumCase{"nlopt:LN_BOBYQA", 300, 0.01},
+                    KnownOptimumCase{"nlopt:LN_SBPLX", 300, 0.01},
+                    KnownOptimumCase{"nlopt:GN_ISRES", 2000, 0.05},
+                    KnownOptimumCase{"nlopt:GN_CRS2_LM", 1000, 0.02},
+                    KnownOptimumCase{"nlopt:GN_DIRECT_L", 1000, 0.02}),
+    [](const testing::TestParamInfo<KnownOptimumCase>& info) {
+      std::string name = info.param.stage;
+      for (char& ch : name)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return name;
+    });
+
+// Restarts: each a seeded run of the pipeline from a seeded start near the problem's; the one
+// the held-out plants rate best is kept, and the held-out record says which and why.
+TEST(Tune, RestartsKeepTheRunThatDoesBestOnTheHeldOutPlants) {
+  TuneProblem p = Tiny();
+  p.eval.uncertainty.holdout = {{sltune::eval::Sampling::kUniform, 6, 9, true}};
+  TuneOptions o = Options(25);
+  o.restarts = 3;
+  const TuneResult r = sltune::tune::tune(p, o);
+  ASSERT_EQ(r.holdout.size(), 1u);
+  const auto& h = r.holdout[0];
+  ASSERT_GE(h.restart_objectives.size(), 3u);
+  ASSERT_EQ(h.restart_feasible.size(), h.restart_objectives.size());
+  // The kept run is a feasible one with the lowest held-out objective (if any is feasible).
+  bool any = false;
+  double best = INFINITY;
+  for (size_t k = 0; k < h.restart_objectives.size(); ++k)
+    if (h.restart_feasible[k]) any = true, best = std::min(best, h.restart_objectives[k]);
+  if (any) {
+    EXPECT_TRUE(h.restart_feasible[h.chosen]);
+    EXPECT_EQ(h.restart_objectives[h.chosen], best);
+  }
+  EXPECT_EQ(h.evaluation.objective, h.restart_objectives[h.chosen]);
+  // The runs differ: their starts are seeded apart.
+  EXPECT_NE(h.restart_objectives[0], h.restart_objectives[1]);
+  // Bitwise the same at another thread count.
+  o.threads = 1;
+  const TuneResult one = sltune::tune::tune(p, o);
+  for (int k = 0; k < Design::kSize; ++k) EXPECT_TRUE(SameBits(one.designs[0][k], r.designs[0][k]));
+}
+
+// The front: ascending budgets, the smaller neighbour's design as the next start, and a larger
+// budget never does worse on the training objective (it admits the smaller one's design).
+TEST(Tune, FrontRelaxesTheBudgetAndNeverDoesWorse) {
+  TuneProblem p = Tiny();
+  const auto front = sltune::tune::tune_front(p, Options(25), {1.2, 1.0, 1.1});
+  ASSERT_EQ(front.size(), 3u);
+  EXPECT_EQ(front[0].budget, 1.0);
+  EXPECT_EQ(front[1].budget, 1.1);
+  EXPECT_EQ(front[2].budget, 1.2);
+  for (size_t k = 1; k < front.size(); ++k) {
+    if (!front[k - 1].result.feasible()) continue;
+    EXPECT_TRUE(front[k].result.feasible());
+    EXPECT_LE(front[k].result.objectives[0], front[k - 1].result.objectives[0] * (1 + 1e-12));
+  }
+  EXPECT_THROW(sltune::tune::tune_front(p, Options(5), {}), sltune::ConfigError);
 }
 
 }  // namespace

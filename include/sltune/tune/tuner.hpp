@@ -18,7 +18,14 @@ namespace sltune::tune {
 inline constexpr double kFeasibilityTolerance = 1e-6;
 
 /// How to optimise. A run is a pipeline of stages ("nlopt:GN_ISRES", "nlopt:LN_COBYLA",
-/// "ceres"), each starting from the best point so far.
+/// "ceres"), each starting from the best point so far. With held-out plants
+/// (uncertainty.holdout) the pipeline runs `restarts` times with different seeds; then, with
+/// relative peak limits, while the best run's held-out peak ratio on some (case, mode,
+/// coordinate) exceeds the ratio allowed on unseen plants (constraints.peak_u_unseen, default
+/// the budget peak_u_relative), that
+/// coordinate's training limits are tightened by the excess and the pipeline runs again (at
+/// most kCalibrationRounds more times), so that the budget holds on plants the optimiser never
+/// saw. The run that does best on the held-out plants is kept.
 struct TuneOptions {
   std::vector<std::string> stages{"nlopt:LN_COBYLA"};
   int max_evals = 300;          ///< per stage (Ceres: iterations)
@@ -29,10 +36,14 @@ struct TuneOptions {
   std::uint64_t seed = 1;
   int threads = 0;              ///< rollouts in parallel; <= 0: OpenMP default
   bool per_case = false;        ///< one design per case instead of one for all
+  int restarts = 1;             ///< seeded runs of the whole pipeline (> 1 needs held-out plants)
 
-  /// What is wrong with option `field` ("stages", "max_evals", "multistart" or "time_limit")
+  /// What is wrong with option `field` ("stages", "max_evals", "multistart", "restarts" or
+  /// "time_limit")
   /// taken on its own, or "" when nothing is.
   std::string field_problem(const std::string& field) const;
+  /// Why `restarts` cannot be used with `spec` (no held-out plants to choose by), or "".
+  std::string restarts_problem(const eval::EvalSpec& spec) const;
   /// Throws ConfigError naming the field when an option is unusable with this problem.
   void validate(const DesignSpace& space, const eval::EvalSpec& spec,
                 const std::string& where = "options") const;
@@ -67,6 +78,24 @@ struct HistoryPoint {
   bool feasible = false;
 };
 
+inline constexpr int kCalibrationRounds = 3;
+/// A restart after the first starts up to this far from the start point in each searched
+/// coordinate (x space: log scale for positive parameters).
+inline constexpr double kRestartSpread = 0.5;
+
+/// What the held-out plants said about one design.
+struct Holdout {
+  std::vector<double> restart_objectives;  ///< held-out objective of each run's result
+  std::vector<bool> restart_feasible;      ///< ... and whether it met every constraint there
+  std::vector<std::string> restart_violations;  ///< ... the constraints it broke there, if any
+  int chosen = 0;                          ///< the run kept
+  int calibration_rounds = 0;              ///< runs with tightened peak limits
+  /// Per (case, mode, coordinate), case-major, at the final design: the factor the training
+  /// peak limits were multiplied by (1 = untouched), and the peak ratio on the held-out plants.
+  std::vector<double> peak_scale, peak_ratio;
+  eval::Evaluation evaluation;             ///< at the final design
+};
+
 struct TuneResult {
   std::vector<std::string> case_names;             ///< one per design when per_case
   std::vector<control::Design<double>> designs;    ///< one, or one per case
@@ -75,6 +104,10 @@ struct TuneResult {
   std::vector<std::string> stages;
   std::vector<std::vector<HistoryPoint>> history;  ///< per design
   std::vector<std::string> terminations;           ///< per stage and design
+  std::vector<Holdout> holdout;                    ///< per design, when there are held-out plants
+  /// Per design and (case, mode, coordinate), case-major: the training peak ratio (as
+  /// Evaluator::peak_ratios) at the final design.
+  std::vector<std::vector<double>> training_peak_ratio;
   int evals = 0;
   long rollouts = 0;  ///< every rollout run, values and gradients
   double seconds = 0;
@@ -109,5 +142,18 @@ using ProgressFn = std::function<void(const Progress&)>;
 /// Runs the optimisation. `stop` (e.g. set by SIGINT) ends it early with the best point so far.
 TuneResult tune(const TuneProblem& problem, const TuneOptions& options,
                 const ProgressFn& progress = {}, const std::atomic<bool>* stop = nullptr);
+
+/// The trade-off between tracking and actuator force: one tune per relative peak budget
+/// (constraints.peak_u_relative), in ascending order. The first runs the whole pipeline; each
+/// next starts from its smaller neighbour's design (which its larger budget admits) with the
+/// pipeline's last local stage. constraints.peak_u_unseen keeps its excess over the budget.
+/// One design for all cases (not per_case).
+struct FrontPoint {
+  double budget = 0;
+  TuneResult result;
+};
+std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions& options,
+                                   std::vector<double> budgets, const ProgressFn& progress = {},
+                                   const std::atomic<bool>* stop = nullptr);
 
 }  // namespace sltune::tune
