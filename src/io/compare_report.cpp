@@ -1,5 +1,6 @@
 #include "sltune/io/compare_report.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include "json_values.hpp"
@@ -44,14 +45,26 @@ ordered_json dominance_json(const eval::Comparison& c) {
   for (int a = 0; a < ref; ++a) {
     ordered_json rows = ordered_json::array();
     const auto verdict = eval::dominance(c, a, ref);
-    for (const auto& d : verdict)
+    auto ci = [](const eval::Interval& i) {
+      return ordered_json::array({json_number(i.lo), json_number(i.hi)});
+    };
+    for (const auto& d : verdict) {
+      ordered_json peak_ci = ordered_json::object();
+      for (size_t i = 0; i < c.coordinates.size(); ++i) peak_ci[c.coordinates[i]] = ci(d.peak_ci[i]);
       rows.push_back({{"case", c.cases[d.case_index]},
                       {"mode", c.modes[d.mode_index]},
                       {"diverged", d.diverged},
                       {"diverged_reference", d.diverged_reference},
                       {"ise_ratio", json_number(d.ise_ratio)},
+                      {"ise_ratio_ci95", ci(d.ise_ci)},
+                      {"worst_ise_ratio", json_number(d.worst_ratio)},
+                      {"worst_ise_ratio_ci95", ci(d.worst_ci)},
+                      {"rms_settled_ratio", json_number(d.rms_ratio)},
+                      {"rms_settled_ratio_ci95", ci(d.rms_ci)},
                       {"peak_abs_u_ratio", per_coordinate(c.coordinates, d.peak_ratio)},
+                      {"peak_abs_u_ratio_ci95", peak_ci},
                       {"dominates", d.dominates()}});
+    }
     dom.push_back({{"set", c.sets[a]},
                    {"reference", c.sets[ref]},
                    {"dominates_everywhere", eval::dominates_everywhere(verdict)},
@@ -99,23 +112,37 @@ ordered_json rows_json(const eval::Comparison& c) {
   return rows;
 }
 
+/// A ratio and, over more than one plant, its 95 % interval: "0.852 [0.843, 0.861]".
+std::string with_interval(double v, const eval::Interval& i, int common) {
+  std::string t = short_number(v, 3);
+  if (common > 1 && std::isfinite(i.lo))
+    t += " [" + short_number(i.lo, 3) + ", " + short_number(i.hi, 3) + "]";
+  return t;
+}
+
 void verdict_markdown(const eval::Comparison& c, const std::string& coords, std::ostream& s) {
   const int ref = static_cast<int>(c.sets.size()) - 1;
   for (int a = 0; a < ref; ++a) {
     const std::string& na = c.sets[a];
     const std::string& nb = c.sets[ref];
     s << "### " << na << " against " << nb << "\n\n| case, mode | diverged | mean ISE ratio | "
-      << "peak \\|u\\| ratio (" << coords << ") | " << na
-      << " dominates |\n|---|---|---|---|---|\n";
+      << "worst-plant ISE ratio | settled RMS ratio | peak \\|u\\| ratio (" << coords << ") | "
+      << na << " dominates |\n|---|---|---|---|---|---|---|\n";
     const auto verdict = eval::dominance(c, a, ref);
-    for (const auto& d : verdict)
+    for (const auto& d : verdict) {
+      const int common = c.common[d.case_index * c.modes.size() + d.mode_index];
       s << "| " << c.cases[d.case_index] << ", " << c.modes[d.mode_index] << " | " << d.diverged
-        << " / " << d.diverged_reference << " | " << short_number(d.ise_ratio, 4) << " | "
-        << numbers(d.peak_ratio, 4) << " | " << (d.dominates() ? "yes" : "no") << " |\n";
+        << " / " << d.diverged_reference << " | " << with_interval(d.ise_ratio, d.ise_ci, common)
+        << " | " << with_interval(d.worst_ratio, d.worst_ci, common) << " | "
+        << with_interval(d.rms_ratio, d.rms_ci, common) << " | " << numbers(d.peak_ratio, 4)
+        << " | " << (d.dominates() ? "yes" : "no") << " |\n";
+    }
     s << "\n"
       << na << (eval::dominates_everywhere(verdict) ? " dominates " : " does not dominate ") << nb
       << " in every case and mode (no divergence, lower mean ISE, no higher peak |u| on any "
-         "coordinate; ratios over the plants where every set converges).\n\n";
+         "coordinate). Ratios are " << na << " over " << nb << " on the plants where every set "
+         "converges, in brackets their 95 % interval (paired bootstrap over those plants, 2000 "
+         "resamples, seeded).\n\n";
   }
 }
 

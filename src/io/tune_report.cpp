@@ -1,5 +1,8 @@
 #include "sltune/io/tune_report.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "json_values.hpp"
@@ -11,6 +14,7 @@ namespace {
 
 using nlohmann::ordered_json;
 using D = control::Design<double>;
+using detail::json_number;
 
 std::string sampling_text(const std::vector<eval::SampleSetSpec>& sets) {
   constexpr const char* kMethods[] = {"sobol", "latin_hypercube", "uniform", "corners"};
@@ -41,6 +45,29 @@ ordered_json result_json(const tune::TuneResult& r, size_t i) {
   x["constraints"] = cons;
   x["training_diverged"] = e.diverged;
   x["case_mode_cost"] = e.case_mode_cost;
+  auto numbers = [](const std::vector<double>& v) {
+    ordered_json a = ordered_json::array();
+    for (double d : v) a.push_back(json_number(d));
+    return a;
+  };
+  x["training_peak_ratio"] = numbers(r.training_peak_ratio[i]);
+  if (i < r.holdout.size()) {
+    const tune::Holdout& h = r.holdout[i];
+    x["holdout"] = {{"restart_objectives", numbers(h.restart_objectives)},
+                    {"restart_feasible", h.restart_feasible},
+                    {"restart_violations", h.restart_violations},
+                    {"chosen_restart", h.chosen},
+                    {"calibration_rounds", h.calibration_rounds},
+                    {"peak_scale", numbers(h.peak_scale)},
+                    {"peak_ratio", numbers(h.peak_ratio)},
+                    {"objective", json_number(h.evaluation.objective)},
+                    {"case_mode_cost", numbers(h.evaluation.case_mode_cost)},
+                    {"feasible", h.evaluation.feasible(tune::kFeasibilityTolerance)}};
+    ordered_json hc = ordered_json::object();
+    for (size_t k = 0; k < h.evaluation.constraints.size(); ++k)
+      hc[h.evaluation.constraint_names[k]] = json_number(h.evaluation.constraints[k]);
+    x["holdout"]["constraints"] = hc;
+  }
   ordered_json hist = ordered_json::array();
   for (const auto& h : r.history[i])
     hist.push_back({{"eval", h.eval},
@@ -53,18 +80,100 @@ ordered_json result_json(const tune::TuneResult& r, size_t i) {
   return x;
 }
 
+/// The largest of the ratios of (case, mode) k over the coordinates (NaN when none is finite).
+double largest(const std::vector<double>& v, size_t k, size_t n) {
+  double m = std::numeric_limits<double>::quiet_NaN();
+  for (size_t i = 0; i < n && (k + 1) * n <= v.size(); ++i)
+    if (std::isfinite(v[k * n + i])) m = std::isnan(m) ? v[k * n + i] : std::max(m, v[k * n + i]);
+  return m;
+}
+
+ordered_json summary_json(const eval::VerdictSummary& s) {
+  return {{"ise_ratio_mean", json_number(s.ise_ratio_mean)},
+          {"ise_ratio_max", json_number(s.ise_ratio_max)},
+          {"worst_ise_ratio_max", json_number(s.worst_ratio_max)},
+          {"rms_settled_ratio_max", json_number(s.rms_ratio_max)},
+          {"peak_abs_u_ratio_max", json_number(s.peak_ratio_max)},
+          {"diverged", s.diverged}};
+}
+
+ordered_json verdict_json(const Verdict& v) {
+  ordered_json out;
+  out["adopt"] = v.adoption.adopt;
+  out["reasons"] = v.adoption.reasons;
+  ordered_json sets = ordered_json::array();
+  for (const auto& c : v.comparisons)
+    sets.push_back({{"plant_set", c.plant_set},
+                    {"plants", c.plants},
+                    {"summary", summary_json(eval::summarise(eval::dominance(c, 0, 1, 0)))}});
+  out["comparisons"] = sets;
+  return out;
+}
+
 }  // namespace
 
+Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& r, int threads) {
+  eval::LabelledGains tuned{"tuned", {}};
+  for (const auto& c : problem.sim.cases) {
+    const D* d = &r.designs.front();
+    for (size_t i = 0; i < r.designs.size(); ++i)
+      if (r.case_names[i] == c.name) d = &r.designs[i];
+    tuned.per_case.push_back(*d);
+  }
+  Verdict v;
+  v.comparisons = eval::compare_standard(problem.sim, problem.eval,
+                                         {tuned, eval::problem_gains(problem.sim)}, threads);
+  const auto& con = problem.eval.constraints;
+  v.adoption = eval::adoption(v.comparisons, 0, con.peak_u_relative,
+                              con.peak_u_unseen > 0 ? con.peak_u_unseen : con.peak_u_relative);
+  return v;
+}
+
+std::string verdict_line(const Verdict& v) {
+  std::ostringstream s;
+  s << (v.adoption.adopt ? "verdict: adopt" : "verdict: do not adopt as is") << " (against the "
+    << "problem's own gains";
+  for (const auto& c : v.comparisons) {
+    const auto sum = eval::summarise(eval::dominance(c, 0, 1, 0));
+    s << "; " << c.plant_set << ": mean ISE ratio <= " << detail::short_number(sum.ise_ratio_max, 3)
+      << ", worst plant <= " << detail::short_number(sum.worst_ratio_max, 3) << ", peak |u| <= "
+      << detail::short_number(sum.peak_ratio_max, 3) << "x, " << sum.diverged << " diverged";
+  }
+  s << ")";
+  return s.str();
+}
+
+std::string front_json(const tune::TuneProblem& problem, const std::vector<tune::FrontPoint>& front,
+                       const std::vector<Verdict>& verdicts) {
+  ordered_json j;
+  j["problem"] = problem.sim.name;
+  j["reference"] = {{"label", "problem gains"}, {"ise_ratio", 1.0}, {"peak_abs_u_ratio", 1.0}};
+  ordered_json points = ordered_json::array();
+  for (size_t k = 0; k < front.size(); ++k) {
+    ordered_json p;
+    p["budget"] = front[k].budget;
+    p["gains"] = detail::design_json(front[k].result.designs.front());
+    p["feasible"] = front[k].result.feasible();
+    p["evaluations"] = front[k].result.evals;
+    p["seconds"] = front[k].result.seconds;
+    p["verdict"] = verdict_json(verdicts[k]);
+    points.push_back(p);
+  }
+  j["front"] = points;
+  return j.dump(2) + "\n";
+}
+
 std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneOptions& o,
-                             const tune::TuneResult& r) {
+                             const tune::TuneResult& r, const Verdict& v) {
   ordered_json j;
   j["problem"] = problem.sim.name;
   j["description"] = problem.description;
   j["problem_file"] = problem.sim.source;
+  j["verdict"] = verdict_json(v);
   j["optimizer"] = {
       {"stages", o.stages},     {"max_evals", o.max_evals}, {"multistart", o.multistart},
       {"xtol_rel", o.xtol_rel}, {"ftol_rel", o.ftol_rel},   {"time_limit", o.time_limit},
-      {"seed", o.seed},         {"per_case", o.per_case}};
+      {"seed", o.seed},         {"per_case", o.per_case}, {"restarts", o.restarts}};
   const auto& u = problem.eval.uncertainty;
   j["training"] = sampling_text(u.training);
   j["validation"] = sampling_text(u.validation);
@@ -99,11 +208,61 @@ std::string condition21_slice_csv(const tune::Condition21Slice& slice) {
 }
 
 std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::TuneOptions& o,
-                                 const tune::TuneResult& r) {
+                                 const tune::TuneResult& r, const Verdict& v) {
   std::ostringstream s;
   const auto& u = problem.eval.uncertainty;
   s << "# Tuning report: " << problem.sim.name << "\n\n";
   if (!problem.description.empty()) s << problem.description << "\n\n";
+  s << "## Verdict: " << (v.adoption.adopt ? "adopt the tuned gains" : "do not adopt as is")
+    << "\n\n";
+  if (v.adoption.adopt)
+    s << "In every case and mode, on the validation plants and on the true plant, the tuned gains "
+         "never diverge, track with a lower mean ISE than the problem's own gains, no worse on "
+         "the worst plant, and keep peak |u| within the budget.\n\n";
+  else
+    for (const auto& why : v.adoption.reasons) s << "- " << why << "\n";
+  if (!v.adoption.adopt) s << "\n";
+  const bool one = r.designs.size() == 1;
+  const size_t n = problem.sim.coordinates().size();
+  for (const auto& c : v.comparisons) {
+    const bool set = c.plants > 1;
+    s << "### " << c.plant_set << " (" << c.plants << (set ? " plants" : " plant") << ")\n\n"
+      << "| case, mode | diverged (tuned / own) | mean ISE ratio | worst-plant ISE ratio | "
+         "settled RMS ratio | peak \\|u\\| ratio |"
+      << (set && one ? " training peak ratio | held-out peak ratio |" : "") << "\n|---|---|---|---|---|---|"
+      << (set && one ? "---|---|" : "") << "\n";
+    const auto d = eval::dominance(c, 0, 1);
+    for (size_t k = 0; k < d.size(); ++k) {
+      double peak = std::numeric_limits<double>::quiet_NaN();
+      for (double p : d[k].peak_ratio)
+        if (std::isfinite(p)) peak = std::isnan(peak) ? p : std::max(peak, p);
+      const int common = c.common[k];
+      auto with_ci = [&](double x, const eval::Interval& ci) {
+        std::string t = detail::short_number(x, 3);
+        if (common > 1 && std::isfinite(ci.lo))
+          t += " [" + detail::short_number(ci.lo, 3) + ", " + detail::short_number(ci.hi, 3) + "]";
+        return t;
+      };
+      s << "| " << c.cases[d[k].case_index] << ", " << c.modes[d[k].mode_index] << " | "
+        << d[k].diverged << " / " << d[k].diverged_reference << " | " << with_ci(d[k].ise_ratio, d[k].ise_ci)
+        << " | " << with_ci(d[k].worst_ratio, d[k].worst_ci) << " | " << with_ci(d[k].rms_ratio, d[k].rms_ci)
+        << " | " << detail::short_number(peak, 4) << " |";
+      if (set && one)
+        s << " " << detail::short_number(largest(r.training_peak_ratio[0], k, n), 4) << " | "
+          << (r.holdout.empty() ? "–" : detail::short_number(largest(r.holdout[0].peak_ratio, k, n), 4))
+          << " |";
+      s << "\n";
+    }
+    s << "\n";
+  }
+  s << "Ratios are the tuned gains' over the problem's own, on the plants where both converge; "
+       "in brackets 95 % intervals (paired bootstrap over the plants). Peak ratios are the "
+       "largest over the coordinates of the largest peak |u| over the plants. Budget: "
+    << detail::short_number(problem.eval.constraints.peak_u_relative, 3) << " (training and true "
+       "plant), allowed on unseen plants: "
+    << detail::short_number(problem.eval.constraints.peak_u_unseen > 0 ? problem.eval.constraints.peak_u_unseen
+                                                                       : problem.eval.constraints.peak_u_relative, 3)
+    << ".\n\n";
   s << "- problem file: `" << problem.sim.source << "`\n";
   s << "- optimiser: " << detail::join(o.stages, " -> ") << ", " << o.max_evals
     << " evaluations per stage, seed " << o.seed

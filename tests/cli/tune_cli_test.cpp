@@ -1,9 +1,15 @@
 // End-to-end tests of `sltune tune` and `sltune compare` on a small problem: exit codes, the
 // files written (ROS 2 gain file, JSON and Markdown reports), how they fit together with
 // `simulate` and `check`, and byte-identical output for the same seed.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -217,6 +223,45 @@ TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {
   const std::string ga = ReadFile(a / "gains.yaml"), gb = ReadFile(b / "gains.yaml");
   ASSERT_FALSE(ga.empty());
   EXPECT_EQ(ga, gb);
+}
+
+}  // namespace
+}  // namespace sltune::test
+
+namespace sltune::test {
+namespace {
+
+// Ctrl-C in the middle of a long tune: the run stops, writes complete files (the best design
+// so far, the report marked interrupted) and exits 130.
+TEST(TuneCliSignal, CtrlCWritesCompleteFilesAndExits130) {
+  const fs::path dir = fs::temp_directory_path() / ("sltune_sigint_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ASSERT_EQ(::chdir(SLTUNE_SOURCE_DIR), 0);
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, STDOUT_FILENO);
+    ::dup2(devnull, STDERR_FILENO);
+    ::execl(SLTUNE_CLI, SLTUNE_CLI, "tune", "problems/ppr_robust.yaml", "--out", dir.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Well into the first run of the pipeline, long before its end.
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const auto report = nlohmann::json::parse(ReadFile(dir / "report.json"));
+  EXPECT_TRUE(report.at("interrupted").get<bool>());
+  const sim::Problem p = io::load_problem(source_path("problems/ppr_robust.yaml"));
+  const io::GainSet g = io::load_gains((dir / "gains.yaml").string(), p);
+  ASSERT_TRUE(g.all.has_value());
+  EXPECT_GT(control::condition21_margin(*g.all, g.all->k1_0, g.all->k2_0), 0);
+  EXPECT_NE(ReadFile(dir / "report.md").find("Tuning report"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace

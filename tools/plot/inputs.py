@@ -227,12 +227,13 @@ def diverged_text(case):
 class Inputs:
     """What DIR holds: simulation sets, the tune report and its slice, the comparisons."""
 
-    def __init__(self, root, sim_sets, report, slice_path, comparisons):
+    def __init__(self, root, sim_sets, report, slice_path, comparisons, front=None):
         self.root = root
         self.sim_sets = sim_sets
         self.report = report          # report.json as a dict, or None
         self.slice_path = slice_path  # condition21_slice.csv, or None
         self.comparisons = comparisons  # compare.json's plant sets (a list, maybe empty)
+        self.front = front            # front.json as a dict (tune --front), or None
 
     @classmethod
     def load(cls, root, log):
@@ -244,12 +245,19 @@ class Inputs:
             comparisons = [comparisons]
         comparisons = [c for c in comparisons if isinstance(c, dict)] \
             if isinstance(comparisons, list) else []
+        front = None
+        for where in (root, tune_dir, os.path.join(root, "front")):
+            f = log.load_json(os.path.join(where, "front.json"))
+            if isinstance(f, dict) and isinstance(f.get("front"), list):
+                front = f
+                break
         return cls(root, find_sim_sets(root, log, PALETTE),
                    report if isinstance(report, dict) else None,
-                   slice_path if os.path.isfile(slice_path) else None, comparisons)
+                   slice_path if os.path.isfile(slice_path) else None, comparisons, front)
 
     def empty(self):
-        return not (self.sim_sets or self.report or self.slice_path or self.comparisons)
+        return not (self.sim_sets or self.report or self.slice_path or self.comparisons
+                    or self.front)
 
     def paper_set(self):
         """The simulation folder labelled 'paper' (the problem's own gains), or None."""

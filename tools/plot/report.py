@@ -264,6 +264,14 @@ def compare_overview(cmp):
     return [h(3, "Overview: " + title_of(cmp)), table(header, rows)]
 
 
+def with_ci(d, key):
+    """A ratio with its 95 % interval from compare.json ('key' and 'key_ci95')."""
+    v, ci = fmt(num(d.get(key)), 3), d.get(key + "_ci95")
+    if isinstance(ci, list) and len(ci) == 2 and ci[0] is not None and ci[0] != ci[1]:
+        v += " [%s, %s]" % (fmt(num(ci[0]), 3), fmt(num(ci[1]), 3))
+    return v
+
+
 def compare_verdicts(cmp):
     """Every set against the reference (compare.json's dominance)."""
     coords = cmp.get("coordinates", [])
@@ -272,11 +280,13 @@ def compare_verdicts(cmp):
         a, ref = v.get("set"), v.get("reference")
         rows = [["%s, %s" % (d.get("case"), d.get("mode")),
                  "%s / %s" % (d.get("diverged"), d.get("diverged_reference")),
-                 fmt(num(d.get("ise_ratio"))), numbers(d.get("peak_abs_u_ratio"), coords, 4),
+                 with_ci(d, "ise_ratio"), with_ci(d, "worst_ise_ratio"),
+                 with_ci(d, "rms_settled_ratio"), numbers(d.get("peak_abs_u_ratio"), coords, 4),
                  fmt(bool(d.get("dominates")))] for d in v.get("per_case_mode", [])]
         blocks += [h(5, "%s against %s" % (a, ref)),
-                   table(["case, mode", "diverged", "mean ISE ratio",
-                          "peak |u| ratio (%s)" % "/".join(coords), "%s dominates" % a], rows),
+                   table(["case, mode", "diverged", "mean ISE ratio", "worst-plant ISE ratio",
+                          "settled RMS ratio", "peak |u| ratio (%s)" % "/".join(coords),
+                          "%s dominates" % a], rows),
                    para("%s %s %s in every case and mode (no divergence, lower mean ISE, no higher "
                         "peak |u| on any coordinate; ratios over the plants where every set "
                         "converges)." % (a, "dominates" if v.get("dominates_everywhere")
@@ -323,6 +333,50 @@ def comparison_section(comparisons, records, root):
     return blocks
 
 
+def verdict_section(report):
+    """The tune report's verdict (report.json): adopt or not, why, and the summaries."""
+    v = (report or {}).get("verdict")
+    if not isinstance(v, dict):
+        return []
+    blocks = [h(2, "Verdict: " + ("adopt the tuned gains" if v.get("adopt")
+                                  else "do not adopt the tuned gains as they are"))]
+    if v.get("reasons"):
+        blocks.append(items(v["reasons"]))
+    rows = []
+    for c in v.get("comparisons", []):
+        s = c.get("summary") or {}
+        rows.append([c.get("plant_set"), fmt(num(s.get("ise_ratio_mean")), 3),
+                     fmt(num(s.get("ise_ratio_max")), 3), fmt(num(s.get("worst_ise_ratio_max")), 3),
+                     fmt(num(s.get("rms_settled_ratio_max")), 3),
+                     fmt(num(s.get("peak_abs_u_ratio_max")), 4), fmt(s.get("diverged"))])
+    blocks += [table(["tuned against the problem's own gains on", "mean ISE ratio (mean)",
+                      "mean ISE ratio (largest)", "worst-plant ISE ratio (largest)",
+                      "settled RMS ratio (largest)", "peak |u| ratio (largest)", "diverged"], rows),
+               para("Largest and mean over case and mode; per case and mode in the tuning "
+                    "report (`tune/report.md`) and the comparison below.")]
+    return blocks
+
+
+def front_section(front):
+    """front.json as a table: per budget the verdict summaries."""
+    if not front:
+        return []
+    rows = []
+    for p in sorted(front.get("front", []), key=lambda p: num(p.get("budget"))):
+        cells = [fmt(num(p.get("budget")), 3)]
+        for plant_set in ("validation", "the problem's true plant"):
+            s = next((c.get("summary") or {} for c in (p.get("verdict") or {}).get("comparisons", [])
+                      if str(c.get("plant_set", "")).startswith(plant_set)), {})
+            cells += [fmt(num(s.get("ise_ratio_max")), 3), fmt(num(s.get("peak_abs_u_ratio_max")), 4),
+                      fmt(s.get("diverged"))]
+        cells.append(fmt(bool((p.get("verdict") or {}).get("adopt"))))
+        rows.append(cells)
+    return [h(2, "Trade-off front (front.json)"),
+            table(["peak budget", "validation: mean ISE ratio (largest)", "validation: peak ratio",
+                   "validation: diverged", "true plant: mean ISE ratio (largest)",
+                   "true plant: peak ratio", "true plant: diverged", "adopt"], rows)]
+
+
 def figure_blocks(records, root):
     return [image(os.path.relpath(r["path"], root).replace(os.sep, "/"), r["caption"])
             for r in records if os.path.isfile(r["path"])]
@@ -336,9 +390,11 @@ def build(data, figs):
     if names:
         title += ": " + ", ".join(names)
     blocks = [h(1, title), para("Written by `tools/plot` from `%s`." % os.path.abspath(root))]
+    blocks += verdict_section(data.report)
     blocks += problem_section(data)
     blocks += optimiser_section(data.report)
     blocks += gains_section(data)
+    blocks += front_section(data.front)
     if figs["tune"]:
         blocks += [h(2, "Tuning figures")] + figure_blocks(figs["tune"], root)
     blocks += comparison_section(data.comparisons, figs["compare"], root)

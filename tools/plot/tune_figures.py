@@ -153,9 +153,57 @@ def plot_condition21(slice_path, report, own, path):
     return save(fig, path)
 
 
+def front_summary(point, plant_set):
+    """The verdict summary of a front point on the comparison whose plant set starts with
+    `plant_set` ('validation', 'the problem's true plant')."""
+    for c in (point.get("verdict") or {}).get("comparisons", []):
+        if str(c.get("plant_set", "")).startswith(plant_set):
+            return c.get("summary") or {}
+    return {}
+
+
+def plot_front(front, path):
+    """The ISE-peak trade-off: per budget the validation peak ratio against the mean-ISE ratio
+    (worst and mean over case and mode), the true plant's too, and the problem's own gains at
+    (1, 1)."""
+    pts = sorted(front.get("front", []), key=lambda p: num(p.get("budget")))
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    series = [("validation", "validation: worst (case, mode)", "ise_ratio_max", "o", 0),
+              ("validation", "validation: mean over (case, mode)", "ise_ratio_mean", "s", 1),
+              ("the problem's true plant", "true plant: worst (case, mode)", "ise_ratio_max", "^", 2)]
+    for plant_set, label, key, marker, ci in series:
+        xs = [num(front_summary(p, plant_set).get("peak_abs_u_ratio_max")) for p in pts]
+        ys = [num(front_summary(p, plant_set).get(key)) for p in pts]
+        ax.plot(xs, ys, marker=marker, ms=11, lw=2.2, color=colour(ci), label=label)
+        if ci == 0:
+            for p, x, y in zip(pts, xs, ys):
+                if math.isfinite(x) and math.isfinite(y):
+                    ax.annotate("budget %s" % fmt(num(p.get("budget")), 3), (x, y),
+                                textcoords="offset points", xytext=(10, 8), fontsize=13)
+    ax.plot([1.0], [1.0], marker="*", ms=22, color="black", ls="none",
+            label="problem's own gains (the paper's)")
+    ax.axhline(1.0, color="0.6", lw=1, ls=":")
+    ax.axvline(1.0, color="0.6", lw=1, ls=":")
+    ax.set_xlabel("peak |u| ratio to the problem's own gains (largest over case, mode, coordinate)")
+    ax.set_ylabel("mean ISE ratio to the problem's own gains")
+    ax.legend(loc="best")
+    fig.suptitle("Tracking against actuator force: one tuned design per peak budget — %s"
+                 % front.get("problem", "?"))
+    return save(fig, path)
+
+
 def draw(data, fig_dir, log):
-    """convergence.png (with a history in report.json), condition21.png (with the slice)."""
+    """convergence.png (with a history in report.json), condition21.png (with the slice),
+    front.png (with front.json)."""
     records = []
+    if data.front:
+        path = os.path.join(fig_dir, "front.png")
+        if log.guarded(path, plot_front, data.front, path):
+            records.append({"path": path, "group": "tune", "caption":
+                            "The ISE-peak trade-off front (front.json): per peak budget the "
+                            "tuned design's largest peak |u| ratio on the validation plants "
+                            "against its mean-ISE ratio (worst and mean over case and mode), "
+                            "and on the true plant; the star is the problem's own gains."})
     report = data.report
     if report and any(r.get("history") for r in report.get("results", [])):
         path = os.path.join(fig_dir, "convergence.png")

@@ -81,11 +81,33 @@ void on_sigint(int) { g_stop = true; }
 
 struct TuneArgs {
   std::vector<std::string> optimizers;
-  int threads = -1, max_evals = -1, multistart = -1;
+  int threads = -1, max_evals = -1, multistart = -1, restarts = -1;
   long long seed = -1;
   bool per_case = false;
   std::string out;
+  std::vector<double> front;
 };
+
+/// gains.yaml, report.json, report.md and condition21_slice.csv of `r` in `dir`, and the verdict
+/// and the tuned gains on stdout.
+io::Verdict write_tune_outputs(const std::string& dir, const tune::TuneProblem& tp,
+                               const tune::TuneOptions& o, const tune::TuneResult& r) {
+  const io::Verdict v = io::verdict(tp, r, o.threads);
+  io::write_gains(dir + "/gains.yaml", io::gains_from_result(tp, o, r));
+  io::write_file_atomic(dir + "/report.json", io::tune_report_json(tp, o, r, v));
+  io::write_file_atomic(dir + "/report.md", io::tune_report_markdown(tp, o, r, v));
+  io::write_file_atomic(dir + "/condition21_slice.csv",
+                        io::condition21_slice_csv(tune::condition21_slice(tp.space, r.designs.front())));
+  std::printf("%s\n%s\n", io::verdict_line(v).c_str(), r.brief().c_str());
+  for (size_t i = 0; i < r.designs.size(); ++i) {
+    std::printf("%s", r.case_names[i].empty() ? "tuned:" : (r.case_names[i] + ":").c_str());
+    for (int k = 0; k < control::Design<double>::kSize; ++k)
+      std::printf(" %s=%.6g", std::string(control::Design<double>::kNames[k]).c_str(), r.designs[i][k]);
+    std::printf("\n");
+  }
+  std::printf("wrote %s/gains.yaml, report.json, report.md, condition21_slice.csv\n", dir.c_str());
+  return v;
+}
 
 int run_tune(const Common& c, const TuneArgs& a) {
   tune::TuneProblem tp = io::load_tune_problem(c.problem);
@@ -94,6 +116,7 @@ int run_tune(const Common& c, const TuneArgs& a) {
   if (a.threads >= 0) o.threads = a.threads;
   if (a.max_evals > 0) o.max_evals = a.max_evals;
   if (a.multistart > 0) o.multistart = a.multistart;
+  if (a.restarts > 0) o.restarts = a.restarts;
   if (a.seed >= 0) o.seed = static_cast<std::uint64_t>(a.seed);
   o.per_case = o.per_case || a.per_case;
   o.validate(tp.space, tp.eval, c.problem);
@@ -110,26 +133,31 @@ int run_tune(const Common& c, const TuneArgs& a) {
     std::fprintf(stderr, "\r%-16s eval %5d/%-5d best %-11.5g %-22s %6.1f s  ETA <= %5.0f s ",
                  p.stage.c_str(), p.evals, p.max_evals, p.best, state, p.elapsed, eta);
   };
+  make_dir(a.out);
   std::signal(SIGINT, on_sigint);
+  if (!a.front.empty()) {
+    const auto front = tune::tune_front(tp, o, a.front, progress, &g_stop);
+    std::signal(SIGINT, SIG_DFL);
+    if (tty) std::fprintf(stderr, "\n");
+    std::vector<io::Verdict> verdicts;
+    bool interrupted = false;
+    for (const auto& p : front) {
+      tune::TuneProblem at = tp;
+      at.eval.constraints.peak_u_relative = p.budget;
+      const std::string dir = a.out + "/front/" + io::format_number(p.budget);
+      make_dir(dir);
+      std::printf("budget %s: ", io::format_number(p.budget).c_str());
+      verdicts.push_back(write_tune_outputs(dir, at, o, p.result));
+      interrupted = interrupted || p.result.interrupted;
+    }
+    io::write_file_atomic(a.out + "/front.json", io::front_json(tp, front, verdicts));
+    std::printf("wrote %s/front.json and front/<budget>/\n", a.out.c_str());
+    return interrupted ? 130 : 0;
+  }
   const tune::TuneResult r = tune::tune(tp, o, progress, &g_stop);
   std::signal(SIGINT, SIG_DFL);
   if (tty) std::fprintf(stderr, "\n");
-
-  make_dir(a.out);
-  io::write_gains(a.out + "/gains.yaml", io::gains_from_result(tp, o, r));
-  io::write_file_atomic(a.out + "/report.json", io::tune_report_json(tp, o, r));
-  io::write_file_atomic(a.out + "/report.md", io::tune_report_markdown(tp, o, r));
-  io::write_file_atomic(a.out + "/condition21_slice.csv",
-                        io::condition21_slice_csv(tune::condition21_slice(tp.space, r.designs.front())));
-  std::printf("%s\n", r.brief().c_str());
-  for (size_t i = 0; i < r.designs.size(); ++i) {
-    std::printf("%s", r.case_names[i].empty() ? "tuned:" : (r.case_names[i] + ":").c_str());
-    for (int k = 0; k < control::Design<double>::kSize; ++k)
-      std::printf(" %s=%.6g", std::string(control::Design<double>::kNames[k]).c_str(), r.designs[i][k]);
-    std::printf("\n");
-  }
-  std::printf("wrote %s/gains.yaml, report.json, report.md, condition21_slice.csv\n",
-              a.out.c_str());
+  write_tune_outputs(a.out, tp, o, r);
   return r.interrupted ? 130 : 0;
 }
 
@@ -144,23 +172,13 @@ int run_compare(const Common& c, const std::vector<std::string>& gain_files, boo
     for (const auto& cs : tp.sim.cases) l.per_case.push_back(*g.for_case(cs.name));
     sets.push_back(l);
   }
-  if (paper) {
-    eval::LabelledGains l{"problem gains", {}};
-    for (const auto& cs : tp.sim.cases) l.per_case.push_back(cs.design);
-    sets.push_back(l);
-  }
+  if (paper) sets.push_back(eval::problem_gains(tp.sim));
   for (size_t i = 0; i < sets.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
   if (sets.size() < 2)
     throw ConfigError(c.problem, "compare needs two gain sets: --gains A --gains B, or --gains A --paper");
-  const auto& u = tp.eval.uncertainty;
-  std::vector<eval::Comparison> cmps;
-  const auto validation = eval::validation_plants(tp.sim, u);
-  if (!validation.empty())
-    cmps.push_back(eval::compare(tp.sim, tp.eval, sets, validation, "validation set", threads));
-  cmps.push_back(eval::compare(tp.sim, tp.eval, sets, {{tp.sim.truth, 1.0, "true"}},
-                               "the problem's true plant", threads));
+  const std::vector<eval::Comparison> cmps = eval::compare_standard(tp.sim, tp.eval, sets, threads);
   const std::string md = io::comparison_markdown(cmps);
   if (!out.empty()) {
     make_dir(out);
@@ -244,7 +262,13 @@ int main(int argc, char** argv) {
   tune_cmd->add_option("--seed", targs.seed, "seed of the optimiser")->check(CLI::NonNegativeNumber);
   tune_cmd->add_option("--max-evals", targs.max_evals, "evaluations per stage")->check(CLI::PositiveNumber);
   tune_cmd->add_option("--multistart", targs.multistart, "starts of local stages")->check(CLI::PositiveNumber);
+  tune_cmd->add_option("--restarts", targs.restarts,
+                       "seeded runs of the pipeline, the best on the held-out plants kept")
+      ->check(CLI::PositiveNumber);
   tune_cmd->add_flag("--per-case", targs.per_case, "one gain set per case");
+  tune_cmd->add_option("--front", targs.front,
+                       "peak budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
+      ->delimiter(',');
 
   auto* cmp_cmd = app.add_subcommand("compare", "Compare gain sets on the validation set and the true plant");
   std::vector<std::string> cmp_gains;

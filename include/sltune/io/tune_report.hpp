@@ -4,18 +4,38 @@
 
 #include <string>
 
+#include "sltune/eval/compare.hpp"
 #include "sltune/tune/design_space.hpp"
 #include "sltune/tune/tuner.hpp"
 
 namespace sltune::io {
 
-/// report.json: the problem, the options, per design its gains, objective, constraints and the
-/// optimiser's history.
+/// The verdict of a tuning run: the tuned gains (set 0) against the problem's own (the last
+/// set) on the validation plants and the true plant (eval::compare_standard), and whether to
+/// adopt them (peaks judged against the budget on the true plant, the allowance for unseen
+/// plants on the validation set).
+struct Verdict {
+  std::vector<eval::Comparison> comparisons;
+  eval::Adoption adoption;
+};
+Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& result, int threads = 0);
+/// The verdict in one line: adopt or not, the ranges of the ratios, divergences.
+std::string verdict_line(const Verdict& v);
+
+/// report.json: the problem, the options, the verdict, per design its gains, objective,
+/// constraints, training and held-out peak ratios and the optimiser's history.
 std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneOptions& options,
-                             const tune::TuneResult& result);
-/// report.md: the same for people, with the tuned gains beside the problem's own.
+                             const tune::TuneResult& result, const Verdict& verdict);
+/// report.md: the same for people: the verdict first (per case and mode the ratios against the
+/// problem's own gains on validation and the true plant, the peak ratio on training, held-out
+/// and validation plants side by side), then the tuned gains beside the problem's own.
 std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::TuneOptions& options,
-                                 const tune::TuneResult& result);
+                                 const tune::TuneResult& result, const Verdict& verdict);
+/// front.json: per budget its gains and the verdict summaries (eval::summarise) on validation
+/// and the true plant, and the problem's own gains as the point they are measured against.
+std::string front_json(const tune::TuneProblem& problem,
+                       const std::vector<tune::FrontPoint>& front,
+                       const std::vector<Verdict>& verdicts);
 
 /// condition21_slice.csv: one row alpha_d,k1d,margin per grid point, alpha_d-major.
 std::string condition21_slice_csv(const tune::Condition21Slice& slice);
