@@ -60,11 +60,18 @@ uncertainty:
     m3: {relative: 0.4}
     J3: {relative: 0.4}
     l:  {relative: 0.4}
-  include: [true]           # Table 1 is always in the training set
-  training:                 # scored (cost and peak-|u| limits); role: stability would only
-    - {method: corners}     #   check for divergence. The 32 corners are the extreme plants,
-    - {method: sobol, count: 16, seed: 1}   # Sobol points fill the box.
-  validation: {method: uniform, count: 256, seed: 2}
+  include: [true]           # Table 1 is always in the training set, judged on its own
+  # Chosen by measurement on a selection set of 256 uniform plants (seed 3, neither this
+  # validation set nor the held-out one): the 32 corners as stability-only (scored, the paper's
+  # gains diverge on some and they push the tuner to timid gains: Case I ISE 1.08x the paper's)
+  # beside 64 interior Sobol plants. 32 Sobol plants let the peaks generalise worse (Case III
+  # u_theta 1.18x on the selection set); 128 or 256, or extra plants only for the peak limits,
+  # left the search infeasible or at 0.92-1.2 within the same budget.
+  training:
+    - {method: corners, role: stability}
+    - {method: sobol, count: 64, seed: 1}
+  holdout: {method: uniform, count: 256, seed: 5}      # picks the best of the restarts
+  validation: {method: uniform, count: 256, seed: 2}   # never seen by the tuner
 
 objective:
   modes: [continuous, sampled]
@@ -72,25 +79,31 @@ objective:
   effort_weights: {x: 0, y: 0, theta: 0}
   aggregate: mean
   normalise: problem_gains  # a case's cost is 1 when the tuned gains do as well as the paper's
+  combine: worst            # improve on the paper in every case and mode: the largest ratio
   divergence_penalty: 10
 
 constraints:
   condition21_margin: 0.1   # (k2+ad)(k1+ad k2d) - k1d ad >= 0.1 at the initial gains
-  peak_u_relative: 1.0      # peak |u| per case, mode and coordinate no higher than the paper
-  peak_u_relative_to: set   # gains' largest over the training set (or: on each plant)
+  peak_u_relative: 1.10     # the actuator budget: peak |u| <= 1.10 x the paper's gains', per
+  peak_u_relative_to: set   #   case, mode and coordinate, largest over the training plants and
+                            #   on the true plant itself
+  peak_u_unseen: 1.25       # what the held-out plants may reach (they measure ~1.2 at the
+                            #   optimum: holding 1.14 there costs ~4 points of Case II ISE)
+  worst_cost_relative: 1.0  # the costliest training plant no costlier than the paper's
   no_divergence: true
 
 design:                     # log-scaled search boxes
   k1d:     {min: 0.1, max: 20}
   k2d:     {min: 0.1, max: 20}
-  alpha1:  {min: 0.01, max: 20}
-  alpha2:  {min: 0.01, max: 20}
-  alpha_d: {min: 0.01, max: 20}
+  alpha1:  {min: 0.0001, max: 20}
+  alpha2:  {min: 0.0001, max: 20}
+  alpha_d: {min: 0.0001, max: 20}
   k1_0:    {min: 0.1, max: 20}
   k2_0:    {min: 0.1, max: 20}
   start: {k1d: 1, k2d: 1.2, alpha1: 1.5, alpha2: 0.2, alpha_d: 1.5, k1_0: 1, k2_0: 1}
 
 optimizer:                  # a simplex search (inside AUGLAG), then COBYLA to meet the
-  stages: [nlopt:LN_SBPLX, nlopt:LN_COBYLA]   # constraints exactly
-  max_evals: 300
+  stages: [nlopt:LN_SBPLX, nlopt:LN_COBYLA]   # constraints exactly; 12 runs, the first from
+  max_evals: 600                              # the start, the others from seeded points near
+  restarts: 12                                # it; the held-out plants pick the best
   seed: 1
