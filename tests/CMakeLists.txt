@@ -22,10 +22,14 @@ add_executable(sltune_tests
 )
 target_link_libraries(sltune_tests PRIVATE sltune GTest::gtest_main)
 target_compile_options(sltune_tests PRIVATE ${SLTUNE_WARNINGS})
+# Preloaded by the CLI tests to fail writes as a full disk would.
+add_library(sltune_fail_write MODULE fault/fail_write.cpp)
+target_link_libraries(sltune_fail_write PRIVATE ${CMAKE_DL_LIBS})
 target_compile_definitions(sltune_tests PRIVATE
   SLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SLTUNE_CLI="$<TARGET_FILE:sltune_cli>")
-add_dependencies(sltune_tests sltune_cli)
+  SLTUNE_CLI="$<TARGET_FILE:sltune_cli>"
+  SLTUNE_FAIL_WRITE_LIB="$<TARGET_FILE:sltune_fail_write>")
+add_dependencies(sltune_tests sltune_cli sltune_fail_write)
 gtest_discover_tests(sltune_tests DISCOVERY_TIMEOUT 60)
 
 # A tiny project that uses the installed package (cmake --install + find_package(sltune)).

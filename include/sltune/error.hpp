@@ -1,9 +1,11 @@
-// Two error tiers: SLTUNE_DEMAND for internal invariants (a bug: abort with file:line) and
-// ConfigError for bad user input, thrown only at the boundary (io, options) with file:line:col.
+// Three error tiers: SLTUNE_DEMAND for internal invariants (a bug: abort with file:line),
+// ConfigError for bad user input, thrown only at the boundary (io, options) with file:line:col,
+// and IoError for a file the program could not write (full disk, read-only folder).
 #pragma once
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +20,13 @@ class ConfigError : public std::runtime_error {
                            message) {}
   ConfigError(const std::string& file, const std::string& message)
       : std::runtime_error(file + ": " + message) {}
+};
+
+/// A write that failed: `what()` is `PATH: what failed: strerror(errno)`. The CLI exits 3.
+class IoError : public std::runtime_error {
+ public:
+  IoError(const std::string& path, const std::string& message, int errnum)
+      : std::runtime_error(path + ": " + message + ": " + std::strerror(errnum)) {}
 };
 
 }  // namespace sltune

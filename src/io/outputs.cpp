@@ -1,12 +1,14 @@
 #include "sltune/io/outputs.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "json_values.hpp"
@@ -15,23 +17,67 @@
 
 namespace sltune::io {
 
+namespace {
+
+/// Writes all of `data` to `fd`, retrying short writes and EINTR; false with errno set on failure.
+bool write_all(int fd, const char* data, size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = EIO;
+      return false;
+    }
+    data += n;
+    size -= static_cast<size_t>(n);
+  }
+  return true;
+}
+
+void sync_folder(const std::string& path) {
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;  // a folder that cannot be opened for reading cannot be synced either
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
 void write_file_atomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw ConfigError(path, "cannot write file");
-    }
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw IoError(path, "cannot create file", errno);
+  const char* failed = nullptr;
+  int err = 0;
+  const auto fail = [&](const char* what) {
+    if (failed == nullptr) failed = what, err = errno;
+  };
+  if (!write_all(fd, content.data(), content.size()))
+    fail("cannot write file");
+  else if (::fsync(fd) != 0)
+    fail("cannot sync file");
+  if (::close(fd) != 0) fail("cannot close file");
+  if (failed == nullptr && ::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename file into place");
+  if (failed != nullptr) {
+    ::unlink(tmp.c_str());
+    throw IoError(path, failed, err);
   }
+  sync_folder(path);
+}
+
+void make_output_dir(const std::string& dir) {
   std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw ConfigError(path, "cannot write file: " + ec.message());
-  }
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw IoError(dir, "cannot create output folder", ec.value());
+  const std::string probe = dir + "/.sltune-probe." + std::to_string(::getpid());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw IoError(dir, "output folder is not writable", errno);
+  const bool ok = write_all(fd, "\n", 1);
+  const int err = errno;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  if (!ok) throw IoError(dir, "output folder is not writable", err);
 }
 
 std::string format_number(double x) {

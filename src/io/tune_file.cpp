@@ -294,6 +294,7 @@ tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
       require(s, tune::stage_problem(o.stages.back(), spec));
     }
     require(*st, o.field_problem("stages"));
+    require(*st, tune::pipeline_problem(o.stages, spec));
   }
   auto count = [&](const char* key, int& out) {  // the lower bounds are the options' rules
     if (auto v = on.find(key)) {

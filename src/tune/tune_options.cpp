@@ -29,6 +29,25 @@ std::string stage_problem(const std::string& stage, const eval::EvalSpec& spec) 
   return stage == "ceres" ? ceres_problem(spec) : "";
 }
 
+std::string pipeline_problem(const std::vector<std::string>& stages, const eval::EvalSpec& spec) {
+  const auto& c = spec.constraints;
+  const bool peaks = c.peak_u_relative > 0 ||
+                     std::any_of(c.peak_u.begin(), c.peak_u.end(), [](double l) { return l > 0; });
+  if (!peaks || stages.empty()) return "";
+  for (const auto& s : stages)
+    if (s == "nlopt:LD_MMA" || s == "nlopt:LD_CCSAQ")
+      return s + " builds smooth conservative models of every constraint, and a peak |u| (a " +
+             "maximum over the run) is not smooth: on problems/ppr_robust.yaml it ends " +
+             "infeasible even after a simplex search; use nlopt:LD_SLSQP as the gradient stage";
+  const std::string& last = stages.back();
+  if (last.rfind("nlopt:G", 0) == 0)
+    return last + " is a global search: it ends where its budget runs out, near the peak " +
+           "limits but not on them (on problems/ppr_robust.yaml GN_DIRECT_L ends infeasible, " +
+           "GN_ISRES above the problem's own gains); end the pipeline with a local stage, e.g. " +
+           "stages: [" + last + ", nlopt:LN_COBYLA]";
+  return "";
+}
+
 std::string ceres_problem(const eval::EvalSpec& spec) {
   const eval::Objective& o = spec.objective;
   const std::string squares = "Ceres minimises sums of squares and supports only ";
@@ -86,6 +105,7 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
     check(std::string("optimizer.") + field, field_problem(field));
   check("optimizer.restarts", restarts_problem(spec));
   for (const auto& s : stages) check("optimizer", stage_problem(s, spec));
+  check("optimizer.stages", pipeline_problem(stages, spec));
   check("objective.combine", combine_problem(spec.objective));
   if (std::all_of(space.p.begin(), space.p.end(),
                   [](const ParamSpace& p) { return !p.fixed && p.lo == 0 && p.hi == 0; }))

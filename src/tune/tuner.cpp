@@ -112,9 +112,21 @@ std::vector<std::string> run_stages(detail::Run& run, const TuneOptions& options
     const int per_start = std::max(1, options.max_evals / n_starts);
     std::string term;
     for (const auto& x0 : starts(run.space, run.best_x, n_starts, run.seed + s)) {
-      if (run.stopped()) break;
-      term = stage == "ceres" ? detail::run_ceres(run, x0, per_start)
-                              : detail::run_nlopt(run, stage.substr(6), x0, per_start);
+      // A local search that stops short of its budget with the best point still infeasible
+      // (COBYLA's trust region, SLSQP's line search shrunk to nothing at the kink of a peak
+      // constraint) goes on from that point with fresh steps while each go reduces the violation.
+      std::vector<double> from = x0;
+      for (int left = per_start; !run.stopped();) {
+        const size_t before = run.history.size();
+        const double violation = run.has_best ? run.best_violation : HUGE_VAL;
+        term = stage == "ceres" ? detail::run_ceres(run, from, left)
+                                : detail::run_nlopt(run, stage.substr(6), from, left);
+        left -= static_cast<int>(run.history.size() - before);
+        if (!is_local(stage) || run.best_feasible || left < 10 ||
+            !(run.best_violation < 0.999 * violation))
+          break;
+        from = run.best_x;
+      }
     }
     ends.push_back(prefix + stage + ": " + term);
   }
@@ -229,6 +241,16 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
       const std::uint64_t seed = r == 0 ? options.seed : eval::stream_seed(options.seed, r);
       auto run = new_run(seed, r == 0 ? space.to_x(space.start) : restart_start(space, space.start, seed),
                          prefix + "start");
+      const std::string& first_stage = options.stages.front();
+      if (r == 0 && con.no_divergence && run->best_eval.diverged > 0 &&
+          (first_stage == "ceres" || first_stage.rfind("nlopt:LD_", 0) == 0))
+        throw ConfigError(sp.source,
+                          "optimizer: " + first_stage + " follows the gradient, and a diverging " +
+                              "rollout has none: the start diverges on " +
+                              std::to_string(run->best_eval.diverged) +
+                              " training rollout(s), so no_divergence cannot be met from there; " +
+                              "run it after a derivative-free stage, e.g. stages: [nlopt:LN_SBPLX, " +
+                              first_stage + "]");
       for (auto& t : run_stages(*run, options, all_stages, prefix)) result.terminations.push_back(t);
       history.insert(history.end(), run->history.begin(), run->history.end());
       if (!hold) {

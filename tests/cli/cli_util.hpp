@@ -22,12 +22,13 @@ struct RunResult {
 // `s` in single quotes, for the shell.
 inline std::string Quote(const std::string& s) { return "'" + s + "'"; }
 
-// Runs `sltune ARGS` in the source folder; stdout and stderr go to files in `dir`, which are
-// read back and removed.
-inline RunResult RunCli(const std::filesystem::path& dir, const std::string& args) {
+// Runs `sltune ARGS` in the source folder (with the environment assignments `env`, e.g.
+// "A=1 B=2"); stdout and stderr go to files in `dir`, which are read back and removed.
+inline RunResult RunCli(const std::filesystem::path& dir, const std::string& args,
+                        const std::string& env = "") {
   const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = "cd " + Quote(SLTUNE_SOURCE_DIR) + " && " + Quote(SLTUNE_CLI) + " " +
-                          args + " >" + Quote(out.string()) + " 2>" + Quote(err.string());
+  const std::string cmd = "cd " + Quote(SLTUNE_SOURCE_DIR) + " && " + env + " " + Quote(SLTUNE_CLI) +
+                          " " + args + " >" + Quote(out.string()) + " 2>" + Quote(err.string());
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -54,7 +55,9 @@ class CliTest : public TempDirTest {
   explicit CliTest(std::string prefix) : TempDirTest(std::move(prefix)) {}
 
   // Runs `sltune ARGS` in the source folder; stdout and stderr go to files in dir_.
-  RunResult Run(const std::string& args) const { return RunCli(dir_, args); }
+  RunResult Run(const std::string& args, const std::string& env = "") const {
+    return RunCli(dir_, args, env);
+  }
 };
 
 }  // namespace sltune::test

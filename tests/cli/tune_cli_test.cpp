@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
+#include <ostream>
 #include <cmath>
 #include <thread>
 #include <filesystem>
@@ -45,9 +47,16 @@ class TuneCli : public CliTest {
  protected:
   TuneCli() : CliTest("sltune_tune_cli_test_") {}
 
-  RunResult Tune(const fs::path& out, const std::string& extra = "") const {
+  RunResult Tune(const fs::path& out, const std::string& extra = "", const std::string& env = "") const {
     return Run(std::string("tune ") + kTiny + " --out " + Quote(out.string()) +
-               " --max-evals 20 --threads 2" + extra);
+                   " --max-evals 20 --threads 2" + extra,
+               env);
+  }
+
+  // The environment that makes every write to a file whose path contains `match` fail with
+  // ENOSPC (tests/fault/fail_write.cpp).
+  static std::string FullDiskFor(const std::string& match) {
+    return "LD_PRELOAD=" + Quote(SLTUNE_FAIL_WRITE_LIB) + " SLTUNE_FAIL_WRITE=" + Quote(match);
   }
 
   static sltune::tune::TuneProblem Tiny() {
@@ -216,6 +225,28 @@ TEST_F(TuneCli, CompareTunedWithProblemGains) {
   }
 }
 
+// An output folder that cannot be written fails before the first rollout, with its own exit
+// code (3, not "bad input"), the path and the system's reason, and leaves nothing behind.
+TEST_F(TuneCli, UnwritableOutputFailsBeforeTuningWithExitCode3) {
+  const fs::path out = dir_ / "full";
+  const RunResult r = Tune(out, "", FullDiskFor(".sltune-probe"));
+  EXPECT_EQ(r.code, 3) << r.out << r.err;
+  EXPECT_TRUE(OneErrorLine(r.err, out.string() + ": output folder is not writable: No space left on device"));
+  EXPECT_EQ(r.out.find("objective"), std::string::npos) << r.out;  // nothing was tuned
+  EXPECT_TRUE(FilesIn(out).empty());
+}
+
+// The disk fills up while the results are written: exit 3 naming the file, no half-written
+// gain file and no temporary file left behind.
+TEST_F(TuneCli, FullDiskWhileWritingResultsExitsWith3AndLeavesNoHalfFile) {
+  const fs::path out = dir_ / "full";
+  const RunResult r = Tune(out, "", FullDiskFor("gains.yaml"));
+  EXPECT_EQ(r.code, 3) << r.out << r.err;
+  EXPECT_TRUE(OneErrorLine(r.err, (out / "gains.yaml").string() + ": cannot write file: No space left on device"));
+  EXPECT_FALSE(fs::exists(out / "gains.yaml"));
+  EXPECT_TRUE(TemporaryFiles(dir_).empty());
+}
+
 TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {
   const fs::path a = dir_ / "a", b = dir_ / "b";
   ASSERT_EQ(Tune(a, " --seed 3").code, 0);
@@ -231,15 +262,11 @@ TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {
 namespace sltune::test {
 namespace {
 
-// Ctrl-C in the middle of a long tune: the run stops, writes complete files (the best design
-// so far, the report marked interrupted) and exits 130.
-TEST(TuneCliSignal, CtrlCWritesCompleteFilesAndExits130) {
-  const fs::path dir = fs::temp_directory_path() / ("sltune_sigint_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+// Starts `sltune tune problems/ppr_robust.yaml --out DIR` (output discarded); returns its pid.
+pid_t StartLongTune(const fs::path& dir) {
   const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
   if (pid == 0) {
-    ASSERT_EQ(::chdir(SLTUNE_SOURCE_DIR), 0);
+    if (::chdir(SLTUNE_SOURCE_DIR) != 0) ::_exit(127);
     const int devnull = ::open("/dev/null", O_WRONLY);
     ::dup2(devnull, STDOUT_FILENO);
     ::dup2(devnull, STDERR_FILENO);
@@ -247,13 +274,35 @@ TEST(TuneCliSignal, CtrlCWritesCompleteFilesAndExits130) {
             static_cast<char*>(nullptr));
     ::_exit(127);
   }
+  return pid;
+}
+
+// The exit status of `pid` once it ends (-1 if it did not exit normally).
+int ExitCode(pid_t pid) {
+  int status = 0;
+  if (::waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
+struct StopSignal {
+  int sig, code;
+};
+void PrintTo(const StopSignal& s, std::ostream* os) { *os << strsignal(s.sig); }
+
+class TuneCliSignal : public testing::TestWithParam<StopSignal> {};
+
+// Ctrl-C (SIGINT) or a batch scheduler's SIGTERM in the middle of a long tune: the run stops,
+// writes complete files (the best design so far, the report marked interrupted) and exits
+// 128 + the signal.
+TEST_P(TuneCliSignal, WritesCompleteFilesAndExits128PlusTheSignal) {
+  const fs::path dir = fs::temp_directory_path() / ("sltune_signal_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const pid_t pid = StartLongTune(dir);
+  ASSERT_GE(pid, 0);
   // Well into the first run of the pipeline, long before its end.
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  ASSERT_EQ(::kill(pid, GetParam().sig), 0);
+  EXPECT_EQ(ExitCode(pid), GetParam().code);
   const auto report = nlohmann::json::parse(ReadFile(dir / "report.json"));
   EXPECT_TRUE(report.at("interrupted").get<bool>());
   const sim::Problem p = io::load_problem(source_path("problems/ppr_robust.yaml"));
@@ -261,6 +310,30 @@ TEST(TuneCliSignal, CtrlCWritesCompleteFilesAndExits130) {
   ASSERT_TRUE(g.all.has_value());
   EXPECT_GT(control::condition21_margin(*g.all, g.all->k1_0, g.all->k2_0), 0);
   EXPECT_NE(ReadFile(dir / "report.md").find("Tuning report"), std::string::npos);
+  EXPECT_TRUE(TemporaryFiles(dir).empty());
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Tune, TuneCliSignal,
+                         testing::Values(StopSignal{SIGINT, 130}, StopSignal{SIGTERM, 143}),
+                         [](const testing::TestParamInfo<StopSignal>& info) {
+                           return std::string(info.param.sig == SIGINT ? "SIGINT" : "SIGTERM");
+                         });
+
+// A second signal ends the program at once, without waiting for the current evaluation or
+// writing the results. (Two different signals: a second SIGTERM sent while the first is still
+// pending would merge with it.) It exits 128 + whichever signal was handled second.
+TEST(TuneCliSecondSignal, EndsTheProgramAtOnce) {
+  const fs::path dir = fs::temp_directory_path() / ("sltune_signal2_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const pid_t pid = StartLongTune(dir);
+  ASSERT_GE(pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  const int code = ExitCode(pid);
+  EXPECT_TRUE(code == 130 || code == 143) << code;
+  EXPECT_FALSE(fs::exists(dir / "report.json"));
   fs::remove_all(dir);
 }
 

@@ -243,15 +243,15 @@ TEST_F(GainsFile, TextFromTheProblemComesOutAsValidYaml) {
   EXPECT_EQ(metadata_lines, static_cast<int>(back.metadata.size()));
 }
 
-TEST_F(GainsFile, WriteIntoMissingFolderIsAConfigError) {
+TEST_F(GainsFile, WriteIntoMissingFolderIsAnIoErrorNamingThePathAndTheCause) {
   sltune::io::GainSet g;
   g.all = MakeDesign({1.0, 2.0, 0.5, 0.25, 1.0, 1.0, 1.5});
   const std::string path = (dir_ / "no_such_folder" / "gains.yaml").string();
   try {
     sltune::io::write_gains(path, g);
     ADD_FAILURE() << "wrote into a missing folder";
-  } catch (const sltune::ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(path + ": ", 0), 0u) << e.what();
+  } catch (const sltune::IoError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": cannot create file: No such file or directory");
   }
   EXPECT_FALSE(std::filesystem::exists(dir_ / "no_such_folder"));
 }

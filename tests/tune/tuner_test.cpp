@@ -321,7 +321,7 @@ TEST(Tune, SameSeedGivesTheSameBits) {
 
 TEST(Tune, OneAndTwoThreadsGiveTheSameBits) {
   for (const auto& stages : {std::vector<std::string>{"nlopt:LN_COBYLA"},
-                             std::vector<std::string>{"nlopt:GN_ISRES"},
+                             std::vector<std::string>{"nlopt:GN_ISRES", "nlopt:LN_COBYLA"},
                              std::vector<std::string>{"nlopt:LD_SLSQP"}}) {
     SCOPED_TRACE(stages[0]);
     TuneOptions one = Options(25, 1), two = Options(25, 2);
@@ -342,10 +342,17 @@ TEST(Tune, OneAndTwoThreadsGiveTheSameBits) {
 class EveryNlopt : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryNlopt, RunsAndIsNoWorseThanTheStart) {
-  const TuneProblem& p = Tiny();
-  const Start start = StartOf(p);
+  TuneProblem p = Tiny();
   TuneOptions o = Options(20);
   o.stages = {"nlopt:" + GetParam()};
+  // MMA, CCSAQ and a global stage alone are refused with peak limits: run them without.
+  const bool refused = GetParam() == "LD_MMA" || GetParam() == "LD_CCSAQ" || GetParam()[0] == 'G';
+  EXPECT_EQ(sltune::tune::pipeline_problem(o.stages, p.eval).empty(), !refused);
+  if (refused) {
+    EXPECT_THROW(o.validate(p.space, p.eval), sltune::ConfigError);
+    p.eval.constraints.peak_u_relative = 0;
+  }
+  const Start start = StartOf(p);
   ASSERT_NO_THROW(o.validate(p.space, p.eval));
   const TuneResult r = sltune::tune::tune(p, o);
   ExpectSane(p, r, start, GetParam().rfind("LD_", 0) != 0);
@@ -536,6 +543,7 @@ struct KnownOptimumCase {
   int evals;
   double tol;  ///< relative, on k1_0 and k2_0
 };
+void PrintTo(const KnownOptimumCase& c, std::ostream* os) { *os << c.stage; }
 
 class KnownOptimum : public testing::TestWithParam<KnownOptimumCase> {};
 

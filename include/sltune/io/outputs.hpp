@@ -9,8 +9,14 @@
 
 namespace sltune::io {
 
-/// Writes `content` to `path` through a temporary file in the same folder and a rename.
+/// Writes `content` to `path` through a temporary file in the same folder, fsync and a rename,
+/// then syncs the folder: a reader sees the old file or the new one, never half of one, and so
+/// does whoever reads it after a power cut. Throws IoError (nothing left behind) if any step fails.
 void write_file_atomic(const std::string& path, const std::string& content);
+
+/// Creates `dir` (and its parents) and proves it writable by writing and removing a probe file,
+/// so a run fails before its first rollout, not after hours of work. Throws IoError.
+void make_output_dir(const std::string& dir);
 
 /// Shortest text that reads back to exactly `x` ("null" for a non-finite value).
 std::string format_number(double x);

@@ -128,6 +128,9 @@ const std::vector<std::string>& nlopt_supported();
 std::string stage_problem(const std::string& stage);
 /// Why `stage` cannot optimise `spec`, or "": stage_problem, and for Ceres ceres_problem.
 std::string stage_problem(const std::string& stage, const eval::EvalSpec& spec);
+/// Why the pipeline `stages` cannot keep the peak limits of `spec`, or "": MMA and CCSAQ stall on
+/// a peak |u| (not smooth), and a global stage must not be the last (it ends off the limits).
+std::string pipeline_problem(const std::vector<std::string>& stages, const eval::EvalSpec& spec);
 /// Why Ceres cannot minimise `spec`, or "": it minimises sums of squares (aggregate and combine
 /// `mean`) and keeps no constraint along the run.
 std::string ceres_problem(const eval::EvalSpec& spec);
