@@ -8,6 +8,7 @@ import json
 import os
 import re
 
+from .style import write_atomic
 from .inputs import DESIGN_KEYS, diverged_text, fmt, num, plural, result_name, unique
 
 
@@ -412,7 +413,7 @@ def build(data, figs):
 def write(root, data, figs):
     """Writes DIR/report.md and DIR/report.html."""
     title, blocks = build(data, figs)
-    with open(os.path.join(root, "report.md"), "w", encoding="utf-8") as f:
-        f.write(render_markdown(blocks))
-    with open(os.path.join(root, "report.html"), "w", encoding="utf-8") as f:
-        f.write(render_html(blocks, root, title))
+    markdown = render_markdown(blocks).encode("utf-8")
+    page = render_html(blocks, root, title).encode("utf-8")
+    write_atomic(os.path.join(root, "report.md"), lambda f: f.write(markdown))
+    write_atomic(os.path.join(root, "report.html"), lambda f: f.write(page))

@@ -1,6 +1,7 @@
 """The look of every figure: size, fonts, palette, saving, and plain tick labels on log axes."""
 
 import math
+import os
 
 import matplotlib
 
@@ -33,9 +34,30 @@ def colour(i):
     return PALETTE[i % len(PALETTE)]
 
 
+def write_atomic(path, write):
+    """Calls write(f) on a temporary file beside `path`, fsyncs it and renames it into place (then
+    syncs the folder): a reader sees the old file or the new one, never half of one."""
+    tmp = "%s.tmp.%d" % (path, os.getpid())
+    try:
+        with open(tmp, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    fd = os.open(os.path.dirname(path) or ".", os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
 def save(fig, path):
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    write_atomic(path, lambda f: fig.savefig(f, dpi=DPI, format="png"))
     plt.close(fig)
     return path
 

@@ -1,5 +1,7 @@
 // The sltune command line: parse arguments, call the library, map errors to exit codes
-// (0 success, 1 a check failed, 2 bad input, 130 a tune stopped by Ctrl-C).
+// (0 success, 1 a check failed, 2 bad input, 3 an output could not be written, 130/143 a tune
+// stopped by SIGINT/SIGTERM).
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,16 +20,11 @@ namespace {
 using namespace sltune;
 
 constexpr int kBadInput = 2;
+constexpr int kWriteFailed = 3;
 
 struct Common {
   std::string problem, gains;
 };
-
-void make_dir(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw ConfigError(dir, "cannot create output folder: " + ec.message());
-}
 
 sim::Problem load_with_gains(const Common& c) {
   sim::Problem p = io::load_problem(c.problem);
@@ -52,7 +49,7 @@ int run_simulate(const Common& c, const std::vector<std::string>& case_names,
     csvs.push_back(io::trace_csv(columns, trace));
   }
 
-  make_dir(out_dir);
+  io::make_output_dir(out_dir);
   for (size_t i = 0; i < runs.size(); ++i)
     io::write_file_atomic(out_dir + "/" + runs[i].scenario->name + ".csv", csvs[i]);
   io::write_file_atomic(out_dir + "/summary.json", io::summary_json(p, runs));
@@ -75,9 +72,25 @@ int run_simulate(const Common& c, const std::vector<std::string>& case_names,
   return 0;
 }
 
+// SIGINT and SIGTERM ask a tune to stop (it writes the best gains so far and exits 128 + the
+// signal: 130, 143); a second signal ends the program at once.
 std::atomic<bool> g_stop{false};
+volatile std::sig_atomic_t g_signal = 0;
 
-void on_sigint(int) { g_stop = true; }
+extern "C" void on_stop_signal(int sig) {
+  if (g_signal != 0) ::_exit(128 + sig);
+  g_signal = sig;
+  g_stop = true;
+}
+
+void set_stop_handlers(bool on) {
+  struct sigaction sa {};
+  sa.sa_handler = on ? on_stop_signal : SIG_DFL;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGINT, SIGTERM}) ::sigaction(sig, &sa, nullptr);
+}
+
+int stopped_exit_code() { return 128 + (g_signal != 0 ? g_signal : SIGINT); }
 
 struct TuneArgs {
   std::vector<std::string> optimizers;
@@ -133,11 +146,11 @@ int run_tune(const Common& c, const TuneArgs& a) {
     std::fprintf(stderr, "\r%-16s eval %5d/%-5d best %-11.5g %-22s %6.1f s  ETA <= %5.0f s ",
                  p.stage.c_str(), p.evals, p.max_evals, p.best, state, p.elapsed, eta);
   };
-  make_dir(a.out);
-  std::signal(SIGINT, on_sigint);
+  io::make_output_dir(a.out);
+  set_stop_handlers(true);
   if (!a.front.empty()) {
     const auto front = tune::tune_front(tp, o, a.front, progress, &g_stop);
-    std::signal(SIGINT, SIG_DFL);
+    set_stop_handlers(false);
     if (tty) std::fprintf(stderr, "\n");
     std::vector<io::Verdict> verdicts;
     bool interrupted = false;
@@ -145,20 +158,20 @@ int run_tune(const Common& c, const TuneArgs& a) {
       tune::TuneProblem at = tp;
       at.eval.constraints.peak_u_relative = p.budget;
       const std::string dir = a.out + "/front/" + io::format_number(p.budget);
-      make_dir(dir);
+      io::make_output_dir(dir);
       std::printf("budget %s: ", io::format_number(p.budget).c_str());
       verdicts.push_back(write_tune_outputs(dir, at, o, p.result));
       interrupted = interrupted || p.result.interrupted;
     }
     io::write_file_atomic(a.out + "/front.json", io::front_json(tp, front, verdicts));
     std::printf("wrote %s/front.json and front/<budget>/\n", a.out.c_str());
-    return interrupted ? 130 : 0;
+    return interrupted ? stopped_exit_code() : 0;
   }
   const tune::TuneResult r = tune::tune(tp, o, progress, &g_stop);
-  std::signal(SIGINT, SIG_DFL);
+  set_stop_handlers(false);
   if (tty) std::fprintf(stderr, "\n");
   write_tune_outputs(a.out, tp, o, r);
-  return r.interrupted ? 130 : 0;
+  return r.interrupted ? stopped_exit_code() : 0;
 }
 
 int run_compare(const Common& c, const std::vector<std::string>& gain_files, bool paper,
@@ -181,7 +194,7 @@ int run_compare(const Common& c, const std::vector<std::string>& gain_files, boo
   const std::vector<eval::Comparison> cmps = eval::compare_standard(tp.sim, tp.eval, sets, threads);
   const std::string md = io::comparison_markdown(cmps);
   if (!out.empty()) {
-    make_dir(out);
+    io::make_output_dir(out);
     io::write_file_atomic(out + "/compare.md", md);
     io::write_file_atomic(out + "/compare.json", io::comparison_json(cmps));
   }
@@ -315,6 +328,9 @@ int main(int argc, char** argv) {
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kBadInput;
+  } catch (const IoError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kWriteFailed;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sltune: error: %s\n", e.what());
     return kBadInput;
