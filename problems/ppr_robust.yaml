@@ -103,7 +103,8 @@ design:                     # log-scaled search boxes
   start: {k1d: 1, k2d: 1.2, alpha1: 1.5, alpha2: 0.2, alpha_d: 1.5, k1_0: 1, k2_0: 1}
 
 optimizer:                  # a simplex search (inside AUGLAG), then COBYLA to meet the
-  stages: [nlopt:LN_SBPLX, nlopt:LN_COBYLA]   # constraints exactly; 12 runs, the first from
-  max_evals: 600                              # the start, the others from seeded points near
-  restarts: 12                                # it; the held-out plants pick the best
-  seed: 1
+  stages: [nlopt:LN_SBPLX, nlopt:LN_COBYLA]   # constraints exactly; 3 runs, the first from
+  max_evals: 4000                             # the start, the others from seeded points near
+  restarts: 3                                 # it; the held-out plants pick the best
+  seed: 1                   # On the selection set, 3 runs of 4000 evaluations beat 12 of 600
+                            # (Case II ISE 0.841/0.845 against 0.845/0.849, same peaks) in 115 s.
