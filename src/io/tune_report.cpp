@@ -184,6 +184,7 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
   j["modes"] = modes;
   j["evaluations"] = r.evals;
   j["seconds"] = r.seconds;
+  j["rollouts"] = r.rollouts;
   j["interrupted"] = r.interrupted;
   j["feasible"] = r.feasible();
   j["constraint_tolerance"] = tune::kFeasibilityTolerance;
