@@ -300,9 +300,10 @@ std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions
   budgets.erase(std::unique(budgets.begin(), budgets.end()), budgets.end());
   const auto& con = problem.eval.constraints;
   const double excess = con.peak_u_unseen > 0 ? con.peak_u_unseen - con.peak_u_relative : 0;
-  std::string local = options.stages.back();
+  std::vector<std::string> local;  // the pipeline's local stages (its last stage if none is)
   for (const auto& s : options.stages)
-    if (is_local(s)) local = s;
+    if (is_local(s)) local.push_back(s);
+  if (local.empty()) local.push_back(options.stages.back());
   std::vector<FrontPoint> front;
   for (double b : budgets) {
     if (stop != nullptr && stop->load()) break;
@@ -313,7 +314,7 @@ std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions
     if (!front.empty()) {
       p.space.start = front.back().result.designs.front();
       p.space.start_given = true;
-      o.stages = {local};
+      o.stages = local;
       o.restarts = 1;
     }
     front.push_back({b, tune(p, o, progress, stop)});

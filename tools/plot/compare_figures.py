@@ -7,7 +7,7 @@ import os
 import numpy as np
 
 from .inputs import fmt, num, plural, safe_name, unique
-from .style import FIGSIZE, colour, plain_log_ticks, plt, save
+from .style import FIGSIZE, colour, plain_log_ticks, plt, save, suptitle
 
 
 def split_comparisons(comparisons):
@@ -69,7 +69,7 @@ def plot_validation_cost(comparisons, case, colours, path):
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=12, ncol=1)
     axes[0].set_ylabel("fraction of the %d plants with ISE ≤ x\n(diverged plants never count)"
                        % val.get("plants", 0))
-    fig.suptitle("%s: per-plant tracking cost on the %s — gain sets %s"
+    suptitle(fig, "%s: per-plant tracking cost on the %s — gain sets %s"
                  % (case, val.get("plant_set", "validation set"), ", ".join(val.get("sets", []))))
     return save(fig, path)
 
@@ -118,7 +118,7 @@ def plot_compare_summary(comparisons, colours, path):
         ax.set_ylabel("mean ISE\n(common plants)")
         ax.set_title("%s (%s)" % (cmp.get("plant_set"), plural(cmp.get("plants"), "plant")))
         ax.legend(loc="upper left", ncol=max(1, len(sets)))
-    fig.suptitle("Mean ISE per case and mode over the plants where every set converges — gain sets "
+    suptitle(fig, "Mean ISE per case and mode over the plants where every set converges — gain sets "
                  + ", ".join(colours))
     return save(fig, path)
 

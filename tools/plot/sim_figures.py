@@ -8,7 +8,7 @@ import re
 import numpy as np
 
 from .inputs import case_title, diverged_text, fmt, num, safe_name
-from .style import FIGSIZE, plt, save
+from .style import FIGSIZE, plt, save, suptitle
 
 KINDS = ("q", "gains", "dhat", "u")
 KIND_WHAT = {
@@ -89,7 +89,7 @@ def plot_timeseries(kind, runs, coords, title, path, log):
     if t_end > 0:
         axes[-1].set_xlim(0, t_end)
     axes[-1].set_xlabel("time $t$ [s]")
-    fig.suptitle(title)
+    suptitle(fig, title)
     return save(fig, path)
 
 

@@ -2,6 +2,7 @@
 
 import math
 import os
+import textwrap
 
 import matplotlib
 
@@ -53,6 +54,11 @@ def write_atomic(path, write):
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+def suptitle(fig, text, width=125):
+    """The figure's title, each line wrapped to `width` characters so it fits the figure."""
+    fig.suptitle("\n".join(textwrap.fill(line, width) for line in text.split("\n")))
 
 
 def save(fig, path):

@@ -11,7 +11,7 @@ from matplotlib import ticker
 from matplotlib.lines import Line2D
 
 from .inputs import fmt, num, read_csv, result_name
-from .style import FIGSIZE, PALETTE, colour, plain_log_ticks, plt, save
+from .style import FIGSIZE, PALETTE, colour, plain_log_ticks, plt, save, suptitle
 
 
 def plot_convergence(report, path):
@@ -62,7 +62,7 @@ def plot_convergence(report, path):
                   if report.get("normalise") == "problem_gains" else "objective")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=12)
     opt = report.get("optimizer", {})
-    fig.suptitle("Tuning convergence: %s — %s, %s evaluations in %s s (feasible: %s)"
+    suptitle(fig, "Tuning convergence: %s — %s, %s evaluations in %s s (feasible: %s)"
                  % (report.get("problem", "?"), " → ".join(opt.get("stages", [])),
                     report.get("evaluations", "?"), fmt(num(report.get("seconds")), 3),
                     fmt(report.get("feasible"))))
@@ -148,7 +148,7 @@ def plot_condition21(slice_path, report, own, path):
         ax.legend(handles=handles, loc="lower left", fontsize=12, framealpha=0.92)
     at = slice_at_text(report)
     name = report.get("problem", "?") if report else "?"
-    fig.suptitle("Stability condition (21) on the ($\\alpha_d$, $k_{1d}$) slice — %s%s"
+    suptitle(fig, "Stability condition (21) on the ($\\alpha_d$, $k_{1d}$) slice — %s%s"
                  % (name, (",\n" + at) if at else ""))
     return save(fig, path)
 
@@ -175,19 +175,25 @@ def plot_front(front, path):
         xs = [num(front_summary(p, plant_set).get("peak_abs_u_ratio_max")) for p in pts]
         ys = [num(front_summary(p, plant_set).get(key)) for p in pts]
         ax.plot(xs, ys, marker=marker, ms=11, lw=2.2, color=colour(ci), label=label)
+        # A budget the tuner could not keep on the training plants: hollow, and said so.
+        bad = [(x, y) for p, x, y in zip(pts, xs, ys) if p.get("feasible") is False]
+        if bad:
+            ax.plot(*zip(*bad), marker=marker, ms=11, ls="none", color=colour(ci), mfc="white",
+                    mew=2.2)
         if ci == 0:
             for p, x, y in zip(pts, xs, ys):
                 if math.isfinite(x) and math.isfinite(y):
-                    ax.annotate("budget %s" % fmt(num(p.get("budget")), 3), (x, y),
+                    infeasible = " (not met on training)" if p.get("feasible") is False else ""
+                    ax.annotate("budget %s%s" % (fmt(num(p.get("budget")), 3), infeasible), (x, y),
                                 textcoords="offset points", xytext=(10, 8), fontsize=13)
     ax.plot([1.0], [1.0], marker="*", ms=22, color="black", ls="none",
             label="problem's own gains (the paper's)")
     ax.axhline(1.0, color="0.6", lw=1, ls=":")
     ax.axvline(1.0, color="0.6", lw=1, ls=":")
     ax.set_xlabel("peak |u| ratio to the problem's own gains (largest over case, mode, coordinate)")
-    ax.set_ylabel("mean ISE ratio to the problem's own gains")
+    ax.set_ylabel("ISE ratio to the problem's own gains (mean over plants)")
     ax.legend(loc="best")
-    fig.suptitle("Tracking against actuator force: one tuned design per peak budget — %s"
+    suptitle(fig, "Tracking against actuator force: one tuned design per peak budget — %s"
                  % front.get("problem", "?"))
     return save(fig, path)
 
@@ -203,7 +209,8 @@ def draw(data, fig_dir, log):
                             "The ISE-peak trade-off front (front.json): per peak budget the "
                             "tuned design's largest peak |u| ratio on the validation plants "
                             "against its mean-ISE ratio (worst and mean over case and mode), "
-                            "and on the true plant; the star is the problem's own gains."})
+                            "and on the true plant; the star is the problem's own gains; hollow: a "
+                            "budget the tuner could not keep on its training plants."})
     report = data.report
     if report and any(r.get("history") for r in report.get("results", [])):
         path = os.path.join(fig_dir, "convergence.png")

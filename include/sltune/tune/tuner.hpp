@@ -149,7 +149,7 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options,
 /// The trade-off between tracking and actuator force: one tune per relative peak budget
 /// (constraints.peak_u_relative), in ascending order. The first runs the whole pipeline; each
 /// next starts from its smaller neighbour's design (which its larger budget admits) with the
-/// pipeline's last local stage. constraints.peak_u_unseen keeps its excess over the budget.
+/// pipeline's local stages, one run. constraints.peak_u_unseen keeps its excess over the budget.
 /// One design for all cases (not per_case).
 struct FrontPoint {
   double budget = 0;
