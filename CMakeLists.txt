@@ -13,6 +13,17 @@ option(SLTUNE_BUILD_TESTS "Build the tests" ON)
 # of the building machine (results are then bitwise reproducible per machine); off for portable
 # packages (SSE2 on x86-64).
 option(SLTUNE_NATIVE "Build for this machine's instruction set (-march=native)" ON)
+# An AddressSanitizer + UndefinedBehaviorSanitizer build of everything (tools/test runs the whole
+# suite in one, in build-asan/); with clang it also builds the libFuzzer target over the readers.
+option(SLTUNE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(SLTUNE_SANITIZE)
+  set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    list(APPEND sanitizers -fsanitize=fuzzer-no-link)
+  endif()
+  add_compile_options(${sanitizers})
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -56,6 +67,7 @@ add_library(sltune
   src/io/tune_file.cpp
   src/io/gains_file.cpp
   src/io/outputs.cpp
+  src/io/journal.cpp
   src/io/tune_report.cpp
   src/io/compare_report.cpp
   src/version.cpp

@@ -32,11 +32,26 @@ target_compile_definitions(sltune_tests PRIVATE
 add_dependencies(sltune_tests sltune_cli sltune_fail_write)
 gtest_discover_tests(sltune_tests DISCOVERY_TIMEOUT 60)
 
+# The libFuzzer target over the readers, 60 s with a fixed seed (sanitizer build with clang).
+if(SLTUNE_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  add_executable(sltune_fuzz_inputs fuzz/inputs_fuzz.cpp)
+  target_link_libraries(sltune_fuzz_inputs PRIVATE sltune)
+  target_link_options(sltune_fuzz_inputs PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(sltune_fuzz_inputs PRIVATE SLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_test(NAME fuzz_inputs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh $<TARGET_FILE:sltune_fuzz_inputs>
+                   ${PROJECT_SOURCE_DIR} 60)
+  set_tests_properties(fuzz_inputs PROPERTIES TIMEOUT 300)
+endif()
+
 # A tiny project that uses the installed package (cmake --install + find_package(sltune)).
+# Not in the sanitizer build: the consumer would need the sanitizer runtime too.
+if(NOT SLTUNE_SANITIZE)
 add_test(NAME consumer_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny_tune.yaml)
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
+endif()
 
 # simulate + plot: every expected PNG exists, decodes and is 1600x1000; reports link only those.
 add_test(NAME plot_report

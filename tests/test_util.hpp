@@ -160,6 +160,11 @@ inline std::string ReadFile(const std::filesystem::path& path) {
   return s.str();
 }
 
+// Writes `content` to the file at `path`, replacing it.
+inline void WriteFile(const std::filesystem::path& path, const std::string& content) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << content;
+}
+
 // The names of the entries of folder `dir`.
 inline std::set<std::string> FilesIn(const std::filesystem::path& dir) {
   std::set<std::string> names;

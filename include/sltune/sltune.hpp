@@ -7,6 +7,7 @@
 #include "sltune/eval/evaluator.hpp"
 #include "sltune/io/compare_report.hpp"
 #include "sltune/io/gains_file.hpp"
+#include "sltune/io/journal.hpp"
 #include "sltune/io/outputs.hpp"
 #include "sltune/io/problem_file.hpp"
 #include "sltune/io/tune_file.hpp"

@@ -12,15 +12,13 @@
 #include <nlohmann/json.hpp>
 
 #include "json_values.hpp"
+#include "posix_io.hpp"
 #include "text.hpp"
 #include "sltune/error.hpp"
 
 namespace sltune::io {
 
-namespace {
-
-/// Writes all of `data` to `fd`, retrying short writes and EINTR; false with errno set on failure.
-bool write_all(int fd, const char* data, size_t size) {
+bool detail::write_all(int fd, const char* data, size_t size) {
   while (size > 0) {
     const ssize_t n = ::write(fd, data, size);
     if (n < 0 && errno == EINTR) continue;
@@ -33,6 +31,10 @@ bool write_all(int fd, const char* data, size_t size) {
   }
   return true;
 }
+
+namespace {
+
+using detail::write_all;
 
 void sync_folder(const std::string& path) {
   const std::string dir = std::filesystem::path(path).parent_path().string();

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -16,13 +17,16 @@ class Run {
  public:
   Run(const eval::Evaluator& ev, const DesignSpace& space, const TuneOptions& opt,
       const ProgressFn& progress, const std::atomic<bool>* stop, int* evals_total, int budget,
-      std::chrono::steady_clock::time_point t0);
+      std::chrono::steady_clock::time_point t0, EvaluationLog* log = nullptr);
 
   /// Evaluation at x (free parameters, x space), cached for the last point.
   const eval::Evaluation& evaluate(const double* x, bool gradient);
   /// Chain rule to x space: g[j] = dg/ddesign[free[j]] * ddesign/dx[j].
   void to_x_gradient(const std::vector<double>& dg, const double* x, double* out) const;
-  bool stopped() const { return stop_ != nullptr && stop_->load(); }
+  bool stopped() const { return (stop_ != nullptr && stop_->load()) || log_failure != nullptr; }
+  /// After a resumed run: the best point's evaluation in full (a replayed one holds only what
+  /// the optimisers use, not the per-rollout outcomes the reports show).
+  void complete_best();
 
   const eval::Evaluator& ev;
   const DesignSpace& space;
@@ -39,6 +43,9 @@ class Run {
   bool best_feasible = false, has_best = false;
   eval::Evaluation best_eval;
   std::vector<HistoryPoint> history;
+  /// Why the log could not be replayed (thrown by the tuner once the optimiser has returned:
+  /// NLopt turns exceptions from its callbacks into a plain failure).
+  std::exception_ptr log_failure;
 
  private:
   const ProgressFn& progress_;
@@ -49,6 +56,8 @@ class Run {
   std::vector<double> cached_x_;
   bool cached_grad_ = false;
   eval::Evaluation cached_;
+  EvaluationLog* log_;
+  bool best_replayed_ = false;
 };
 
 /// One local or global optimisation from x0 with at most `max_evals` evaluations; returns how

@@ -15,14 +15,33 @@ namespace detail {
 
 Run::Run(const eval::Evaluator& e, const DesignSpace& s, const TuneOptions& o,
          const ProgressFn& progress, const std::atomic<bool>* stop, int* evals_total, int budget,
-         std::chrono::steady_clock::time_point t0)
+         std::chrono::steady_clock::time_point t0, EvaluationLog* log)
     : ev(e), space(s), opt(o), progress_(progress), stop_(stop), evals_total_(evals_total),
-      budget_(budget), t0_(t0) {}
+      budget_(budget), t0_(t0), log_(log) {}
 
 const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
   const std::vector<double> xv(x, x + n());
   if (xv == cached_x_ && (cached_grad_ || !gradient)) return cached_;
-  cached_ = ev.evaluate(space.from_x(x), gradient);
+  const eval::Evaluation* replayed = nullptr;
+  if (log_ != nullptr && log_failure == nullptr) {
+    try {
+      replayed = log_->replay(*evals_total_ + 1, xv, gradient);
+    } catch (...) {  // a record at another point, or unreadable
+      log_failure = std::current_exception();
+    }
+  }
+  if (replayed != nullptr) {
+    cached_ = *replayed;
+  } else {
+    cached_ = ev.evaluate(space.from_x(x), gradient);
+    if (log_ != nullptr && log_failure == nullptr) {
+      try {
+        log_->record(*evals_total_ + 1, stage, xv, gradient, cached_);
+      } catch (...) {  // a full disk, say
+        log_failure = std::current_exception();
+      }
+    }
+  }
   cached_x_ = xv;
   cached_grad_ = gradient;
   ++*evals_total_;
@@ -39,6 +58,7 @@ const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
     best_violation = violation;
     best_feasible = feasible;
     best_eval = cached_;
+    best_replayed_ = replayed != nullptr;
   }
   history.push_back({*evals_total_, stage, cached_.objective, violation, best_value, feasible});
   if (progress_) {
@@ -48,6 +68,12 @@ const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
                elapsed});
   }
   return cached_;
+}
+
+void Run::complete_best() {
+  if (!best_replayed_) return;
+  best_eval = ev.evaluate(space.from_x(best_x.data()), false);
+  best_replayed_ = false;
 }
 
 void Run::to_x_gradient(const std::vector<double>& dg, const double* x, double* out) const {
@@ -165,7 +191,7 @@ bool better(bool train_a, const eval::Evaluation& a, bool train_b, const eval::E
 }  // namespace
 
 TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const ProgressFn& progress,
-                const std::atomic<bool>* stop) {
+                const std::atomic<bool>* stop, EvaluationLog* log) {
   options.validate(problem.space, problem.eval, problem.sim.source);
   const auto t0 = std::chrono::steady_clock::now();
   const sim::Problem& sp = problem.sim;
@@ -208,7 +234,8 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
     const int first = group.empty() ? 0 : group[0];
     space.start = space.project(space.start_given ? space.start : sp.cases[first].design);
     auto new_run = [&](std::uint64_t seed, const std::vector<double>& x, const std::string& label) {
-      auto run = std::make_unique<detail::Run>(ev, space, options, progress, stop, &evals, budget, t0);
+      auto run =
+          std::make_unique<detail::Run>(ev, space, options, progress, stop, &evals, budget, t0, log);
       run->condition21_margin = problem.eval.constraints.condition21_margin;
       run->seed = seed;
       run->stage_name = label;
@@ -252,6 +279,8 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
                               "run it after a derivative-free stage, e.g. stages: [nlopt:LN_SBPLX, " +
                               first_stage + "]");
       for (auto& t : run_stages(*run, options, all_stages, prefix)) result.terminations.push_back(t);
+      if (run->log_failure) std::rethrow_exception(run->log_failure);
+      run->complete_best();
       history.insert(history.end(), run->history.begin(), run->history.end());
       if (!hold) {
         best = std::move(run);

@@ -2,11 +2,13 @@
 // files written (ROS 2 gain file, JSON and Markdown reports), how they fit together with
 // `simulate` and `check`, and byte-identical output for the same seed.
 #include <fcntl.h>
+#include <sys/file.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <ostream>
@@ -247,6 +249,81 @@ TEST_F(TuneCli, FullDiskWhileWritingResultsExitsWith3AndLeavesNoHalfFile) {
   EXPECT_TRUE(TemporaryFiles(dir_).empty());
 }
 
+// The lines of `text` (each with its newline).
+std::vector<std::string> LinesWithNewline(const std::string& text) {
+  std::vector<std::string> out;
+  for (size_t pos = 0; pos < text.size();) {
+    const size_t nl = text.find('\n', pos);
+    const size_t end = nl == std::string::npos ? text.size() : nl + 1;
+    out.push_back(text.substr(pos, end - pos));
+    pos = end;
+  }
+  return out;
+}
+
+// A journal cut short by a crash in the middle of a record: --resume drops the partial record
+// with a warning, replays the rest and ends with the gains (and the journal) of the
+// uninterrupted run, byte for byte.
+TEST_F(TuneCli, ResumeFromATruncatedJournalGivesTheUninterruptedResult) {
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  ASSERT_EQ(Tune(a).code, 0);
+  const std::string journal = ReadFile(a / "journal.jsonl");
+  const std::vector<std::string> lines = LinesWithNewline(journal);
+  ASSERT_GT(lines.size(), 15u);  // a header and one record per evaluation
+  fs::create_directories(b);
+  std::string cut;
+  for (size_t i = 0; i < 10; ++i) cut += lines[i];
+  cut += lines[10].substr(0, lines[10].size() / 2);
+  WriteFile(b / "journal.jsonl", cut);
+  const RunResult r = Tune(b, " --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("journal.jsonl:11: dropped a truncated last record"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("replaying 9 recorded evaluation(s)"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadFile(b / "gains.yaml"), ReadFile(a / "gains.yaml"));
+  EXPECT_EQ(ReadFile(b / "journal.jsonl"), journal);
+}
+
+// A damaged record (not a cut-short last line), a journal of other options, or none at all:
+// refused with one line naming the file (and the line), exit 2, nothing tuned.
+TEST_F(TuneCli, ResumeRefusesAJournalItCannotTrust) {
+  const fs::path a = dir_ / "a";
+  ASSERT_EQ(Tune(a).code, 0);
+  const fs::path journal = a / "journal.jsonl";
+  const std::string good = ReadFile(journal);
+
+  std::vector<std::string> lines = LinesWithNewline(good);
+  lines[5][20] = lines[5][20] == '1' ? '2' : '1';  // one changed character in record 5
+  std::string bad;
+  for (const auto& l : lines) bad += l;
+  WriteFile(journal, bad);
+  RunResult r = Tune(a, " --resume");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, journal.string() + ":6:1: corrupt record")) << r.err;
+
+  WriteFile(journal, good);
+  r = Tune(a, " --seed 7 --resume");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, journal.string() + ":1:1: the journal is of another run")) << r.err;
+
+  r = Tune(dir_ / "empty", " --resume");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, (dir_ / "empty" / "journal.jsonl").string() + ": --resume: no journal")) << r.err;
+}
+
+// Two tunes into one folder: the second is refused while the first holds the folder's lock.
+TEST_F(TuneCli, ASecondTuneIntoTheSameFolderIsRefused) {
+  const fs::path a = dir_ / "a";
+  fs::create_directories(a);
+  const int fd = ::open((a / ".sltune.lock").c_str(), O_RDWR | O_CREAT, 0666);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);  // as a running tune holds it
+  const RunResult r = Tune(a);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, a.string() + ": another sltune tune is writing into this folder")) << r.err;
+  ::close(fd);
+  EXPECT_EQ(Tune(a).code, 0);  // once it is released
+}
+
 TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {
   const fs::path a = dir_ / "a", b = dir_ / "b";
   ASSERT_EQ(Tune(a, " --seed 3").code, 0);
@@ -262,16 +339,21 @@ TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {
 namespace sltune::test {
 namespace {
 
-// Starts `sltune tune problems/ppr_robust.yaml --out DIR` (output discarded); returns its pid.
-pid_t StartLongTune(const fs::path& dir) {
+// Starts `sltune tune problems/ppr_robust.yaml --out DIR EXTRA...` (output discarded); returns
+// its pid.
+pid_t StartLongTune(const fs::path& dir, std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{SLTUNE_CLI, "tune", "problems/ppr_robust.yaml", "--out", dir.string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid == 0) {
     if (::chdir(SLTUNE_SOURCE_DIR) != 0) ::_exit(127);
     const int devnull = ::open("/dev/null", O_WRONLY);
     ::dup2(devnull, STDOUT_FILENO);
     ::dup2(devnull, STDERR_FILENO);
-    ::execl(SLTUNE_CLI, SLTUNE_CLI, "tune", "problems/ppr_robust.yaml", "--out", dir.c_str(),
-            static_cast<char*>(nullptr));
+    ::execv(SLTUNE_CLI, argv.data());
     ::_exit(127);
   }
   return pid;
@@ -319,6 +401,38 @@ INSTANTIATE_TEST_SUITE_P(Tune, TuneCliSignal,
                          [](const testing::TestParamInfo<StopSignal>& info) {
                            return std::string(info.param.sig == SIGINT ? "SIGINT" : "SIGTERM");
                          });
+
+// kill -9 in the middle of a tune loses nothing: --resume replays the journal and ends with the
+// gains of the uninterrupted run, byte for byte.
+TEST(TuneCliResume, AfterKillDashNineGivesTheUninterruptedGains) {
+  const fs::path root = fs::temp_directory_path() / ("sltune_kill9_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const std::vector<std::string> small{"--max-evals", "150", "--restarts", "1"};
+  const pid_t whole = StartLongTune(root / "whole", small);
+  ASSERT_EQ(ExitCode(whole), 0);
+  const pid_t pid = StartLongTune(root / "killed", small);
+  ASSERT_GE(pid, 0);
+  // Until the journal holds the start and some 50 evaluations, then the hard way.
+  const auto recorded = [&] {
+    const std::string j = ReadFile(root / "killed" / "journal.jsonl");
+    return std::count(j.begin(), j.end(), '\n');
+  };
+  for (int i = 0; i < 600 && recorded() < 50; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_FALSE(fs::exists(root / "killed" / "gains.yaml"));
+  std::vector<std::string> resume = small;
+  resume.push_back("--resume");
+  ASSERT_EQ(ExitCode(StartLongTune(root / "killed", resume)), 0);
+  EXPECT_EQ(ReadFile(root / "killed" / "gains.yaml"), ReadFile(root / "whole" / "gains.yaml"));
+  const auto a = nlohmann::json::parse(ReadFile(root / "whole" / "report.json"));
+  const auto b = nlohmann::json::parse(ReadFile(root / "killed" / "report.json"));
+  EXPECT_EQ(a.at("evaluations"), b.at("evaluations"));
+  EXPECT_EQ(a.at("results"), b.at("results"));
+  fs::remove_all(root);
+}
 
 // A second signal ends the program at once, without waiting for the current evaluation or
 // writing the results. (Two different signals: a second SIGTERM sent while the first is still

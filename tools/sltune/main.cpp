@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "bench.hpp"
 #include "sltune/sltune.hpp"
@@ -96,7 +97,7 @@ struct TuneArgs {
   std::vector<std::string> optimizers;
   int threads = -1, max_evals = -1, multistart = -1, restarts = -1;
   long long seed = -1;
-  bool per_case = false;
+  bool per_case = false, resume = false;
   std::string out;
   std::vector<double> front;
 };
@@ -147,6 +148,18 @@ int run_tune(const Common& c, const TuneArgs& a) {
                  p.stage.c_str(), p.evals, p.max_evals, p.best, state, p.elapsed, eta);
   };
   io::make_output_dir(a.out);
+  const io::FolderLock lock(a.out);
+  std::unique_ptr<io::Journal> journal;
+  if (!a.front.empty()) {
+    if (a.resume) throw ConfigError(a.out, "--resume: a --front run keeps no journal to resume");
+  } else if (a.resume) {
+    std::string warning;
+    journal = io::Journal::resume(a.out + "/journal.jsonl", io::journal_fingerprint(c.problem, o), &warning);
+    if (!warning.empty()) std::fprintf(stderr, "sltune: warning: %s\n", warning.c_str());
+    std::fprintf(stderr, "resuming: replaying %d recorded evaluation(s)\n", journal->recorded());
+  } else {
+    journal = io::Journal::create(a.out + "/journal.jsonl", io::journal_fingerprint(c.problem, o));
+  }
   set_stop_handlers(true);
   if (!a.front.empty()) {
     const auto front = tune::tune_front(tp, o, a.front, progress, &g_stop);
@@ -167,7 +180,7 @@ int run_tune(const Common& c, const TuneArgs& a) {
     std::printf("wrote %s/front.json and front/<budget>/\n", a.out.c_str());
     return interrupted ? stopped_exit_code() : 0;
   }
-  const tune::TuneResult r = tune::tune(tp, o, progress, &g_stop);
+  const tune::TuneResult r = tune::tune(tp, o, progress, &g_stop, journal.get());
   set_stop_handlers(false);
   if (tty) std::fprintf(stderr, "\n");
   write_tune_outputs(a.out, tp, o, r);
@@ -279,6 +292,8 @@ int main(int argc, char** argv) {
                        "seeded runs of the pipeline, the best on the held-out plants kept")
       ->check(CLI::PositiveNumber);
   tune_cmd->add_flag("--per-case", targs.per_case, "one gain set per case");
+  tune_cmd->add_flag("--resume", targs.resume,
+                     "continue the tune recorded in DIR/journal.jsonl (same problem and options)");
   tune_cmd->add_option("--front", targs.front,
                        "peak budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
       ->delimiter(',');

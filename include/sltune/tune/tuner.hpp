@@ -142,9 +142,25 @@ std::string condition21_problem(const DesignSpace& space, double required);
 
 using ProgressFn = std::function<void(const Progress&)>;
 
+/// Where a tune records its evaluations and, when resumed, reads them back (io::Journal is the
+/// file). The optimisers are deterministic for a fixed seed, so evaluation `index` (1-based, in
+/// the order the tune asks for them) of a resumed run is at the recorded point and its recorded
+/// values stand in for the rollouts.
+class EvaluationLog {
+ public:
+  virtual ~EvaluationLog() = default;
+  /// The evaluation recorded at `index`, or nullptr when the record ends before it. Throws
+  /// ConfigError when the record is at another point (or without the gradient asked for).
+  virtual const eval::Evaluation* replay(int index, const std::vector<double>& x, bool gradient) = 0;
+  virtual void record(int index, int stage, const std::vector<double>& x, bool gradient,
+                      const eval::Evaluation& e) = 0;
+};
+
 /// Runs the optimisation. `stop` (e.g. set by SIGINT) ends it early with the best point so far.
+/// With `log`, every evaluation is recorded there, and those it already holds are replayed.
 TuneResult tune(const TuneProblem& problem, const TuneOptions& options,
-                const ProgressFn& progress = {}, const std::atomic<bool>* stop = nullptr);
+                const ProgressFn& progress = {}, const std::atomic<bool>* stop = nullptr,
+                EvaluationLog* log = nullptr);
 
 /// The trade-off between tracking and actuator force: one tune per relative peak budget
 /// (constraints.peak_u_relative), in ascending order. The first runs the whole pipeline; each
