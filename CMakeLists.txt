@@ -17,11 +17,7 @@ option(SLTUNE_NATIVE "Build for this machine's instruction set (-march=native)" 
 # suite in one, in build-asan/); with clang it also builds the libFuzzer target over the readers.
 option(SLTUNE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 if(SLTUNE_SANITIZE)
-  set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    list(APPEND sanitizers -fsanitize=fuzzer-no-link)
-  endif()
-  add_compile_options(${sanitizers})
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -85,6 +81,11 @@ target_link_libraries(sltune
 # Header-only; its exported target also names an xtl library that Debian does not ship.
 target_include_directories(sltune SYSTEM PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_options(sltune PRIVATE ${SLTUNE_WARNINGS})
+if(SLTUNE_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # Coverage for the fuzzer where it looks (the readers), not in the rollout (a 10x slower suite).
+  file(GLOB io_sources CONFIGURE_DEPENDS src/io/*.cpp)
+  set_source_files_properties(${io_sources} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 if(SLTUNE_NATIVE)
   # Public: Eigen's alignment of fixed-size types (a Jet's derivatives, say) depends on the
   # instruction set, so every user of the library's types must be built with the same one.
@@ -134,7 +135,7 @@ target_compile_options(sltune_frontier PRIVATE ${SLTUNE_WARNINGS})
 set_target_properties(sltune_frontier PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+if(benchmark_FOUND AND NOT SLTUNE_SANITIZE)  # timings of a sanitizer build mean nothing
   add_executable(sltune_bench bench/rollout_bench.cpp)
   target_link_libraries(sltune_bench PRIVATE sltune benchmark::benchmark)
   target_compile_definitions(sltune_bench PRIVATE SLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -120,10 +120,6 @@ std::vector<std::vector<double>> starts(const DesignSpace& space, const std::vec
   return out;
 }
 
-}  // namespace
-
-namespace {
-
 /// Runs `stages` (indices into options.stages) on `run`, each from the best point so far;
 /// returns how each ended.
 std::vector<std::string> run_stages(detail::Run& run, const TuneOptions& options,
