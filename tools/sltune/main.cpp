@@ -158,7 +158,11 @@ int run_tune(const Common& c, const TuneArgs& a) {
     if (!warning.empty()) std::fprintf(stderr, "sltune: warning: %s\n", warning.c_str());
     std::fprintf(stderr, "resuming: replaying %d recorded evaluation(s)\n", journal->recorded());
   } else {
-    journal = io::Journal::create(a.out + "/journal.jsonl", io::journal_fingerprint(c.problem, o));
+    const std::string path = a.out + "/journal.jsonl";
+    if (std::filesystem::exists(path))
+      std::fprintf(stderr, "sltune: note: starting over; %s is replaced (--resume continues it)\n",
+                   path.c_str());
+    journal = io::Journal::create(path, io::journal_fingerprint(c.problem, o));
   }
   set_stop_handlers(true);
   if (!a.front.empty()) {
