@@ -19,6 +19,13 @@ Run::Run(const eval::Evaluator& e, const DesignSpace& s, const TuneOptions& o,
     : ev(e), space(s), opt(o), progress_(progress), stop_(stop), evals_total_(evals_total),
       budget_(budget), t0_(t0), log_(log) {}
 
+/// The largest constraint value of `e` (<= 0 when every constraint is met).
+double violation(const eval::Evaluation& e) {
+  double v = 0;
+  for (double g : e.constraints) v = std::max(v, g);
+  return v;
+}
+
 const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
   const std::vector<double> xv(x, x + n());
   if (xv == cached_x_ && (cached_grad_ || !gradient)) return cached_;
@@ -45,8 +52,7 @@ const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
   cached_x_ = xv;
   cached_grad_ = gradient;
   ++*evals_total_;
-  double violation = 0;
-  for (double g : cached_.constraints) violation = std::max(violation, g);
+  const double violation = detail::violation(cached_);
   const bool feasible = violation <= kFeasTol;
   const bool better = !has_best || (feasible && !best_feasible) ||
                       (feasible == best_feasible &&
@@ -168,12 +174,6 @@ std::vector<double> restart_start(const DesignSpace& space, const control::Desig
   return x;
 }
 
-double violation(const eval::Evaluation& e) {
-  double v = 0;
-  for (double g : e.constraints) v = std::max(v, g);
-  return v;
-}
-
 /// Whether a run (its training feasibility, its held-out evaluation) beats another: feasible on
 /// the training plants first, then on the held-out ones, then the lower held-out objective (or,
 /// while infeasible there, the smaller violation).
@@ -181,7 +181,7 @@ bool better(bool train_a, const eval::Evaluation& a, bool train_b, const eval::E
   if (train_a != train_b) return train_a;
   const bool fa = a.feasible(detail::kFeasTol), fb = b.feasible(detail::kFeasTol);
   if (fa != fb) return fa;
-  return fa ? a.objective < b.objective : violation(a) < violation(b);
+  return fa ? a.objective < b.objective : detail::violation(a) < detail::violation(b);
 }
 
 }  // namespace
