@@ -16,6 +16,8 @@ option(SLTUNE_NATIVE "Build for this machine's instruction set (-march=native)" 
 # An AddressSanitizer + UndefinedBehaviorSanitizer build of everything (tools/test runs the whole
 # suite in one, in build-asan/); with clang it also builds the libFuzzer target over the readers.
 option(SLTUNE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# Scale-out over MPI ranks (mpirun -np N sltune tune ...): Debian's libopenmpi-dev, openmpi-bin.
+option(SLTUNE_WITH_MPI "Distribute evaluations over MPI ranks" OFF)
 if(SLTUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -30,6 +32,9 @@ find_package(OpenMP REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(xsimd 8 REQUIRED)
+if(SLTUNE_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
 if(TARGET yaml-cpp AND NOT TARGET yaml-cpp::yaml-cpp)
   add_library(yaml-cpp::yaml-cpp INTERFACE IMPORTED)
   set_target_properties(yaml-cpp::yaml-cpp PROPERTIES INTERFACE_LINK_LIBRARIES yaml-cpp)
@@ -53,8 +58,10 @@ add_library(sltune
   src/eval/objective.cpp
   src/eval/evaluator.cpp
   src/eval/compare.cpp
+  src/eval/cluster.cpp
   src/tune/design_space.cpp
   src/tune/tuner.cpp
+  src/tune/shared_log.cpp
   src/tune/tune_options.cpp
   src/tune/nlopt_backend.cpp
   src/tune/ceres_backend.cpp
@@ -81,6 +88,11 @@ target_link_libraries(sltune
 # Header-only; its exported target also names an xtl library that Debian does not ship.
 target_include_directories(sltune SYSTEM PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_options(sltune PRIVATE ${SLTUNE_WARNINGS})
+if(SLTUNE_WITH_MPI)
+  # Only cluster.cpp speaks MPI; nothing of it shows in the public headers.
+  target_link_libraries(sltune PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(src/eval/cluster.cpp PROPERTIES COMPILE_DEFINITIONS SLTUNE_WITH_MPI)
+endif()
 if(SLTUNE_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   # Coverage for the fuzzer where it looks (the readers), not in the rollout (a 10x slower suite).
   file(GLOB io_sources CONFIGURE_DEPENDS src/io/*.cpp)

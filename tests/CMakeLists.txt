@@ -57,3 +57,16 @@ endif()
 add_test(NAME plot_report
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/plot_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_report PROPERTIES TIMEOUT 300)
+
+# Over MPI (-DSLTUNE_WITH_MPI=ON, tools/test's build-mpi/): mpiexec -np 2 against one process,
+# byte for byte, and a failing rank.
+if(SLTUNE_WITH_MPI)
+  add_executable(sltune_mpi_probe mpi/evaluate_probe.cpp)
+  target_link_libraries(sltune_mpi_probe PRIVATE sltune)
+  foreach(check tune evaluation resume failure)
+    add_test(NAME mpi_${check}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run_mpi_test.sh ${check}
+                     $<TARGET_FILE:sltune_cli> $<TARGET_FILE:sltune_mpi_probe> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(mpi_${check} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  endforeach()
+endif()

@@ -7,6 +7,8 @@
 #include <limits>
 #include <random>
 
+#include "sltune/eval/cluster.hpp"
+
 namespace sltune::eval {
 namespace {
 
@@ -32,6 +34,23 @@ RunMetrics measure(const sim::RolloutResult<double>& r, const Objective& obj) {
   m.margin_min = r.margin_min;
   m.pulse_peak = r.pulse_peak;
   m.recovery = r.recovery;
+  return m;
+}
+
+void pack(cluster::Buffer& b, const RunMetrics& m) {
+  b.put<char>(m.diverged);
+  for (double x : {m.ise, m.rms_norm, m.pulse_peak, m.recovery, m.margin_min}) b.put(x);
+  for (const auto* v : {&m.rms, &m.max_abs, &m.peak_u}) b.put_array(v->data(), v->size());
+}
+
+RunMetrics unpack_metrics(cluster::Buffer& b, int n) {
+  RunMetrics m;
+  m.diverged = b.get<char>() != 0;
+  for (double* x : {&m.ise, &m.rms_norm, &m.pulse_peak, &m.recovery, &m.margin_min}) *x = b.get<double>();
+  for (auto* v : {&m.rms, &m.max_abs, &m.peak_u}) {
+    v->resize(n);
+    b.get_array(v->data(), n);
+  }
   return m;
 }
 
@@ -66,8 +85,12 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
   const int nt = threads > 0 ? threads : omp_get_max_threads();
   std::vector<sim::CaseGrid> grids;
   for (const auto& c : problem.cases) grids.push_back(sim::make_grid(c, problem.settings));
+  // Over MPI, each rank runs a consecutive share of the batches; the runs go round after.
+  const long nb = ns * nc * nm * per, nr = cluster::size();
+  auto share_of = [&](long r) { return std::pair<int, int>(nb * r / nr, nb * (r + 1) / nr); };
+  const auto [b0, b1] = share_of(cluster::rank());
 #pragma omp parallel for schedule(dynamic) num_threads(nt)
-  for (int b = 0; b < ns * nc * nm * per; ++b) {
+  for (int b = b0; b < b1; ++b) {
     const int scm = b / per, s = scm / (nc * nm), c = (scm / nm) % nc, m = scm % nm;
     const int first = (b % per) * width, lanes = std::min(width, np - first);
     sim::SimSettings set = problem.settings;
@@ -88,6 +111,18 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
             runs[scm * np + first + l] = measure(out[l], spec.objective);
         },
         problem.nominal);
+  }
+  if (cluster::distributed()) {
+    auto jobs_of = [&](int b, auto&& f) {
+      const int scm = b / per, first = (b % per) * width;
+      for (int p = first; p < std::min(np, first + width); ++p) f(scm * np + p);
+    };
+    cluster::Buffer mine;
+    for (int b = b0; b < b1; ++b) jobs_of(b, [&](int j) { pack(mine, runs[j]); });
+    std::vector<cluster::Buffer> all = cluster::allgather(mine);
+    for (long r = 0; r < nr; ++r)
+      for (int b = share_of(r).first; b < share_of(r).second; ++b)
+        jobs_of(b, [&](int j) { runs[j] = unpack_metrics(all[r], problem.dof()); });
   }
   auto run_at = [&](int s, int c, int m, int p) -> const RunMetrics& {
     return runs[((s * nc + c) * nm + m) * np + p];

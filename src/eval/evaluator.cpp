@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <limits>
+#include <numeric>
 
 #include "sltune/error.hpp"
+#include "sltune/eval/cluster.hpp"
 
 namespace sltune::eval {
 namespace {
@@ -69,6 +71,101 @@ void put(const J& x, double* r, double* row, int nf) {
     for (int q = 0; q < nf; ++q) row[q] = x.v[q];
 }
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// What the reduction needs of one block's jobs: sums taken in job order, first largest values,
+/// and the few per-job values a constraint sums (diverged runs) or sorts (the CVaR tail).
+struct Partial {
+  Jet sum{0.0}, worst{-kInf}, margin{-kInf}, worst_cost{-kInf}, sq{0.0};
+  int counted = 0, diverged = 0, converged_both = 0;
+  std::vector<std::pair<int, Jet>> top;  ///< cvar: (plant, cost) of the costliest, largest first
+  std::vector<Jet> peak, dom;            ///< per coordinate: largest peak excess (dom: counted jobs)
+  std::vector<char> limited;
+  std::vector<double> ratio, ratio_ref;  ///< per coordinate: largest peak of e, of the reference
+  std::vector<double> t_fail;            ///< of the diverged runs, in job order
+};
+
+void pack(cluster::Buffer& b, const Jet& x, bool d) {
+  b.put(x.a);
+  if (d) b.put_array(x.v.data(), Jet::DIMENSION);
+}
+Jet unpack_jet(cluster::Buffer& b, bool d) {
+  Jet x(b.get<double>());
+  if (d) b.get_array(x.v.data(), Jet::DIMENSION);
+  return x;
+}
+
+void pack(cluster::Buffer& b, const Partial& q, bool d) {
+  for (const Jet* x : {&q.sum, &q.worst, &q.margin, &q.worst_cost, &q.sq}) pack(b, *x, d);
+  for (int x : {q.counted, q.diverged, q.converged_both}) b.put(x);
+  b.put(q.top.size());
+  for (const auto& [p, x] : q.top) {
+    b.put(p);
+    pack(b, x, d);
+  }
+  for (size_t i = 0; i < q.peak.size(); ++i) {
+    pack(b, q.peak[i], d);
+    pack(b, q.dom[i], d);
+    b.put(q.limited[i]);
+    b.put(q.ratio[i]);
+    b.put(q.ratio_ref[i]);
+  }
+  b.put(q.t_fail.size());
+  b.put_array(q.t_fail.data(), q.t_fail.size());
+}
+
+Partial unpack_partial(cluster::Buffer& b, bool d, int dof) {
+  Partial q;
+  for (Jet* x : {&q.sum, &q.worst, &q.margin, &q.worst_cost, &q.sq}) *x = unpack_jet(b, d);
+  for (int* x : {&q.counted, &q.diverged, &q.converged_both}) *x = b.get<int>();
+  q.top.resize(b.get<size_t>());
+  for (auto& [p, x] : q.top) {
+    p = b.get<int>();
+    x = unpack_jet(b, d);
+  }
+  for (int i = 0; i < dof; ++i) {
+    q.peak.push_back(unpack_jet(b, d));
+    q.dom.push_back(unpack_jet(b, d));
+    q.limited.push_back(b.get<char>());
+    q.ratio.push_back(b.get<double>());
+    q.ratio_ref.push_back(b.get<double>());
+  }
+  q.t_fail.resize(b.get<size_t>());
+  b.get_array(q.t_fail.data(), q.t_fail.size());
+  return q;
+}
+
+void pack(cluster::Buffer& b, const JobOutcome& o) {
+  for (int x : {o.case_index, o.mode_index, o.plant, static_cast<int>(o.diverged)}) b.put(x);
+  for (double x : {o.cost, o.t_fail, o.margin_min}) b.put(x);
+  b.put_array(o.ise.data(), o.ise.size());
+  b.put_array(o.peak_u.data(), o.peak_u.size());
+}
+
+JobOutcome unpack_outcome(cluster::Buffer& b, int dof) {
+  JobOutcome o;
+  for (int* x : {&o.case_index, &o.mode_index, &o.plant}) *x = b.get<int>();
+  o.diverged = b.get<int>() != 0;
+  for (double* x : {&o.cost, &o.t_fail, &o.margin_min}) *x = b.get<double>();
+  o.ise.resize(dof);
+  o.peak_u.resize(dof);
+  b.get_array(o.ise.data(), dof);
+  b.get_array(o.peak_u.data(), dof);
+  return o;
+}
+
+/// Cost-ordered (largest first, ties by job order) `v` cut to its first `m`. Sorted by index:
+/// std::stable_sort's scratch buffer ignores the 64-byte alignment of an AVX-512 Jet.
+void keep_largest(std::vector<std::pair<int, Jet>>& v, size_t m) {
+  std::vector<size_t> order(v.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t x, size_t y) { return v[x].second.a > v[y].second.a; });
+  std::vector<std::pair<int, Jet>> kept;
+  for (size_t k = 0; k < std::min(m, order.size()); ++k) kept.push_back(v[order[k]]);
+  v = std::move(kept);
+}
+
 }  // namespace
 
 bool Evaluation::feasible(double tol) const {
@@ -110,6 +207,18 @@ Evaluator::Evaluator(const sim::Problem& problem, const EvalSpec& spec,
   for (const auto& c : problem.cases) grids_.push_back(sim::make_grid(c, problem.settings));
   values_ = plan(false);
   gradients_ = plan(true);
+  count_jobs();
+}
+
+void Evaluator::count_jobs() {
+  const int np = static_cast<int>(plants_.size());
+  counted_.assign(jobs(), 0);
+  fallback_.assign(jobs() / np, 1);
+  for (int j = 0; j < jobs(); ++j) {
+    counted_[j] = plants_[j % np].scored &&
+                  (!spec_.objective.dominance || reference_converged_.empty() || reference_converged_[j]);
+    if (counted_[j]) fallback_[j / np] = 0;
+  }
 }
 
 void Evaluator::set_gradient_parameters(std::vector<int> free) {
@@ -128,22 +237,55 @@ Evaluator::Plan Evaluator::plan(bool gradient) const {
     pl.order.insert(pl.order.end(), batch.begin(), batch.end());
     batch.clear();
   };
-  // Batches are formed by job index alone, so every plant's lane, and its result, is the same
-  // for any thread count. With gradients, each scored job runs alone with Jets.
+  // Batches are formed by job index alone, within a block, so every plant's lane, and its
+  // result, is the same for any thread or rank count. With gradients, each scored job runs
+  // alone with Jets.
   for (int km = 0; km < static_cast<int>(cases_.size()) * nm; ++km) {
-    for (int p = 0; p < np; ++p) {
-      const int j = km * np + p;
-      if (gradient && plants_[p].scored) {
-        pl.items.push_back({static_cast<int>(pl.order.size()), 1, true});
-        pl.order.push_back(j);
-        continue;
+    for (int p0 = 0; p0 < np; p0 += kBlockPlants) {
+      const int p1 = std::min(np, p0 + kBlockPlants);
+      for (int p = p0; p < p1; ++p) {
+        const int j = km * np + p;
+        if (gradient && plants_[p].scored) {
+          pl.items.push_back({static_cast<int>(pl.order.size()), 1, true});
+          pl.order.push_back(j);
+          continue;
+        }
+        batch.push_back(j);
+        if (batch.size() == width) flush();
       }
-      batch.push_back(j);
-      if (batch.size() == width) flush();
+      flush();
+      pl.block_job.push_back(km * np + p1);
+      pl.block_item.push_back(static_cast<int>(pl.items.size()));
     }
-    flush();
   }
   return pl;
+}
+
+std::pair<int, int> Evaluator::my_blocks(const Plan& pl) {
+  const long nb = pl.blocks(), r = cluster::rank(), nr = cluster::size();
+  return {static_cast<int>(nb * r / nr), static_cast<int>(nb * (r + 1) / nr)};
+}
+
+std::string Evaluator::share(std::vector<control::Design<double>>& designs) {
+  std::string failed;
+  static bool fault_fired = false;
+  if (const std::string fault = cluster::injected_fault(); !fault.empty() && !fault_fired) {
+    fault_fired = true;
+    if (fault == "abort") std::abort();
+    failed = "injected fault (SLTUNE_FAULT_RANK=" + std::to_string(cluster::rank()) + ")";
+  }
+  if (!cluster::distributed()) return failed;
+  cluster::Buffer b;
+  for (const auto& d : designs)
+    for (int k = 0; k < kD; ++k) b.put(d[k]);
+  const std::vector<char> mine = b.bytes;
+  cluster::broadcast(b);
+  if (b.bytes != mine && failed.empty())
+    failed = "its optimiser asked for another point than rank 0's (every rank must run the same "
+             "build on the same kind of machine)";
+  for (auto& d : designs)
+    for (int k = 0; k < kD; ++k) d[k] = b.get<double>();
+  return failed;
 }
 
 int Evaluator::window() const {
@@ -151,11 +293,10 @@ int Evaluator::window() const {
 }
 
 template <class JetFn, class BatchFn>
-void Evaluator::for_items(const Plan& pl, JetFn&& jet, BatchFn&& batch) const {
+void Evaluator::for_items(const Plan& pl, int first, int last, JetFn&& jet, BatchFn&& batch) const {
   const int nm = static_cast<int>(spec_.objective.modes.size()), np = static_cast<int>(plants_.size());
-  const int n = static_cast<int>(pl.items.size());
 #pragma omp parallel for schedule(dynamic) num_threads(threads_)
-  for (int it = 0; it < n; ++it) {
+  for (int it = first; it < last; ++it) {
     const Item& item = pl.items[it];
     const int j0 = pl.order[item.first];
     sim::SimSettings set = problem_.settings;
@@ -192,10 +333,11 @@ const sim::Scenario& Evaluator::scenario(int c, int plant) const {
 
 void Evaluator::set_reference(const std::vector<control::Design<double>>& reference) {
   const double f = spec_.constraints.peak_u_relative;
-  const Evaluation e = run(reference, false);
+  const Evaluation e = run(reference, false, true);
   reference_converged_.assign(jobs(), 1);
   reference_peak_u_.clear();
   reference_cost_.assign(jobs(), 0.0);
+  reference_worst_.assign(jobs() / static_cast<int>(plants_.size()), 0.0);
   for (const JobOutcome& j : e.jobs)
     for (int i = 0; i < problem_.dof(); ++i) reference_peak_u_.push_back(j.peak_u(i));
   const int nm = static_cast<int>(spec_.objective.modes.size()), np = static_cast<int>(plants_.size());
@@ -212,6 +354,8 @@ void Evaluator::set_reference(const std::vector<control::Design<double>>& refere
         reference_converged_[first + p] = !j.diverged;
         reference_cost_[first + p] = j.cost * scale;  // unnormalised: at the scale it was run
         if (j.diverged || !plants_[p].scored) continue;
+        double& worst = reference_worst_[first / np];
+        worst = std::max(worst, reference_cost_[first + p]);
         for (int i = 0; i < n; ++i) largest[i] = std::max(largest[i], j.peak_u(i));
         cost += j.cost * scale;
         ++converged;
@@ -231,25 +375,12 @@ void Evaluator::set_reference(const std::vector<control::Design<double>>& refere
         scale = cost / converged;
     }
   }
+  count_jobs();
 }
 
 std::vector<double> Evaluator::peak_ratios(const Evaluation& e) const {
-  SLTUNE_DEMAND(!reference_peak_u_.empty() && static_cast<int>(e.jobs.size()) == jobs());
-  const int n = problem_.dof(), np = static_cast<int>(plants_.size());
-  std::vector<double> out;
-  for (int first = 0; first < jobs(); first += np)
-    for (int i = 0; i < n; ++i) {
-      double a = 0, b = 0;
-      bool any = false;
-      for (int j = first; j < first + np; ++j) {
-        if (!plants_[j - first].scored || !reference_converged_[j] || e.jobs[j].diverged) continue;
-        a = std::max(a, e.jobs[j].peak_u(i));
-        b = std::max(b, reference_peak_u_[static_cast<size_t>(j) * n + i]);
-        any = true;
-      }
-      out.push_back(any && b > 0 ? a / b : std::numeric_limits<double>::quiet_NaN());
-    }
-  return out;
+  SLTUNE_DEMAND(!reference_peak_u_.empty() && !e.peak_ratio.empty());
+  return e.peak_ratio;
 }
 
 void Evaluator::scale_peak_limits(const std::vector<double>& factor) {
@@ -266,8 +397,11 @@ int Evaluator::residuals_per_job() const {
 
 int Evaluator::num_residuals() const { return jobs() * residuals_per_job(); }
 
-void Evaluator::residuals(const control::Design<double>& design, double* r,
+void Evaluator::residuals(const control::Design<double>& asked, double* r,
                           double* jacobian) const {
+  std::vector<control::Design<double>> shared{asked};
+  const std::string failed = share(shared);
+  const control::Design<double>& design = shared[0];
   const Objective& obj = spec_.objective;
   const int nm = static_cast<int>(obj.modes.size()), np = static_cast<int>(plants_.size());
   const int n = problem_.dof(), per = residuals_per_job(), nf = static_cast<int>(free_.size());
@@ -329,25 +463,50 @@ void Evaluator::residuals(const control::Design<double>& design, double* r,
     for (int l = 0; l < count; ++l)
       fill(jobs[l], out[l], win.data() + static_cast<size_t>(l) * nw * per_window);
   };
-  for_items(jacobian == nullptr ? values_ : gradients_, jet, batch);
+  const Plan& pl = jacobian == nullptr ? values_ : gradients_;
+  const auto [b0, b1] = my_blocks(pl);
+  if (failed.empty()) for_items(pl, pl.block_item[b0], pl.block_item[b1], jet, batch);
   rollouts_ += jobs();
+  if (!cluster::distributed() && failed.empty()) return;
+  // Every rank's rows (its jobs are consecutive) on every rank: Ceres needs them all.
+  const size_t values_per_job = static_cast<size_t>(per) * (jacobian == nullptr ? 1 : 1 + nf);
+  cluster::Buffer mine;
+  const int j0 = pl.block_job[b0], j1 = pl.block_job[b1];
+  mine.put_array(r + static_cast<size_t>(j0) * per, static_cast<size_t>(j1 - j0) * per);
+  if (jacobian != nullptr)
+    mine.put_array(jacobian + static_cast<size_t>(j0) * per * nf, static_cast<size_t>(j1 - j0) * per * nf);
+  std::vector<cluster::Buffer> all = cluster::allgather(mine, failed);
+  const long nb = pl.blocks(), nr = cluster::size();
+  for (long q = 0; q < nr; ++q) {
+    const int a = pl.block_job[nb * q / nr], z = pl.block_job[nb * (q + 1) / nr];
+    SLTUNE_DEMAND(all[q].bytes.size() == static_cast<size_t>(z - a) * values_per_job * sizeof(double));
+    all[q].get_array(r + static_cast<size_t>(a) * per, static_cast<size_t>(z - a) * per);
+    if (jacobian != nullptr)
+      all[q].get_array(jacobian + static_cast<size_t>(a) * per * nf, static_cast<size_t>(z - a) * per * nf);
+  }
 }
 
-Evaluation Evaluator::evaluate(const control::Design<double>& design, bool gradient) const {
-  return run(std::vector<control::Design<double>>(problem_.cases.size(), design), gradient);
+Evaluation Evaluator::evaluate(const control::Design<double>& design, bool gradient,
+                               bool outcomes) const {
+  return run(std::vector<control::Design<double>>(problem_.cases.size(), design), gradient, outcomes);
 }
 
 Evaluation Evaluator::evaluate_per_case(const std::vector<control::Design<double>>& designs) const {
   SLTUNE_DEMAND(designs.size() == problem_.cases.size());
-  return run(designs, false);
+  return run(designs, false, true);
 }
 
-Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, bool gradient) const {
+Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gradient,
+                          bool outcomes) const {
+  const std::string failed = share(designs);
   const auto& modes = spec_.objective.modes;
   const int nm = static_cast<int>(modes.size()), np = static_cast<int>(plants_.size());
-  const int n = jobs();
+  const int n = jobs(), dof = problem_.dof();
   const double horizon = problem_.settings.horizon();
-  std::vector<Slot> slots(n);
+  const Plan& pl = gradient ? gradients_ : values_;
+  const auto [b0, b1] = my_blocks(pl);
+  const int j0 = pl.block_job[b0];
+  std::vector<Slot> slots(pl.block_job[b1] - j0);  // this rank's jobs
   auto derivative = [&](const Jet& j) {
     std::vector<double> g(kD, 0.0);
     for (size_t q = 0; q < free_.size(); ++q) g[free_[q]] = j.v[static_cast<int>(q)];
@@ -362,7 +521,7 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
   }
   auto slot = [&](int j, const auto& result) {
     const int c = cases_[j / (nm * np)], m = (j / np) % nm;
-    slots[j] = to_slot(result, spec_.objective, scale_[c * nm + m], horizon);
+    slots[j - j0] = to_slot(result, spec_.objective, scale_[c * nm + m], horizon);
   };
   auto jet = [&](int j, const auto& truth, const auto& nominal, const sim::Scenario& sc,
                  const sim::CaseGrid& g, const sim::SimSettings& set, int c) {
@@ -378,32 +537,166 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
     sim::rollout_batch(truths, sc, count, nominal, g, set, designs[c], false, out);
     for (int l = 0; l < count; ++l) slot(jobs[l], out[l]);
   };
-  for_items(gradient ? gradients_ : values_, jet, batch);
+  if (failed.empty()) for_items(pl, pl.block_item[b0], pl.block_item[b1], jet, batch);
   rollouts_ += n;
 
-  // Fixed-order reduction.
-  Evaluation e;
   const Objective& obj = spec_.objective;
-  // Job j enters the cost: a scored plant, and for dominance one where the reference converged.
-  auto counts = [&](int j) {
-    return plants_[j % np].scored &&
-           (!obj.dominance || reference_converged_.empty() || reference_converged_[j]);
+  const Constraints& con = spec_.constraints;
+  const double mscale = std::max(1.0, con.condition21_margin);
+  const bool cvar = obj.aggregation.kind == AggKind::kCvar;
+  const bool ref = !reference_cost_.empty();
+  // Job j enters the cost: counted, or every scored one where none of its (case, mode) is.
+  auto in_cost = [&](int j) { return fallback_[j / np] ? plants_[j % np].scored : counted_[j] != 0; };
+  std::vector<int> group_cost_jobs(n / np, 0);
+  for (int j = 0; j < n; ++j) group_cost_jobs[j / np] += in_cost(j);
+  auto cvar_count = [&](int g) {
+    const double k = static_cast<double>(group_cost_jobs[g]);
+    return std::clamp<size_t>(static_cast<size_t>(std::ceil((1.0 - obj.aggregation.param) * k - 1e-9)),
+                              1, group_cost_jobs[g]);
   };
+
+  // This rank's blocks reduced, each over its jobs in order.
+  auto partial = [&](int b) {
+    Partial q;
+    q.peak.assign(dof, Jet(-kInf));
+    q.dom.assign(dof, Jet(-kInf));
+    q.limited.assign(dof, 0);
+    q.ratio.assign(dof, 0.0);
+    q.ratio_ref.assign(dof, 0.0);
+    for (int j = pl.block_job[b]; j < pl.block_job[b + 1]; ++j) {
+      const Slot& s = slots[j - j0];
+      if (in_cost(j)) {
+        q.sum += s.cost;
+        ++q.counted;
+        if (s.cost.a > q.worst.a) q.worst = s.cost;
+        if (cvar) q.top.push_back({j % np, s.cost});
+      }
+      if (s.diverged) {
+        ++q.diverged;
+        q.t_fail.push_back(s.t_fail);
+      }
+      if (!plants_[j % np].scored) continue;
+      if (con.condition21_along_run)
+        q.margin = std::max(q.margin, Jet((con.condition21_margin - s.margin_min) / mscale));
+      for (int i = 0; i < dof; ++i) {
+        const double lim = peak_limit(j, i);
+        if (!(lim > 0)) continue;
+        q.limited[i] = 1;
+        const Jet excess = s.peak_u(i) / lim - 1.0;
+        q.peak[i] = std::max(q.peak[i], excess);
+        if (obj.dominance && counted_[j]) q.dom[i] = std::max(q.dom[i], excess);
+      }
+      if (!ref || !reference_converged_[j]) continue;
+      q.worst_cost = std::max(q.worst_cost, s.cost);
+      if (s.diverged) continue;
+      ++q.converged_both;
+      for (int i = 0; i < dof; ++i) {
+        q.ratio[i] = std::max(q.ratio[i], s.peak_u(i).a);
+        q.ratio_ref[i] = std::max(q.ratio_ref[i], reference_peak_u_[static_cast<size_t>(j) * dof + i]);
+      }
+    }
+    if (cvar) keep_largest(q.top, cvar_count(pl.block_job[b] / np));
+    return q;
+  };
+  cluster::Buffer mine;
+  for (int b = b0; b < b1; ++b) pack(mine, partial(b), gradient);
+  if (outcomes)
+    for (int j = j0; j < pl.block_job[b1]; ++j) {
+      const Slot& s = slots[j - j0];
+      JobOutcome o;
+      o.case_index = cases_[j / (nm * np)];
+      o.mode_index = (j / np) % nm;
+      o.plant = j % np;
+      o.cost = s.cost.a;
+      o.diverged = s.diverged;
+      o.t_fail = s.t_fail;
+      o.ise = s.ise;
+      o.peak_u.resize(dof);
+      for (int i = 0; i < dof; ++i) o.peak_u(i) = s.peak_u(i).a;
+      o.margin_min = s.margin_min.a;
+      pack(mine, o);
+    }
+  // Every rank's partials (and outcomes), in block order, on every rank.
+  Evaluation e;
+  std::vector<Partial> parts;
+  {
+    std::vector<cluster::Buffer> all = cluster::allgather(mine, failed);
+    const long nb = pl.blocks(), nr = cluster::size();
+    for (long q = 0; q < nr; ++q) {
+      const int a = static_cast<int>(nb * q / nr), z = static_cast<int>(nb * (q + 1) / nr);
+      for (int b = a; b < z; ++b) parts.push_back(unpack_partial(all[q], gradient, dof));
+      for (int j = pl.block_job[a]; outcomes && j < pl.block_job[z]; ++j)
+        e.jobs.push_back(unpack_outcome(all[q], dof));
+      SLTUNE_DEMAND(all[q].done());
+    }
+  }
+  // The blocks of (case, mode) g: [first_block[g], first_block[g + 1]).
+  std::vector<int> first_block;
+  for (int b = 0; b < pl.blocks(); ++b)
+    if (pl.block_job[b] % np == 0) first_block.push_back(b);
+  first_block.push_back(pl.blocks());
+  auto sum_of = [&](int g, Jet Partial::*field) {
+    Jet s = parts[first_block[g]].*field;
+    for (int b = first_block[g] + 1; b < first_block[g + 1]; ++b) s += parts[b].*field;
+    return s;
+  };
+  const int groups = n / np;
+  if (obj.aggregation.kind == AggKind::kMeanStd) {
+    // The spread about each (case, mode)'s mean: a second round, block by block.
+    std::vector<Jet> mu;
+    for (int g = 0; g < groups; ++g) mu.push_back(sum_of(g, &Partial::sum) / static_cast<double>(group_cost_jobs[g]));
+    cluster::Buffer sq;
+    for (int b = b0; b < b1; ++b) {
+      Jet v(0.0);
+      const int g = pl.block_job[b] / np;
+      for (int j = pl.block_job[b]; j < pl.block_job[b + 1]; ++j)
+        if (in_cost(j)) v += (slots[j - j0].cost - mu[g]) * (slots[j - j0].cost - mu[g]);
+      pack(sq, v, gradient);
+    }
+    std::vector<cluster::Buffer> all = cluster::allgather(sq);
+    int b = 0;
+    for (auto& q : all)
+      while (!q.done()) parts[b++].sq = unpack_jet(q, gradient);
+  }
+
+  // Fixed-order reduction of the blocks.
   Jet total(0.0);
   double weight = 0;
-  std::vector<Jet> per_plant;
   for (size_t k = 0; k < cases_.size(); ++k) {
     const int c = cases_[k];
     const double w = obj.case_weight.empty() ? 1.0 : obj.case_weight[c];
     for (int m = 0; m < nm; ++m) {
-      const int first = static_cast<int>(k * nm + m) * np;
-      per_plant.clear();
-      for (int p = 0; p < np; ++p)
-        if (counts(first + p)) per_plant.push_back(slots[first + p].cost);
-      if (per_plant.empty())  // dominance, and the reference diverges on every plant: score all
-        for (int p = 0; p < np; ++p)
-          if (plants_[p].scored) per_plant.push_back(slots[first + p].cost);
-      const Jet a = aggregate(obj.aggregation, per_plant);
+      const int g = static_cast<int>(k) * nm + m;
+      const double count = static_cast<double>(group_cost_jobs[g]);
+      Jet a;
+      switch (obj.aggregation.kind) {
+        case AggKind::kMean:
+          a = sum_of(g, &Partial::sum) / count;
+          break;
+        case AggKind::kWorst:
+          a = parts[first_block[g]].worst;
+          for (int b = first_block[g] + 1; b < first_block[g + 1]; ++b)
+            if (parts[b].worst.a > a.a) a = parts[b].worst;
+          break;
+        case AggKind::kCvar: {
+          std::vector<std::pair<int, Jet>> top;
+          for (int b = first_block[g]; b < first_block[g + 1]; ++b)
+            top.insert(top.end(), parts[b].top.begin(), parts[b].top.end());
+          const size_t keep = cvar_count(g);
+          keep_largest(top, keep);
+          Jet tail(0.0);
+          for (const auto& t : top) tail += t.second;
+          a = tail / static_cast<double>(keep);
+          break;
+        }
+        case AggKind::kMeanStd: {
+          using std::sqrt;
+          const Jet mu = sum_of(g, &Partial::sum) / count;
+          const Jet var = sum_of(g, &Partial::sq) / count;
+          a = var.a > 0 ? Jet(mu + obj.aggregation.param * sqrt(var)) : mu;
+          break;
+        }
+      }
       e.case_mode_cost.push_back(a.a);
       if (obj.worst_case && !obj.dominance) {
         e.terms.push_back(w * a.a);
@@ -418,32 +711,14 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
     }
   }
   if (!obj.worst_case) total /= weight;
-
-  for (int j = 0; j < n; ++j) {
-    const Slot& s = slots[j];
-    JobOutcome o;
-    o.case_index = cases_[j / (nm * np)];
-    o.mode_index = (j / np) % nm;
-    o.plant = j % np;
-    o.cost = s.cost.a;
-    o.diverged = s.diverged;
-    o.t_fail = s.t_fail;
-    o.ise = s.ise;
-    o.peak_u.resize(s.peak_u.size());
-    for (int i = 0; i < s.peak_u.size(); ++i) o.peak_u(i) = s.peak_u(i).a;
-    o.margin_min = s.margin_min.a;
-    e.diverged += s.diverged;
-    e.jobs.push_back(o);
-  }
+  for (const Partial& q : parts) e.diverged += q.diverged;
 
   // Constraints, each g <= 0 when met, scaled to be O(1).
-  const Constraints& con = spec_.constraints;
   auto add = [&](std::string name, const Jet& g) {
     e.constraint_names.push_back(std::move(name));
     e.constraints.push_back(g.a);
     e.constraint_gradients.push_back(derivative(g));
   };
-  const double mscale = std::max(1.0, con.condition21_margin);
   Jet g21(-INFINITY);
   for (int c : cases_) {
     const auto& d = jet_designs[c];
@@ -452,9 +727,7 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
   add("condition21", g21);
   if (con.condition21_along_run) {
     Jet g(-INFINITY);
-    for (int j = 0; j < n; ++j)
-      if (plants_[j % np].scored)
-        g = std::max(g, (con.condition21_margin - slots[j].margin_min) / mscale);
+    for (const Partial& q : parts) g = std::max(g, q.margin);
     add("condition21_along_run", g);
   }
   // combine: dominance scores max(worst cost - 1, worst peak excess): < 0 when every (case,
@@ -463,52 +736,53 @@ Evaluation Evaluator::run(const std::vector<control::Design<double>>& designs, b
   const auto names = problem_.coordinates();
   for (size_t k = 0; k < cases_.size(); ++k)
     for (int m = 0; m < nm; ++m)
-      for (int i = 0; i < problem_.dof(); ++i) {
-        const int first = static_cast<int>(k * nm + m) * np;
+      for (int i = 0; i < dof; ++i) {
+        const int g = static_cast<int>(k) * nm + m;
         bool limited = false;
-        Jet g(-INFINITY);
-        for (int p = 0; p < np; ++p) {
-          const double lim = plants_[p].scored ? peak_limit(first + p, i) : 0.0;
-          if (!(lim > 0)) continue;
-          limited = true;
-          const Jet excess = slots[first + p].peak_u(i) / lim - 1.0;
-          g = std::max(g, excess);
-          if (obj.dominance && counts(first + p)) total = std::max(total, excess);
+        Jet worst(-INFINITY);
+        for (int b = first_block[g]; b < first_block[g + 1]; ++b) {
+          limited = limited || parts[b].limited[i];
+          worst = std::max(worst, parts[b].peak[i]);
+          if (obj.dominance) total = std::max(total, parts[b].dom[i]);
         }
         if (!limited || obj.dominance) continue;  // dominance scores the peaks instead
         add("peak_u:" + problem_.cases[cases_[k]].name + ":" +
-                std::string(sim::to_string(modes[m])) + ":" + names[i], g);
+                std::string(sim::to_string(modes[m])) + ":" + names[i], worst);
       }
   // Do no harm against the reference in the tail (costs compared unnormalised: the reference's
   // were taken before set_reference rescaled the cases).
-  const bool ref = !reference_cost_.empty();
-  for (size_t k = 0; k < cases_.size() && ref; ++k)
+  for (size_t k = 0; k < cases_.size() && ref && con.worst_cost_relative > 0; ++k)
     for (int m = 0; m < nm; ++m) {
-      const int first = static_cast<int>(k * nm + m) * np;
-      const std::string cm = problem_.cases[cases_[k]].name + ":" + std::string(sim::to_string(modes[m]));
-      const double scale = scale_[cases_[k] * nm + m];
+      const int g = static_cast<int>(k) * nm + m;
+      if (!(reference_worst_[g] > 0)) continue;
       Jet worst(-INFINITY);
-      double ref_worst = 0;
-      for (int p = 0; p < np; ++p) {
-        const int j = first + p;
-        if (!plants_[p].scored || !reference_converged_[j]) continue;
-        worst = std::max(worst, slots[j].cost);
-        ref_worst = std::max(ref_worst, reference_cost_[j]);
-      }
-      if (con.worst_cost_relative > 0 && ref_worst > 0)
-        add("worst_cost:" + cm, worst * (scale / ref_worst) - con.worst_cost_relative);
+      for (int b = first_block[g]; b < first_block[g + 1]; ++b) worst = std::max(worst, parts[b].worst_cost);
+      add("worst_cost:" + problem_.cases[cases_[k]].name + ":" + std::string(sim::to_string(modes[m])),
+          worst * (scale_[cases_[k] * nm + m] / reference_worst_[g]) - con.worst_cost_relative);
     }
   e.objective = total.a;
   if (gradient) e.gradient = derivative(total);
   if (con.no_divergence) {
     double g = 0;
-    for (const Slot& s : slots)
-      if (s.diverged) g += 2.0 - s.t_fail / horizon;
+    for (const Partial& q : parts)
+      for (double t : q.t_fail) g += 2.0 - t / horizon;
     // Each diverged run adds 2 - t_fail/T >= 1, so met exactly when none diverges; -0.5 rather
     // than 0 then, because a constraint held at 0 with zero gradient looks active to an
     // optimiser and stalls conservative ones (MMA, CCSAQ: any step would break it).
     add("no_divergence", Jet(g - 0.5));
   }
+  if (!reference_peak_u_.empty())
+    for (int g = 0; g < groups; ++g)
+      for (int i = 0; i < dof; ++i) {
+        double a = 0, b = 0;
+        int both = 0;
+        for (int q = first_block[g]; q < first_block[g + 1]; ++q) {
+          a = std::max(a, parts[q].ratio[i]);
+          b = std::max(b, parts[q].ratio_ref[i]);
+          both += parts[q].converged_both;
+        }
+        e.peak_ratio.push_back(both > 0 && b > 0 ? a / b : std::numeric_limits<double>::quiet_NaN());
+      }
   if (!gradient) e.constraint_gradients.clear();
   return e;
 }

@@ -24,8 +24,8 @@ class Run {
   /// Chain rule to x space: g[j] = dg/ddesign[free[j]] * ddesign/dx[j].
   void to_x_gradient(const std::vector<double>& dg, const double* x, double* out) const;
   bool stopped() const { return (stop_ != nullptr && stop_->load()) || log_failure != nullptr; }
-  /// After a resumed run: the best point's evaluation in full (a replayed one holds only what
-  /// the optimisers use, not the per-rollout outcomes the reports show).
+  /// At the end of a run: the best point's evaluation in full (those the optimisers ask for, and
+  /// replayed ones, hold only what they use, not the per-rollout outcomes the reports show).
   void complete_best();
 
   const eval::Evaluator& ev;
@@ -57,7 +57,7 @@ class Run {
   bool cached_grad_ = false;
   eval::Evaluation cached_;
   EvaluationLog* log_;
-  bool best_replayed_ = false;
+  bool best_gradient_ = false;  ///< the best point was evaluated with gradients (same values again)
 };
 
 /// One local or global optimisation from x0 with at most `max_evals` evaluations; returns how

@@ -40,7 +40,7 @@ const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
   if (replayed != nullptr) {
     cached_ = *replayed;
   } else {
-    cached_ = ev.evaluate(space.from_x(x), gradient);
+    cached_ = ev.evaluate(space.from_x(x), gradient, false);
     if (log_ != nullptr && log_failure == nullptr) {
       try {
         log_->record(*evals_total_ + 1, stage, xv, gradient, cached_);
@@ -64,7 +64,7 @@ const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
     best_violation = violation;
     best_feasible = feasible;
     best_eval = cached_;
-    best_replayed_ = replayed != nullptr;
+    best_gradient_ = gradient;
   }
   history.push_back({*evals_total_, stage, cached_.objective, violation, best_value, feasible});
   if (progress_) {
@@ -77,9 +77,8 @@ const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
 }
 
 void Run::complete_best() {
-  if (!best_replayed_) return;
-  best_eval = ev.evaluate(space.from_x(best_x.data()), false);
-  best_replayed_ = false;
+  if (!best_eval.jobs.empty()) return;
+  best_eval = ev.evaluate(space.from_x(best_x.data()), best_gradient_);
 }
 
 void Run::to_x_gradient(const std::vector<double>& dg, const double* x, double* out) const {

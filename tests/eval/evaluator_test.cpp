@@ -452,3 +452,50 @@ TEST(Evaluator, RestrictedToOneCase) {
 }
 
 }  // namespace
+
+namespace {
+
+// More plants than one block of the reduction: each (case, mode) is reduced in three blocks
+// (1024, 1024, 452 plants), and the result must still be the aggregation over all of them.
+TEST(Evaluator, BlockwiseReductionIsTheAggregationOverEveryPlant) {
+  const auto& p = Tiny();
+  sltune::eval::Uncertainty u = p.eval.uncertainty;
+  u.validation = {{sltune::eval::Sampling::kUniform, 2500, 11, true}};
+  std::vector<sltune::eval::PlantSample> plants = sltune::eval::validation_plants(p.sim, u);
+  ASSERT_GT(plants.size(), 2u * Evaluator::kBlockPlants);
+  for (size_t q = 0; q < plants.size(); q += 7) plants[q].scored = false;
+  const int np = static_cast<int>(plants.size());
+  using sltune::eval::AggKind;
+  for (auto [kind, param] : {std::pair{AggKind::kMean, 0.0}, {AggKind::kWorst, 0.0},
+                             {AggKind::kCvar, 0.9}, {AggKind::kMeanStd, 1.5}}) {
+    SCOPED_TRACE(static_cast<int>(kind));
+    sltune::eval::EvalSpec spec = p.eval;
+    spec.objective.aggregation = {kind, param};
+    spec.constraints.no_divergence = true;
+    const Evaluator ev(p.sim, spec, plants, {}, 2);
+    Design bad = Probe();
+    bad.alpha_d = 18;  // fast gain learning: some sampled runs diverge
+    const Evaluation e = ev.evaluate(bad);
+    ASSERT_EQ(static_cast<int>(e.jobs.size()), ev.jobs());
+    double divergence = 0;
+    int diverged = 0;
+    for (size_t first = 0, g = 0; first < e.jobs.size(); first += np, ++g) {
+      std::vector<double> costs;
+      for (int q = 0; q < np; ++q) {
+        const auto& j = e.jobs[first + q];
+        if (plants[q].scored) costs.push_back(j.cost);
+        if (j.diverged) divergence += 2.0 - j.t_fail / p.sim.settings.horizon(), ++diverged;
+      }
+      const double flat = sltune::eval::aggregate(spec.objective.aggregation, costs);
+      EXPECT_NEAR(e.case_mode_cost[g], flat, 1e-12 * std::abs(flat));
+    }
+    EXPECT_EQ(e.diverged, diverged);
+    EXPECT_GT(diverged, 0);
+    const auto& names = e.constraint_names;
+    const size_t k = std::find(names.begin(), names.end(), "no_divergence") - names.begin();
+    ASSERT_LT(k, names.size());
+    EXPECT_NEAR(e.constraints[k], divergence - 0.5, 1e-9 * divergence);
+  }
+}
+
+}  // namespace

@@ -1,6 +1,7 @@
 // The sltune command line: parse arguments, call the library, map errors to exit codes
-// (0 success, 1 a check failed, 2 bad input, 3 an output could not be written, 130/143 a tune
-// stopped by SIGINT/SIGTERM).
+// (0 success, 1 a check failed, 2 bad input, 3 an output could not be written, 4 an MPI rank
+// failed, 130/143 a tune stopped by SIGINT/SIGTERM). Under mpirun, tune and compare share their
+// rollouts among the ranks and rank 0 alone prints and writes; the other commands run on rank 0.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,10 +12,13 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 
 #include "bench.hpp"
+#include "sltune/eval/cluster.hpp"
 #include "sltune/sltune.hpp"
+#include "sltune/tune/shared_log.hpp"
 
 namespace {
 
@@ -93,6 +97,27 @@ void set_stop_handlers(bool on) {
 
 int stopped_exit_code() { return 128 + (g_signal != 0 ? g_signal : SIGINT); }
 
+bool leader() { return cluster::rank() == 0; }
+
+/// Runs `f` (on one rank only, say), and over MPI lets every rank know whether it failed on any:
+/// then each throws the same cluster::RankFailure (the message, the exit code), so all end
+/// together instead of waiting for the failed one.
+void on_all_ranks_agree(const std::function<void()>& f) {
+  if (!cluster::distributed()) return f();
+  std::string failed;
+  int code = 0;
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    failed = e.what();
+    code = kBadInput;
+  } catch (const IoError& e) {
+    failed = e.what();
+    code = kWriteFailed;
+  }
+  cluster::allgather({}, failed, code);
+}
+
 struct TuneArgs {
   std::vector<std::string> optimizers;
   int threads = -1, max_evals = -1, multistart = -1, restarts = -1;
@@ -102,11 +127,10 @@ struct TuneArgs {
   std::vector<double> front;
 };
 
-/// gains.yaml, report.json, report.md and condition21_slice.csv of `r` in `dir`, and the verdict
-/// and the tuned gains on stdout.
-io::Verdict write_tune_outputs(const std::string& dir, const tune::TuneProblem& tp,
-                               const tune::TuneOptions& o, const tune::TuneResult& r) {
-  const io::Verdict v = io::verdict(tp, r, o.threads);
+/// gains.yaml, report.json, report.md and condition21_slice.csv of `r` with verdict `v` in `dir`,
+/// and the verdict and the tuned gains on stdout.
+void write_tune_outputs(const std::string& dir, const tune::TuneProblem& tp,
+                        const tune::TuneOptions& o, const tune::TuneResult& r, const io::Verdict& v) {
   io::write_gains(dir + "/gains.yaml", io::gains_from_result(tp, o, r));
   io::write_file_atomic(dir + "/report.json", io::tune_report_json(tp, o, r, v));
   io::write_file_atomic(dir + "/report.md", io::tune_report_markdown(tp, o, r, v));
@@ -120,102 +144,138 @@ io::Verdict write_tune_outputs(const std::string& dir, const tune::TuneProblem& 
     std::printf("\n");
   }
   std::printf("wrote %s/gains.yaml, report.json, report.md, condition21_slice.csv\n", dir.c_str());
-  return v;
 }
 
 int run_tune(const Common& c, const TuneArgs& a) {
-  tune::TuneProblem tp = io::load_tune_problem(c.problem);
-  tune::TuneOptions o = tp.options;
-  if (!a.optimizers.empty()) o.stages = a.optimizers;
-  if (a.threads >= 0) o.threads = a.threads;
-  if (a.max_evals > 0) o.max_evals = a.max_evals;
-  if (a.multistart > 0) o.multistart = a.multistart;
-  if (a.restarts > 0) o.restarts = a.restarts;
-  if (a.seed >= 0) o.seed = static_cast<std::uint64_t>(a.seed);
-  o.per_case = o.per_case || a.per_case;
-  o.validate(tp.space, tp.eval, c.problem);
+  tune::TuneProblem tp;
+  tune::TuneOptions o;
+  on_all_ranks_agree([&] {
+    tp = io::load_tune_problem(c.problem);
+    o = tp.options;
+    if (!a.optimizers.empty()) o.stages = a.optimizers;
+    if (a.threads >= 0) o.threads = a.threads;
+    if (a.max_evals > 0) o.max_evals = a.max_evals;
+    if (a.multistart > 0) o.multistart = a.multistart;
+    if (a.restarts > 0) o.restarts = a.restarts;
+    if (a.seed >= 0) o.seed = static_cast<std::uint64_t>(a.seed);
+    o.per_case = o.per_case || a.per_case;
+    o.validate(tp.space, tp.eval, c.problem);
+  });
 
+  // On a terminal a line redrawn 10 times a second; in a log (a cluster job's, say) a line every
+  // 10 s, from rank 0.
   const bool tty = ::isatty(STDERR_FILENO) != 0;
-  auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  const auto every = tty ? std::chrono::milliseconds(100) : std::chrono::milliseconds(10000);
+  auto last = std::chrono::steady_clock::now() - (tty ? every : std::chrono::milliseconds(0));
   const tune::ProgressFn progress = [&](const tune::Progress& p) {
     const auto now = std::chrono::steady_clock::now();
-    if (!tty || now - last < std::chrono::milliseconds(100)) return;
+    if (!(tty || cluster::distributed()) || now - last < every) return;
     last = now;
     const double eta = p.evals > 0 ? p.elapsed / p.evals * (p.max_evals - p.evals) : 0;
     char state[32];
     std::snprintf(state, sizeof state, p.feasible ? "feasible" : "infeasible by %.3g", p.violation);
-    std::fprintf(stderr, "\r%-16s eval %5d/%-5d best %-11.5g %-22s %6.1f s  ETA <= %5.0f s ",
-                 p.stage.c_str(), p.evals, p.max_evals, p.best, state, p.elapsed, eta);
+    std::fprintf(stderr, "%s%-16s eval %5d/%-5d best %-11.5g %-22s %6.1f s  ETA <= %5.0f s %s",
+                 tty ? "\r" : "", p.stage.c_str(), p.evals, p.max_evals, p.best, state, p.elapsed,
+                 eta, tty ? "" : "\n");
   };
-  io::make_output_dir(a.out);
-  const io::FolderLock lock(a.out);
+  std::unique_ptr<io::FolderLock> lock;
   std::unique_ptr<io::Journal> journal;
-  if (!a.front.empty()) {
-    if (a.resume) throw ConfigError(a.out, "--resume: a --front run keeps no journal to resume");
-  } else if (a.resume) {
-    std::string warning;
-    journal = io::Journal::resume(a.out + "/journal.jsonl", io::journal_fingerprint(c.problem, o), &warning);
-    if (!warning.empty()) std::fprintf(stderr, "sltune: warning: %s\n", warning.c_str());
-    std::fprintf(stderr, "resuming: replaying %d recorded evaluation(s)\n", journal->recorded());
-  } else {
-    const std::string path = a.out + "/journal.jsonl";
-    if (std::filesystem::exists(path))
-      std::fprintf(stderr, "sltune: note: starting over; %s is replaced (--resume continues it)\n",
-                   path.c_str());
-    journal = io::Journal::create(path, io::journal_fingerprint(c.problem, o));
-  }
+  on_all_ranks_agree([&] {
+    if (!leader()) return;
+    io::make_output_dir(a.out);
+    lock = std::make_unique<io::FolderLock>(a.out);
+    if (!a.front.empty()) {
+      if (a.resume) throw ConfigError(a.out, "--resume: a --front run keeps no journal to resume");
+    } else if (a.resume) {
+      std::string warning;
+      journal = io::Journal::resume(a.out + "/journal.jsonl", io::journal_fingerprint(c.problem, o), &warning);
+      if (!warning.empty()) std::fprintf(stderr, "sltune: warning: %s\n", warning.c_str());
+      std::fprintf(stderr, "resuming: replaying %d recorded evaluation(s)\n", journal->recorded());
+    } else {
+      const std::string path = a.out + "/journal.jsonl";
+      if (std::filesystem::exists(path))
+        std::fprintf(stderr, "sltune: note: starting over; %s is replaced (--resume continues it)\n",
+                     path.c_str());
+      journal = io::Journal::create(path, io::journal_fingerprint(c.problem, o));
+    }
+  });
+  // Over MPI every rank follows rank 0's journal, and a stop asked for on any rank is taken by
+  // all at the same evaluation.
+  tune::SharedLog shared(journal.get());
+  tune::EvaluationLog* log = journal.get();
+  if (cluster::distributed() && a.front.empty()) log = &shared;
+  cluster::set_stop_request(&g_stop);
+  const std::atomic<bool>* stop = cluster::distributed() ? &cluster::stop_agreed() : &g_stop;
+  const tune::ProgressFn no_progress;
+  const tune::ProgressFn& shown = leader() ? progress : no_progress;
   set_stop_handlers(true);
   if (!a.front.empty()) {
-    const auto front = tune::tune_front(tp, o, a.front, progress, &g_stop);
+    const auto front = tune::tune_front(tp, o, a.front, shown, stop);
     set_stop_handlers(false);
-    if (tty) std::fprintf(stderr, "\n");
+    if (tty && leader()) std::fprintf(stderr, "\n");
     std::vector<io::Verdict> verdicts;
     bool interrupted = false;
     for (const auto& p : front) {
       tune::TuneProblem at = tp;
       at.eval.constraints.peak_u_relative = p.budget;
-      const std::string dir = a.out + "/front/" + io::format_number(p.budget);
-      io::make_output_dir(dir);
-      std::printf("budget %s: ", io::format_number(p.budget).c_str());
-      verdicts.push_back(write_tune_outputs(dir, at, o, p.result));
+      verdicts.push_back(io::verdict(at, p.result, o.threads));
+      on_all_ranks_agree([&] {
+        if (!leader()) return;
+        const std::string dir = a.out + "/front/" + io::format_number(p.budget);
+        io::make_output_dir(dir);
+        std::printf("budget %s: ", io::format_number(p.budget).c_str());
+        write_tune_outputs(dir, at, o, p.result, verdicts.back());
+      });
       interrupted = interrupted || p.result.interrupted;
     }
-    io::write_file_atomic(a.out + "/front.json", io::front_json(tp, front, verdicts));
-    std::printf("wrote %s/front.json and front/<budget>/\n", a.out.c_str());
+    on_all_ranks_agree([&] {
+      if (!leader()) return;
+      io::write_file_atomic(a.out + "/front.json", io::front_json(tp, front, verdicts));
+      std::printf("wrote %s/front.json and front/<budget>/\n", a.out.c_str());
+    });
     return interrupted ? stopped_exit_code() : 0;
   }
-  const tune::TuneResult r = tune::tune(tp, o, progress, &g_stop, journal.get());
+  const tune::TuneResult r = tune::tune(tp, o, shown, stop, log);
   set_stop_handlers(false);
-  if (tty) std::fprintf(stderr, "\n");
-  write_tune_outputs(a.out, tp, o, r);
+  if (tty && leader()) std::fprintf(stderr, "\n");
+  const io::Verdict v = io::verdict(tp, r, o.threads);
+  on_all_ranks_agree([&] {
+    if (leader()) write_tune_outputs(a.out, tp, o, r, v);
+  });
   return r.interrupted ? stopped_exit_code() : 0;
 }
 
 int run_compare(const Common& c, const std::vector<std::string>& gain_files, bool paper,
                 int threads, const std::string& out) {
-  const tune::TuneProblem tp = io::load_tune_problem(c.problem);
+  tune::TuneProblem tp;
   std::vector<eval::LabelledGains> sets;
-  for (const auto& f : gain_files) {
-    const io::GainSet g = io::load_gains(f, tp.sim);
-    eval::LabelledGains l{std::filesystem::path(f).parent_path().filename().string(), {}};
-    if (l.label.empty()) l.label = std::filesystem::path(f).stem().string();
-    for (const auto& cs : tp.sim.cases) l.per_case.push_back(*g.for_case(cs.name));
-    sets.push_back(l);
-  }
-  if (paper) sets.push_back(eval::problem_gains(tp.sim));
-  for (size_t i = 0; i < sets.size(); ++i)
-    for (size_t j = 0; j < i; ++j)
-      if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
-  if (sets.size() < 2)
-    throw ConfigError(c.problem, "compare needs two gain sets: --gains A --gains B, or --gains A --paper");
+  on_all_ranks_agree([&] {
+    tp = io::load_tune_problem(c.problem);
+    for (const auto& f : gain_files) {
+      const io::GainSet g = io::load_gains(f, tp.sim);
+      eval::LabelledGains l{std::filesystem::path(f).parent_path().filename().string(), {}};
+      if (l.label.empty()) l.label = std::filesystem::path(f).stem().string();
+      for (const auto& cs : tp.sim.cases) l.per_case.push_back(*g.for_case(cs.name));
+      sets.push_back(l);
+    }
+    if (paper) sets.push_back(eval::problem_gains(tp.sim));
+    for (size_t i = 0; i < sets.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
+    if (sets.size() < 2)
+      throw ConfigError(c.problem, "compare needs two gain sets: --gains A --gains B, or --gains A --paper");
+  });
   const std::vector<eval::Comparison> cmps = eval::compare_standard(tp.sim, tp.eval, sets, threads);
-  const std::string md = io::comparison_markdown(cmps);
-  if (!out.empty()) {
-    io::make_output_dir(out);
-    io::write_file_atomic(out + "/compare.md", md);
-    io::write_file_atomic(out + "/compare.json", io::comparison_json(cmps));
-  }
-  std::printf("%s", md.c_str());
+  on_all_ranks_agree([&] {
+    if (!leader()) return;
+    const std::string md = io::comparison_markdown(cmps);
+    if (!out.empty()) {
+      io::make_output_dir(out);
+      io::write_file_atomic(out + "/compare.md", md);
+      io::write_file_atomic(out + "/compare.json", io::comparison_json(cmps));
+    }
+    std::printf("%s", md.c_str());
+  });
   return 0;
 }
 
@@ -264,6 +324,7 @@ int run_check(const Common& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const cluster::Session session(&argc, &argv);
   CLI::App app{"sltune: simulate and tune simple-learning robust tracking controllers"};
   app.require_subcommand(1);
   Common common;
@@ -329,10 +390,15 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return leader() ? app.exit(e) : 0;
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    if (leader()) app.exit(e);
     return kBadInput;
+  }
+  // Under mpirun, only tune and compare share their work; rank 0 runs the others alone.
+  if (!tune_cmd->parsed() && !cmp_cmd->parsed()) {
+    if (!leader()) return 0;
+    cluster::go_local();
   }
   try {
     if (sim_cmd->parsed()) return run_simulate(common, case_names, mode, out_dir);
@@ -344,14 +410,25 @@ int main(int argc, char** argv) {
       return cli::run_bench(bargs);
     }
     return run_check(common);
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+  } catch (const cluster::RankFailure& e) {  // every rank knows of it: rank 0 tells
+    if (leader())
+      std::fprintf(stderr, "%s%s\n", e.exit_code == cluster::kRankFailedExit ? "sltune: error: " : "",
+                   e.what());
+    return e.exit_code;
+  } catch (const ConfigError& e) {  // from the same inputs on every rank
+    if (leader()) std::fprintf(stderr, "%s\n", e.what());
     return kBadInput;
   } catch (const IoError& e) {
     std::fprintf(stderr, "%s\n", e.what());
+    if (cluster::distributed()) cluster::abort_all(kWriteFailed);
     return kWriteFailed;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sltune: error: %s\n", e.what());
-    return kBadInput;
+    if (!cluster::distributed()) {
+      std::fprintf(stderr, "sltune: error: %s\n", e.what());
+      return kBadInput;
+    }
+    // The other ranks cannot know of this one's error: end the run rather than leave them waiting.
+    std::fprintf(stderr, "sltune: error: rank %d: %s\n", cluster::rank(), e.what());
+    cluster::abort_all(cluster::kRankFailedExit);
   }
 }

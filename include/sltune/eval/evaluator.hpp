@@ -1,12 +1,14 @@
 // The Evaluator scores SL designs: it runs every (case, mode, plant) rollout of a set on the fast
 // path (plants of a (case, mode) in SIMD batches formed by job index; one plant at a time with
 // Jets for gradients), in parallel (OpenMP; each job writes its own slot, no locks, no allocation
-// in the time loops), and reduces the slots in index order, so the result is bitwise the same
-// for any thread count.
+// in the time loops), and reduces them in fixed blocks of plants, block by block in index order,
+// so the result is bitwise the same for any thread count and, over MPI ranks (cluster.hpp), for
+// any rank count: each rank runs whole blocks and only the blocks' partial results go round.
 #pragma once
 
 #include <atomic>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sltune/control/sl_controller.hpp"
@@ -72,8 +74,10 @@ struct Evaluation {
   /// their derivatives, 7 entries each.
   std::vector<double> terms;
   std::vector<std::vector<double>> term_gradients;
-  std::vector<JobOutcome> jobs;              ///< (case, mode, plant), case-major
+  std::vector<JobOutcome> jobs;              ///< (case, mode, plant), case-major; with outcomes
   int diverged = 0;
+  /// Once the evaluator has a reference: Evaluator::peak_ratios of this evaluation.
+  std::vector<double> peak_ratio;
 
   bool feasible(double tol = 0) const;
 };
@@ -89,8 +93,10 @@ class Evaluator {
             int = 0) = delete;
 
   /// One design for every case; with `gradient`, exact derivatives by ceres::Jet (in the
-  /// parameters of set_gradient_parameters; the others' entries are 0).
-  Evaluation evaluate(const control::Design<double>& design, bool gradient = false) const;
+  /// parameters of set_gradient_parameters; the others' entries are 0). Without `outcomes`,
+  /// Evaluation::jobs stays empty (over MPI: no per-rollout result leaves its rank).
+  Evaluation evaluate(const control::Design<double>& design, bool gradient = false,
+                      bool outcomes = true) const;
   /// A design per case of the problem (indexed like problem.cases); values only.
   Evaluation evaluate_per_case(const std::vector<control::Design<double>>& designs) const;
 
@@ -104,6 +110,9 @@ class Evaluator {
   void residuals(const control::Design<double>& design, double* r, double* jacobian) const;
   int num_residuals() const;
   static constexpr int kWindows = 16;
+  /// Plants per block of the reduction: the sums over a (case, mode) are taken block by block,
+  /// and a rank runs whole blocks.
+  static constexpr int kBlockPlants = 1024;
 
   /// The design parameters (indices into Design) gradients are taken in: all by default. Fewer
   /// make gradients cheaper (a Jet with 4 lanes instead of 8 for up to 4).
@@ -124,7 +133,8 @@ class Evaluator {
   double peak_limit(int job, int i) const { return peak_limit_[job * problem_.dof() + i]; }
   /// Per (case, mode, coordinate), case-major: the largest peak |u| of `e` over the scored plants
   /// where it and the reference both converge, over the reference's largest there (as compare
-  /// judges a set); NaN where there is no such plant. Needs set_reference.
+  /// judges a set); NaN where there is no such plant. Needs an evaluation made after
+  /// set_reference.
   std::vector<double> peak_ratios(const Evaluation& e) const;
   /// Multiplies the peak limits of every plant of (case, mode, coordinate) k by factor[k].
   void scale_peak_limits(const std::vector<double>& factor);
@@ -136,19 +146,30 @@ class Evaluator {
     int first = 0, count = 0;
     bool jet = false;
   };
+  /// Items in blocks: block b holds jobs [block_job[b], block_job[b + 1]) of one (case, mode), run
+  /// by items [block_item[b], block_item[b + 1]).
   struct Plan {
     std::vector<int> order;
     std::vector<Item> items;
+    std::vector<int> block_job{0}, block_item{0};
+    int blocks() const { return static_cast<int>(block_job.size()) - 1; }
   };
   Plan plan(bool gradient) const;
-  Evaluation run(const std::vector<control::Design<double>>& designs, bool gradient) const;
+  /// The blocks [first, second) of `pl` this rank runs.
+  static std::pair<int, int> my_blocks(const Plan& pl);
+  /// Rank 0's `designs` on every rank; what makes this rank's evaluation fail, or "".
+  static std::string share(std::vector<control::Design<double>>& designs);
+  Evaluation run(std::vector<control::Design<double>> designs, bool gradient, bool outcomes) const;
+  /// Which jobs enter the cost: scored, and for dominance where the reference converged (all
+  /// scored ones of a (case, mode) where it converges nowhere).
+  void count_jobs();
   const sim::Scenario& scenario(int c, int plant) const;
   int residuals_per_job() const;
   int window() const;
   /// Runs every item of `plan` in parallel: jet(job, truth, nominal, scenario, grid, settings,
   /// case) or batch(jobs, count, truths, scenarios, nominal, grid, settings, case).
   template <class JetFn, class BatchFn>
-  void for_items(const Plan& plan, JetFn&& jet, BatchFn&& batch) const;
+  void for_items(const Plan& plan, int first, int last, JetFn&& jet, BatchFn&& batch) const;
 
   const sim::Problem& problem_;
   EvalSpec spec_;
@@ -166,6 +187,9 @@ class Evaluator {
   std::vector<char> reference_converged_;  ///< per job, once set_reference ran
   std::vector<double> reference_peak_u_;   ///< per job and coordinate, once set_reference ran
   std::vector<double> reference_cost_;     ///< per job, once set_reference ran
+  std::vector<double> reference_worst_;    ///< per (case, mode): the costliest converged job
+  std::vector<char> counted_;              ///< per job: scored and, for dominance, reference converged
+  std::vector<char> fallback_;             ///< per (case, mode): none counted, the cost takes every scored job
 };
 
 }  // namespace sltune::eval

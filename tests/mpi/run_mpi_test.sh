@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# The MPI checks, each against one process of the same build:
+#   tune        mpiexec -np 2 tunes ppr_robust (short budget) to the same gains and journal
+#   evaluation  4096 plants under every aggregation, values, gradients, residuals: same bytes
+#   resume      a journal cut short continues with another rank count to the same gains
+#   failure     a failing rank, a crashing rank and an unwritable --out end the run, never hang
+# Usage: run_mpi_test.sh CHECK SLTUNE PROBE SOURCE_DIR
+set -euo pipefail
+check=$1 sltune=$2 probe=$3 src=$4
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_rmaps_base_oversubscribe=1
+export OMP_NUM_THREADS=1
+mpi() { local n=$1; shift; timeout 300 mpiexec -np "$n" --bind-to none "$@"; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+same() { cmp "$1" "$2" || { diff "$1" "$2" | head -20 >&2; fail "$3"; }; }
+
+case $check in
+  tune)
+    args=(tune "$src/problems/ppr_robust.yaml" --max-evals 200 --restarts 1)
+    "$sltune" "${args[@]}" --out "$work/one" >"$work/one.txt"
+    mpi 2 "$sltune" "${args[@]}" --out "$work/two" >"$work/two.txt"
+    same "$work/one/gains.yaml" "$work/two/gains.yaml" "gains.yaml differs between 1 process and 2 ranks"
+    same "$work/one/journal.jsonl" "$work/two/journal.jsonl" "the evaluations differ"
+    grep -v ' s, ' "$work/one.txt" | sed "s|$work/one|DIR|" >"$work/one.lines"
+    grep -v ' s, ' "$work/two.txt" | sed "s|$work/two|DIR|" >"$work/two.lines"
+    same "$work/one.lines" "$work/two.lines" "the printed verdict and gains differ"
+    [ "$(grep -c '^tuned:' "$work/two.txt")" = 1 ] || fail "rank 0 alone should print the gains"
+    ;;
+  evaluation)
+    "$probe" "$src/problems/ppr_robust.yaml" 4096 >"$work/one.txt"
+    grep -q '^residuals ' "$work/one.txt" || fail "probe printed no residuals"
+    for n in 2 3; do
+      mpi "$n" "$probe" "$src/problems/ppr_robust.yaml" 4096 >"$work/n$n.txt"
+      same "$work/one.txt" "$work/n$n.txt" "evaluation with $n ranks differs from one process"
+    done
+    ;;
+  resume)
+    args=(tune "$src/tests/data/tiny_tune.yaml" --max-evals 60)
+    "$sltune" "${args[@]}" --out "$work/full" >/dev/null
+    records=$(($(wc -l <"$work/full/journal.jsonl") - 1))
+    [ "$records" -gt 20 ] || fail "too few evaluations recorded ($records)"
+    for n in 1 2; do  # cut with 1 process (n=2 resumes) and with 2 ranks (n=1 resumes)
+      mkdir -p "$work/cut$n"
+      if [ "$n" = 2 ]; then cp "$work/full/journal.jsonl" "$work/cut$n/"; else
+        mpi 2 "$sltune" "${args[@]}" --out "$work/cut$n" >/dev/null; fi
+      head -n $((records / 2 + 1)) "$work/cut$n/journal.jsonl" >"$work/cut$n/j" && mv "$work/cut$n/j" "$work/cut$n/journal.jsonl"
+      rm -f "$work/cut$n/gains.yaml"
+      if [ "$n" = 2 ]; then mpi 2 "$sltune" "${args[@]}" --resume --out "$work/cut$n" >/dev/null
+      else "$sltune" "${args[@]}" --resume --out "$work/cut$n" >/dev/null; fi
+      same "$work/full/gains.yaml" "$work/cut$n/gains.yaml" "resumed with $n rank(s): other gains"
+      same "$work/full/journal.jsonl" "$work/cut$n/journal.jsonl" "resumed with $n rank(s): other journal"
+    done
+    ;;
+  failure)
+    args=(tune "$src/tests/data/tiny_tune.yaml" --max-evals 40)
+    set +e
+    SLTUNE_FAULT_RANK=1 mpi 2 "$sltune" "${args[@]}" --out "$work/a" >/dev/null 2>"$work/a.err"
+    rc=$?
+    set -e
+    [ "$rc" = 4 ] || { cat "$work/a.err" >&2; fail "a failing rank: exit $rc, expected 4"; }
+    grep -q '^sltune: error: rank 1: injected fault' "$work/a.err" || { cat "$work/a.err" >&2; fail "no message naming rank 1"; }
+    [ ! -e "$work/a/gains.yaml" ] || fail "gains written by a failed run"
+    set +e
+    SLTUNE_FAULT_RANK=1 SLTUNE_FAULT=abort mpi 2 "$sltune" "${args[@]}" --out "$work/b" >/dev/null 2>"$work/b.err"
+    rc=$?
+    set -e
+    [ "$rc" != 0 ] && [ "$rc" != 124 ] || { cat "$work/b.err" >&2; fail "a crashing rank: exit $rc"; }
+    [ ! -e "$work/b/gains.yaml" ] || fail "gains written by a crashed run"
+    set +e
+    mpi 2 "$sltune" "${args[@]}" --out /proc/sltune-no-such-folder >/dev/null 2>"$work/c.err"
+    rc=$?
+    set -e
+    [ "$rc" = 3 ] || { cat "$work/c.err" >&2; fail "an unwritable --out: exit $rc, expected 3"; }
+    [ "$(grep -c 'sltune-no-such-folder' "$work/c.err")" = 1 ] || { cat "$work/c.err" >&2; fail "expected one line naming the folder"; }
+    ;;
+  *) fail "unknown check $check" ;;
+esac
+echo "ok: $check"
