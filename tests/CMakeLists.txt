@@ -63,7 +63,7 @@ set_tests_properties(plot_report PROPERTIES TIMEOUT 300)
 if(SLTUNE_WITH_MPI)
   add_executable(sltune_mpi_probe mpi/evaluate_probe.cpp)
   target_link_libraries(sltune_mpi_probe PRIVATE sltune)
-  foreach(check tune evaluation resume failure)
+  foreach(check tune evaluation resume failure stop)
     add_test(NAME mpi_${check}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run_mpi_test.sh ${check}
                      $<TARGET_FILE:sltune_cli> $<TARGET_FILE:sltune_mpi_probe> ${PROJECT_SOURCE_DIR})

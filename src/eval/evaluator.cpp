@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
 
@@ -214,11 +215,14 @@ void Evaluator::count_jobs() {
   const int np = static_cast<int>(plants_.size());
   counted_.assign(jobs(), 0);
   fallback_.assign(jobs() / np, 1);
+  cost_jobs_.assign(jobs() / np, 0);
   for (int j = 0; j < jobs(); ++j) {
     counted_[j] = plants_[j % np].scored &&
                   (!spec_.objective.dominance || reference_converged_.empty() || reference_converged_[j]);
     if (counted_[j]) fallback_[j / np] = 0;
   }
+  for (int j = 0; j < jobs(); ++j)
+    cost_jobs_[j / np] += fallback_[j / np] ? plants_[j % np].scored : counted_[j];
 }
 
 void Evaluator::set_gradient_parameters(std::vector<int> free) {
@@ -272,7 +276,10 @@ std::string Evaluator::share(std::vector<control::Design<double>>& designs) {
   if (const std::string fault = cluster::injected_fault(); !fault.empty() && !fault_fired) {
     fault_fired = true;
     if (fault == "abort") std::abort();
-    failed = "injected fault (SLTUNE_FAULT_RANK=" + std::to_string(cluster::rank()) + ")";
+    if (fault == "point")  // this rank's optimiser off rank 0's path by one ulp
+      designs[0].k1d = std::nextafter(designs[0].k1d, INFINITY);
+    else
+      failed = "injected fault (SLTUNE_FAULT_RANK=" + std::to_string(cluster::rank()) + ")";
   }
   if (!cluster::distributed()) return failed;
   cluster::Buffer b;
@@ -547,12 +554,10 @@ Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gra
   const bool ref = !reference_cost_.empty();
   // Job j enters the cost: counted, or every scored one where none of its (case, mode) is.
   auto in_cost = [&](int j) { return fallback_[j / np] ? plants_[j % np].scored : counted_[j] != 0; };
-  std::vector<int> group_cost_jobs(n / np, 0);
-  for (int j = 0; j < n; ++j) group_cost_jobs[j / np] += in_cost(j);
   auto cvar_count = [&](int g) {
-    const double k = static_cast<double>(group_cost_jobs[g]);
+    const double k = static_cast<double>(cost_jobs_[g]);
     return std::clamp<size_t>(static_cast<size_t>(std::ceil((1.0 - obj.aggregation.param) * k - 1e-9)),
-                              1, group_cost_jobs[g]);
+                              1, cost_jobs_[g]);
   };
 
   // This rank's blocks reduced, each over its jobs in order.
@@ -598,28 +603,31 @@ Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gra
     if (cvar) keep_largest(q.top, cvar_count(pl.block_job[b] / np));
     return q;
   };
-  cluster::Buffer mine;
-  for (int b = b0; b < b1; ++b) pack(mine, partial(b), gradient);
-  if (outcomes)
-    for (int j = j0; j < pl.block_job[b1]; ++j) {
-      const Slot& s = slots[j - j0];
-      JobOutcome o;
-      o.case_index = cases_[j / (nm * np)];
-      o.mode_index = (j / np) % nm;
-      o.plant = j % np;
-      o.cost = s.cost.a;
-      o.diverged = s.diverged;
-      o.t_fail = s.t_fail;
-      o.ise = s.ise;
-      o.peak_u.resize(dof);
-      for (int i = 0; i < dof; ++i) o.peak_u(i) = s.peak_u(i).a;
-      o.margin_min = s.margin_min.a;
-      pack(mine, o);
-    }
-  // Every rank's partials (and outcomes), in block order, on every rank.
+  auto outcome = [&](int j) {
+    const Slot& s = slots[j - j0];
+    JobOutcome o;
+    o.case_index = cases_[j / (nm * np)];
+    o.mode_index = (j / np) % nm;
+    o.plant = j % np;
+    o.cost = s.cost.a;
+    o.diverged = s.diverged;
+    o.t_fail = s.t_fail;
+    o.ise = s.ise;
+    o.peak_u.resize(dof);
+    for (int i = 0; i < dof; ++i) o.peak_u(i) = s.peak_u(i).a;
+    o.margin_min = s.margin_min.a;
+    return o;
+  };
   Evaluation e;
   std::vector<Partial> parts;
-  {
+  if (!cluster::distributed()) {
+    cluster::allgather({}, failed);  // throws if it failed
+    for (int b = b0; b < b1; ++b) parts.push_back(partial(b));
+    for (int j = j0; outcomes && j < pl.block_job[b1]; ++j) e.jobs.push_back(outcome(j));
+  } else {  // every rank's partials (and outcomes), in block order, on every rank
+    cluster::Buffer mine;
+    for (int b = b0; b < b1; ++b) pack(mine, partial(b), gradient);
+    for (int j = j0; outcomes && j < pl.block_job[b1]; ++j) pack(mine, outcome(j));
     std::vector<cluster::Buffer> all = cluster::allgather(mine, failed);
     const long nb = pl.blocks(), nr = cluster::size();
     for (long q = 0; q < nr; ++q) {
@@ -644,19 +652,20 @@ Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gra
   if (obj.aggregation.kind == AggKind::kMeanStd) {
     // The spread about each (case, mode)'s mean: a second round, block by block.
     std::vector<Jet> mu;
-    for (int g = 0; g < groups; ++g) mu.push_back(sum_of(g, &Partial::sum) / static_cast<double>(group_cost_jobs[g]));
+    for (int g = 0; g < groups; ++g) mu.push_back(sum_of(g, &Partial::sum) / static_cast<double>(cost_jobs_[g]));
     cluster::Buffer sq;
     for (int b = b0; b < b1; ++b) {
-      Jet v(0.0);
+      Jet& v = parts[b].sq;
       const int g = pl.block_job[b] / np;
       for (int j = pl.block_job[b]; j < pl.block_job[b + 1]; ++j)
         if (in_cost(j)) v += (slots[j - j0].cost - mu[g]) * (slots[j - j0].cost - mu[g]);
       pack(sq, v, gradient);
     }
-    std::vector<cluster::Buffer> all = cluster::allgather(sq);
-    int b = 0;
-    for (auto& q : all)
-      while (!q.done()) parts[b++].sq = unpack_jet(q, gradient);
+    if (cluster::distributed()) {
+      int b = 0;
+      for (auto& q : cluster::allgather(sq))
+        while (!q.done()) parts[b++].sq = unpack_jet(q, gradient);
+    }
   }
 
   // Fixed-order reduction of the blocks.
@@ -667,7 +676,7 @@ Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gra
     const double w = obj.case_weight.empty() ? 1.0 : obj.case_weight[c];
     for (int m = 0; m < nm; ++m) {
       const int g = static_cast<int>(k) * nm + m;
-      const double count = static_cast<double>(group_cost_jobs[g]);
+      const double count = static_cast<double>(cost_jobs_[g]);
       Jet a;
       switch (obj.aggregation.kind) {
         case AggKind::kMean:

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # The MPI checks, each against one process of the same build:
-#   tune        mpiexec -np 2 tunes ppr_robust (short budget) to the same gains and journal
+#   tune        mpiexec -np 2 tunes ppr_robust (short budget) to the same gains and journal,
+#               and compares the result with the paper's to the same compare.json
 #   evaluation  4096 plants under every aggregation, values, gradients, residuals: same bytes
 #   resume      a journal cut short continues with another rank count to the same gains
-#   failure     a failing rank, a crashing rank and an unwritable --out end the run, never hang
+#   failure     a failing rank, a rank off rank 0's path, a crashing rank and an unwritable
+#               --out end the run, never hang
+#   stop        SIGTERM to one rank stops every rank; rank 0 writes the gains so far
 # Usage: run_mpi_test.sh CHECK SLTUNE PROBE SOURCE_DIR
 set -euo pipefail
 check=$1 sltune=$2 probe=$3 src=$4
@@ -27,6 +30,10 @@ case $check in
     grep -v ' s, ' "$work/two.txt" | sed "s|$work/two|DIR|" >"$work/two.lines"
     same "$work/one.lines" "$work/two.lines" "the printed verdict and gains differ"
     [ "$(grep -c '^tuned:' "$work/two.txt")" = 1 ] || fail "rank 0 alone should print the gains"
+    cmp_args=(compare "$src/problems/ppr_robust.yaml" --gains "$work/one/gains.yaml" --paper)
+    "$sltune" "${cmp_args[@]}" --out "$work/cmp1" >/dev/null
+    mpi 2 "$sltune" "${cmp_args[@]}" --out "$work/cmp2" >/dev/null
+    same "$work/cmp1/compare.json" "$work/cmp2/compare.json" "compare differs between 1 process and 2 ranks"
     ;;
   evaluation)
     "$probe" "$src/problems/ppr_robust.yaml" 4096 >"$work/one.txt"
@@ -63,6 +70,12 @@ case $check in
     grep -q '^sltune: error: rank 1: injected fault' "$work/a.err" || { cat "$work/a.err" >&2; fail "no message naming rank 1"; }
     [ ! -e "$work/a/gains.yaml" ] || fail "gains written by a failed run"
     set +e
+    SLTUNE_FAULT_RANK=1 SLTUNE_FAULT=point mpi 2 "$sltune" "${args[@]}" --out "$work/p" >/dev/null 2>"$work/p.err"
+    rc=$?
+    set -e
+    [ "$rc" = 4 ] && grep -q "^sltune: error: rank 1: its optimiser asked for another point than rank 0's" "$work/p.err" ||
+      { cat "$work/p.err" >&2; fail "a rank off rank 0's path: exit $rc, expected 4 and a message"; }
+    set +e
     SLTUNE_FAULT_RANK=1 SLTUNE_FAULT=abort mpi 2 "$sltune" "${args[@]}" --out "$work/b" >/dev/null 2>"$work/b.err"
     rc=$?
     set -e
@@ -74,6 +87,30 @@ case $check in
     set -e
     [ "$rc" = 3 ] || { cat "$work/c.err" >&2; fail "an unwritable --out: exit $rc, expected 3"; }
     [ "$(grep -c 'sltune-no-such-folder' "$work/c.err")" = 1 ] || { cat "$work/c.err" >&2; fail "expected one line naming the folder"; }
+    ;;
+  stop)
+    # SIGTERM to rank 1 alone: every rank stops at the same evaluation, rank 0 writes the gains.
+    mpi 2 "$sltune" tune "$src/problems/ppr_robust.yaml" --out "$work/s" >"$work/s.out" 2>"$work/s.err" &
+    runner=$!
+    for _ in $(seq 1 300); do
+      [ -f "$work/s/journal.jsonl" ] && [ "$(wc -l <"$work/s/journal.jsonl")" -gt 100 ] && break
+      sleep 0.1
+    done
+    rank1=""
+    for p in $(pgrep -f "sltune tune .*$work/s"); do
+      tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=1' && rank1=$p
+    done
+    [ -n "$rank1" ] || fail "rank 1 not found"
+    kill -TERM "$rank1"
+    set +e
+    wait "$runner"
+    rc=$?
+    set -e
+    [ "$rc" != 0 ] && [ "$rc" != 124 ] || { cat "$work/s.err" >&2; fail "stopped run: exit $rc"; }
+    grep -q '"interrupted": true' "$work/s/report.json" || fail "report.json not marked interrupted"
+    grep -q '^tuned:' "$work/s.out" || fail "rank 0 printed no gains"
+    "$sltune" check "$src/problems/ppr_robust.yaml" --gains "$work/s/gains.yaml" >/dev/null ||
+      fail "the gains written after the stop do not load or break (21)"
     ;;
   *) fail "unknown check $check" ;;
 esac

@@ -103,7 +103,8 @@ void set_stop_request(const std::atomic<bool>* request);
 const std::atomic<bool>& stop_agreed();
 
 /// The fault a test injects: SLTUNE_FAULT_RANK=R makes rank R's first evaluation fail
-/// ("error", the default) or abort the process (SLTUNE_FAULT=abort). "" when none here.
+/// ("error", the default), abort the process (SLTUNE_FAULT=abort) or ask for a point one ulp
+/// off rank 0's (SLTUNE_FAULT=point). "" when none here.
 std::string injected_fault();
 
 }  // namespace sltune::cluster

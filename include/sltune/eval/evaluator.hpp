@@ -190,6 +190,7 @@ class Evaluator {
   std::vector<double> reference_worst_;    ///< per (case, mode): the costliest converged job
   std::vector<char> counted_;              ///< per job: scored and, for dominance, reference converged
   std::vector<char> fallback_;             ///< per (case, mode): none counted, the cost takes every scored job
+  std::vector<int> cost_jobs_;             ///< per (case, mode): the jobs in its cost
 };
 
 }  // namespace sltune::eval
