@@ -78,7 +78,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// and the few per-job values a constraint sums (diverged runs) or sorts (the CVaR tail).
 struct Partial {
   Jet sum{0.0}, worst{-kInf}, margin{-kInf}, worst_cost{-kInf}, sq{0.0};
-  int counted = 0, diverged = 0, converged_both = 0;
+  int diverged = 0, converged_both = 0;
   std::vector<std::pair<int, Jet>> top;  ///< cvar: (plant, cost) of the costliest, largest first
   std::vector<Jet> peak, dom;            ///< per coordinate: largest peak excess (dom: counted jobs)
   std::vector<char> limited;
@@ -98,7 +98,7 @@ Jet unpack_jet(cluster::Buffer& b, bool d) {
 
 void pack(cluster::Buffer& b, const Partial& q, bool d) {
   for (const Jet* x : {&q.sum, &q.worst, &q.margin, &q.worst_cost, &q.sq}) pack(b, *x, d);
-  for (int x : {q.counted, q.diverged, q.converged_both}) b.put(x);
+  for (int x : {q.diverged, q.converged_both}) b.put(x);
   b.put(q.top.size());
   for (const auto& [p, x] : q.top) {
     b.put(p);
@@ -118,7 +118,7 @@ void pack(cluster::Buffer& b, const Partial& q, bool d) {
 Partial unpack_partial(cluster::Buffer& b, bool d, int dof) {
   Partial q;
   for (Jet* x : {&q.sum, &q.worst, &q.margin, &q.worst_cost, &q.sq}) *x = unpack_jet(b, d);
-  for (int* x : {&q.counted, &q.diverged, &q.converged_both}) *x = b.get<int>();
+  for (int* x : {&q.diverged, &q.converged_both}) *x = b.get<int>();
   q.top.resize(b.get<size_t>());
   for (auto& [p, x] : q.top) {
     p = b.get<int>();
@@ -572,7 +572,6 @@ Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gra
       const Slot& s = slots[j - j0];
       if (in_cost(j)) {
         q.sum += s.cost;
-        ++q.counted;
         if (s.cost.a > q.worst.a) q.worst = s.cost;
         if (cvar) q.top.push_back({j % np, s.cost});
       }
@@ -659,7 +658,7 @@ Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gra
       const int g = pl.block_job[b] / np;
       for (int j = pl.block_job[b]; j < pl.block_job[b + 1]; ++j)
         if (in_cost(j)) v += (slots[j - j0].cost - mu[g]) * (slots[j - j0].cost - mu[g]);
-      pack(sq, v, gradient);
+      if (cluster::distributed()) pack(sq, v, gradient);
     }
     if (cluster::distributed()) {
       int b = 0;
