@@ -88,7 +88,7 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
   // Over MPI, each rank runs a consecutive share of the batches; the runs go round after.
   const long nb = ns * nc * nm * per, nr = cluster::size();
   auto share_of = [&](long r) { return std::pair<int, int>(nb * r / nr, nb * (r + 1) / nr); };
-  const auto [b0, b1] = share_of(cluster::rank());
+  const int b0 = share_of(cluster::rank()).first, b1 = share_of(cluster::rank()).second;
 #pragma omp parallel for schedule(dynamic) num_threads(nt)
   for (int b = b0; b < b1; ++b) {
     const int scm = b / per, s = scm / (nc * nm), c = (scm / nm) % nc, m = scm % nm;

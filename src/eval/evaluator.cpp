@@ -471,7 +471,7 @@ void Evaluator::residuals(const control::Design<double>& asked, double* r,
       fill(jobs[l], out[l], win.data() + static_cast<size_t>(l) * nw * per_window);
   };
   const Plan& pl = jacobian == nullptr ? values_ : gradients_;
-  const auto [b0, b1] = my_blocks(pl);
+  const int b0 = my_blocks(pl).first, b1 = my_blocks(pl).second;  // no binding: OpenMP, lambdas
   if (failed.empty()) for_items(pl, pl.block_item[b0], pl.block_item[b1], jet, batch);
   rollouts_ += jobs();
   if (!cluster::distributed() && failed.empty()) return;
@@ -511,7 +511,7 @@ Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gra
   const int n = jobs(), dof = problem_.dof();
   const double horizon = problem_.settings.horizon();
   const Plan& pl = gradient ? gradients_ : values_;
-  const auto [b0, b1] = my_blocks(pl);
+  const int b0 = my_blocks(pl).first, b1 = my_blocks(pl).second;  // no binding: OpenMP, lambdas
   const int j0 = pl.block_job[b0];
   std::vector<Slot> slots(pl.block_job[b1] - j0);  // this rank's jobs
   auto derivative = [&](const Jet& j) {
