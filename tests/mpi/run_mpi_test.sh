@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The MPI checks, each against one process of the same build:
-#   tune        mpiexec -np 2 tunes ppr_robust (short budget) to the same gains and journal,
-#               and compares the result with the paper's to the same compare.json
+#   tune        mpiexec -np 2 tunes ppr_robust (short budget, 2 restarts) to the same gains and
+#               journal, compares them with the paper's to the same compare.json, and runs the
+#               same --front
 #   evaluation  4096 plants under every aggregation, values, gradients, residuals: same bytes
 #   resume      a journal cut short continues with another rank count to the same gains
 #   failure     a failing rank, a rank off rank 0's path, a crashing rank and an unwritable
@@ -21,7 +22,7 @@ same() { cmp "$1" "$2" || { diff "$1" "$2" | head -20 >&2; fail "$3"; }; }
 
 case $check in
   tune)
-    args=(tune "$src/problems/ppr_robust.yaml" --max-evals 200 --restarts 1)
+    args=(tune "$src/problems/ppr_robust.yaml" --max-evals 120 --restarts 2)
     "$sltune" "${args[@]}" --out "$work/one" >"$work/one.txt"
     mpi 2 "$sltune" "${args[@]}" --out "$work/two" >"$work/two.txt"
     same "$work/one/gains.yaml" "$work/two/gains.yaml" "gains.yaml differs between 1 process and 2 ranks"
@@ -34,6 +35,12 @@ case $check in
     "$sltune" "${cmp_args[@]}" --out "$work/cmp1" >/dev/null
     mpi 2 "$sltune" "${cmp_args[@]}" --out "$work/cmp2" >/dev/null
     same "$work/cmp1/compare.json" "$work/cmp2/compare.json" "compare differs between 1 process and 2 ranks"
+    front=(tune "$src/tests/data/tiny_tune.yaml" --front 1.2,1.5)
+    "$sltune" "${front[@]}" --out "$work/f1" >/dev/null
+    mpi 2 "$sltune" "${front[@]}" --out "$work/f2" >/dev/null
+    for b in 1.2 1.5; do
+      same "$work/f1/front/$b/gains.yaml" "$work/f2/front/$b/gains.yaml" "--front $b differs between 1 process and 2 ranks"
+    done
     ;;
   evaluation)
     "$probe" "$src/problems/ppr_robust.yaml" 4096 >"$work/one.txt"
