@@ -24,8 +24,8 @@ class Run {
   /// Chain rule to x space: g[j] = dg/ddesign[free[j]] * ddesign/dx[j].
   void to_x_gradient(const std::vector<double>& dg, const double* x, double* out) const;
   bool stopped() const { return (stop_ != nullptr && stop_->load()) || log_failure != nullptr; }
-  /// At the end of a run: the best point's evaluation in full (those the optimisers ask for, and
-  /// replayed ones, hold only what they use, not the per-rollout outcomes the reports show).
+  /// At the end of a run: the best point's evaluation in full (those the optimisers ask for hold
+  /// no per-rollout outcomes, replayed ones neither constraint names nor peak ratios).
   void complete_best();
 
   const eval::Evaluator& ev;
