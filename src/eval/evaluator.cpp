@@ -265,9 +265,9 @@ Evaluator::Plan Evaluator::plan(bool gradient) const {
   return pl;
 }
 
-std::pair<int, int> Evaluator::my_blocks(const Plan& pl) {
-  const long nb = pl.blocks(), r = cluster::rank(), nr = cluster::size();
-  return {static_cast<int>(nb * r / nr), static_cast<int>(nb * (r + 1) / nr)};
+std::pair<int, int> Evaluator::blocks_of(const Plan& pl, int rank) {
+  const long nb = pl.blocks(), nr = cluster::size();
+  return {static_cast<int>(nb * rank / nr), static_cast<int>(nb * (rank + 1) / nr)};
 }
 
 std::string Evaluator::share(std::vector<control::Design<double>>& designs) {
@@ -471,7 +471,7 @@ void Evaluator::residuals(const control::Design<double>& asked, double* r,
       fill(jobs[l], out[l], win.data() + static_cast<size_t>(l) * nw * per_window);
   };
   const Plan& pl = jacobian == nullptr ? values_ : gradients_;
-  const int b0 = my_blocks(pl).first, b1 = my_blocks(pl).second;  // no binding: OpenMP, lambdas
+  const int b0 = blocks_of(pl, cluster::rank()).first, b1 = blocks_of(pl, cluster::rank()).second;
   if (failed.empty()) for_items(pl, pl.block_item[b0], pl.block_item[b1], jet, batch);
   rollouts_ += jobs();
   if (!cluster::distributed() && failed.empty()) return;
@@ -483,9 +483,8 @@ void Evaluator::residuals(const control::Design<double>& asked, double* r,
   if (jacobian != nullptr)
     mine.put_array(jacobian + static_cast<size_t>(j0) * per * nf, static_cast<size_t>(j1 - j0) * per * nf);
   std::vector<cluster::Buffer> all = cluster::allgather(mine, failed);
-  const long nb = pl.blocks(), nr = cluster::size();
-  for (long q = 0; q < nr; ++q) {
-    const int a = pl.block_job[nb * q / nr], z = pl.block_job[nb * (q + 1) / nr];
+  for (int q = 0; q < cluster::size(); ++q) {
+    const int a = pl.block_job[blocks_of(pl, q).first], z = pl.block_job[blocks_of(pl, q).second];
     SLTUNE_DEMAND(all[q].bytes.size() == static_cast<size_t>(z - a) * values_per_job * sizeof(double));
     all[q].get_array(r + static_cast<size_t>(a) * per, static_cast<size_t>(z - a) * per);
     if (jacobian != nullptr)
@@ -511,7 +510,7 @@ Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gra
   const int n = jobs(), dof = problem_.dof();
   const double horizon = problem_.settings.horizon();
   const Plan& pl = gradient ? gradients_ : values_;
-  const int b0 = my_blocks(pl).first, b1 = my_blocks(pl).second;  // no binding: OpenMP, lambdas
+  const int b0 = blocks_of(pl, cluster::rank()).first, b1 = blocks_of(pl, cluster::rank()).second;
   const int j0 = pl.block_job[b0];
   std::vector<Slot> slots(pl.block_job[b1] - j0);  // this rank's jobs
   auto derivative = [&](const Jet& j) {
@@ -628,9 +627,8 @@ Evaluation Evaluator::run(std::vector<control::Design<double>> designs, bool gra
     for (int b = b0; b < b1; ++b) pack(mine, partial(b), gradient);
     for (int j = j0; outcomes && j < pl.block_job[b1]; ++j) pack(mine, outcome(j));
     std::vector<cluster::Buffer> all = cluster::allgather(mine, failed);
-    const long nb = pl.blocks(), nr = cluster::size();
-    for (long q = 0; q < nr; ++q) {
-      const int a = static_cast<int>(nb * q / nr), z = static_cast<int>(nb * (q + 1) / nr);
+    for (int q = 0; q < cluster::size(); ++q) {
+      const int a = blocks_of(pl, q).first, z = blocks_of(pl, q).second;
       for (int b = a; b < z; ++b) parts.push_back(unpack_partial(all[q], gradient, dof));
       for (int j = pl.block_job[a]; outcomes && j < pl.block_job[z]; ++j)
         e.jobs.push_back(unpack_outcome(all[q], dof));

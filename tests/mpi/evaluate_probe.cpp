@@ -15,6 +15,15 @@ using namespace sltune;
 
 namespace {
 
+/// FNV-1a over the bytes of doubles.
+struct Hash {
+  std::uint64_t h = 1469598103934665603ull;
+  void mix(double x) {
+    const auto* p = reinterpret_cast<const unsigned char*>(&x);
+    for (size_t i = 0; i < sizeof x; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  }
+};
+
 void print(const char* what, const std::vector<double>& v) {
   std::printf("%s", what);
   for (double x : v) std::printf(" %a", x);
@@ -29,16 +38,12 @@ void print(const std::string& label, const eval::Evaluation& e) {
   print("case_mode_cost", e.case_mode_cost);
   print("terms", e.terms);
   print("peak_ratio", e.peak_ratio);
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the outcomes
-  auto mix = [&](double x) {
-    const auto* p = reinterpret_cast<const unsigned char*>(&x);
-    for (size_t i = 0; i < sizeof x; ++i) h = (h ^ p[i]) * 1099511628211ull;
-  };
+  Hash h;
   for (const auto& j : e.jobs) {
-    for (double x : {j.cost, j.t_fail, j.margin_min, static_cast<double>(j.diverged)}) mix(x);
-    for (int i = 0; i < j.peak_u.size(); ++i) mix(j.peak_u(i));
+    for (double x : {j.cost, j.t_fail, j.margin_min, static_cast<double>(j.diverged)}) h.mix(x);
+    for (int i = 0; i < j.peak_u.size(); ++i) h.mix(j.peak_u(i));
   }
-  std::printf("outcomes %zu %016" PRIx64 "\n", e.jobs.size(), h);
+  std::printf("outcomes %zu %016" PRIx64 "\n", e.jobs.size(), h.h);
 }
 
 }  // namespace
@@ -108,13 +113,10 @@ int main(int argc, char** argv) {
   ev.residuals(tp.space.start, r.data(), jac.data());
   if (out) {
     print("gradient", g);
-    std::uint64_t h = 1469598103934665603ull;
+    Hash h;
     for (const auto* v : {&r, &jac})
-      for (double x : *v) {
-        const auto* p = reinterpret_cast<const unsigned char*>(&x);
-        for (size_t i = 0; i < sizeof x; ++i) h = (h ^ p[i]) * 1099511628211ull;
-      }
-    std::printf("residuals %zu %016" PRIx64 "\n", r.size(), h);
+      for (double x : *v) h.mix(x);
+    std::printf("residuals %zu %016" PRIx64 "\n", r.size(), h.h);
   }
   return 0;
 }

@@ -155,8 +155,9 @@ class Evaluator {
     int blocks() const { return static_cast<int>(block_job.size()) - 1; }
   };
   Plan plan(bool gradient) const;
-  /// The blocks [first, second) of `pl` this rank runs.
-  static std::pair<int, int> my_blocks(const Plan& pl);
+  /// The blocks [first, second) of `pl` rank `rank` runs (no structured binding of it where
+  /// OpenMP or a lambda would capture it: clang 14 refuses).
+  static std::pair<int, int> blocks_of(const Plan& pl, int rank);
   /// Rank 0's `designs` on every rank; what makes this rank's evaluation fail, or "".
   static std::string share(std::vector<control::Design<double>>& designs);
   Evaluation run(std::vector<control::Design<double>> designs, bool gradient, bool outcomes) const;
