@@ -69,6 +69,7 @@ add_library(sltune
   src/io/problem_file.cpp
   src/io/tune_file.cpp
   src/io/gains_file.cpp
+  src/io/tune_run.cpp
   src/io/outputs.cpp
   src/io/journal.cpp
   src/io/tune_report.cpp

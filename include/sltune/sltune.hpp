@@ -12,6 +12,7 @@
 #include "sltune/io/problem_file.hpp"
 #include "sltune/io/tune_file.hpp"
 #include "sltune/io/tune_report.hpp"
+#include "sltune/io/tune_run.hpp"
 #include "sltune/model/any_plant.hpp"
 #include "sltune/sim/problem.hpp"
 #include "sltune/sim/rollout.hpp"

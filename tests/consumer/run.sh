@@ -10,8 +10,8 @@ cmake --install "$build" --prefix "$work/prefix" >/dev/null
 cmake -S "$src/tests/consumer" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" \
       -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$work/build" -j2 >/dev/null
-"$work/build/consumer" "$problem" "$work/gains.yaml"
-echo "consumer: tuned through find_package(sltune); the gains check out"
+"$work/build/consumer" "$problem" "$work/tune"
+echo "consumer: tuned through find_package(sltune) with journal, resume and stop; the gains check out"
 
 plot=$work/prefix/share/sltune/plot
 mkdir "$work/empty"

@@ -2,23 +2,16 @@
 // (0 success, 1 a check failed, 2 bad input, 3 an output could not be written, 4 an MPI rank
 // failed, 130/143 a tune stopped by SIGINT/SIGTERM). Under mpirun, tune and compare share their
 // rollouts among the ranks and rank 0 alone prints and writes; the other commands run on rank 0.
-#include <signal.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <atomic>
-#include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
-#include <memory>
 
 #include "bench.hpp"
 #include "sltune/eval/cluster.hpp"
 #include "sltune/sltune.hpp"
-#include "sltune/tune/shared_log.hpp"
 
 namespace {
 
@@ -41,7 +34,7 @@ int run_simulate(const Common& c, const std::vector<std::string>& case_names,
                  const std::string& mode_name, const std::string& out_dir) {
   const sim::Problem p = load_with_gains(c);
   const std::vector<const sim::Scenario*> cases = io::select_cases(p, case_names, "--case");
-  const sim::Mode mode = mode_name.empty() ? p.settings.mode
+  const sim::Mode mode = mode_name.empty()        ? p.settings.mode
                          : mode_name == "sampled" ? sim::Mode::kSampled
                                                   : sim::Mode::kContinuous;
 
@@ -69,54 +62,16 @@ int run_simulate(const Common& c, const std::vector<std::string>& case_names,
                 std::string(sim::to_string(mode)).c_str(),
                 r.diverged ? ("t=" + io::format_number(r.t_fail)).c_str() : "ok");
     for (int i = 0; i < p.dof(); ++i)
-      std::printf(" %12.3e",
-                  r.settled.samples && !r.diverged ? std::sqrt(r.settled.sum_sq(i) / r.settled.samples) : NAN);
+      std::printf(" %12.3e", r.settled.samples && !r.diverged
+                                 ? std::sqrt(r.settled.sum_sq(i) / r.settled.samples)
+                                 : NAN);
     std::printf("%s\n", r.diverged ? "  DIVERGED" : "");
   }
   std::printf("wrote %zu CSV file(s) and summary.json to %s\n", runs.size(), out_dir.c_str());
   return 0;
 }
 
-// SIGINT and SIGTERM ask a tune to stop (it writes the best gains so far and exits 128 + the
-// signal: 130, 143); a second signal ends the program at once.
-std::atomic<bool> g_stop{false};
-volatile std::sig_atomic_t g_signal = 0;
-
-extern "C" void on_stop_signal(int sig) {
-  if (g_signal != 0) ::_exit(128 + sig);
-  g_signal = sig;
-  g_stop = true;
-}
-
-void set_stop_handlers(bool on) {
-  struct sigaction sa {};
-  sa.sa_handler = on ? on_stop_signal : SIG_DFL;
-  sigemptyset(&sa.sa_mask);
-  for (int sig : {SIGINT, SIGTERM}) ::sigaction(sig, &sa, nullptr);
-}
-
-int stopped_exit_code() { return 128 + (g_signal != 0 ? g_signal : SIGINT); }
-
 bool leader() { return cluster::rank() == 0; }
-
-/// Runs `f` (on one rank only, say), and over MPI lets every rank know whether it failed on any:
-/// then each throws the same cluster::RankFailure (the message, the exit code), so all end
-/// together instead of waiting for the failed one.
-void on_all_ranks_agree(const std::function<void()>& f) {
-  if (!cluster::distributed()) return f();
-  std::string failed;
-  int code = 0;
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    failed = e.what();
-    code = kBadInput;
-  } catch (const IoError& e) {
-    failed = e.what();
-    code = kWriteFailed;
-  }
-  cluster::allgather({}, failed, code);
-}
 
 struct TuneArgs {
   std::vector<std::string> optimizers;
@@ -127,129 +82,37 @@ struct TuneArgs {
   std::vector<double> front;
 };
 
-/// gains.yaml, report.json, report.md and condition21_slice.csv of `r` with verdict `v` in `dir`,
-/// and the verdict and the tuned gains on stdout.
-void write_tune_outputs(const std::string& dir, const tune::TuneProblem& tp,
-                        const tune::TuneOptions& o, const tune::TuneResult& r, const io::Verdict& v) {
-  io::write_gains(dir + "/gains.yaml", io::gains_from_result(tp, o, r));
-  io::write_file_atomic(dir + "/report.json", io::tune_report_json(tp, o, r, v));
-  io::write_file_atomic(dir + "/report.md", io::tune_report_markdown(tp, o, r, v));
-  io::write_file_atomic(dir + "/condition21_slice.csv",
-                        io::condition21_slice_csv(tune::condition21_slice(tp.space, r.designs.front())));
-  std::printf("%s\n%s\n", io::verdict_line(v).c_str(), r.brief().c_str());
-  for (size_t i = 0; i < r.designs.size(); ++i) {
-    std::printf("%s", r.case_names[i].empty() ? "tuned:" : (r.case_names[i] + ":").c_str());
-    for (int k = 0; k < control::Design<double>::kSize; ++k)
-      std::printf(" %s=%.6g", std::string(control::Design<double>::kNames[k]).c_str(), r.designs[i][k]);
-    std::printf("\n");
-  }
-  std::printf("wrote %s/gains.yaml, report.json, report.md, condition21_slice.csv\n", dir.c_str());
-}
-
 int run_tune(const Common& c, const TuneArgs& a) {
   tune::TuneProblem tp;
-  tune::TuneOptions o;
-  on_all_ranks_agree([&] {
-    tp = io::load_tune_problem(c.problem);
-    o = tp.options;
-    if (!a.optimizers.empty()) o.stages = a.optimizers;
-    if (a.threads >= 0) o.threads = a.threads;
-    if (a.max_evals > 0) o.max_evals = a.max_evals;
-    if (a.multistart > 0) o.multistart = a.multistart;
-    if (a.restarts > 0) o.restarts = a.restarts;
-    if (a.seed >= 0) o.seed = static_cast<std::uint64_t>(a.seed);
-    o.per_case = o.per_case || a.per_case;
-    o.validate(tp.space, tp.eval, c.problem);
-  });
+  io::on_all_ranks([&] { tp = io::load_tune_problem(c.problem); });
+  tune::TuneOptions o = tp.options;
+  if (!a.optimizers.empty()) o.stages = a.optimizers;
+  if (a.threads >= 0) o.threads = a.threads;
+  if (a.max_evals > 0) o.max_evals = a.max_evals;
+  if (a.multistart > 0) o.multistart = a.multistart;
+  if (a.restarts > 0) o.restarts = a.restarts;
+  if (a.seed >= 0) o.seed = static_cast<std::uint64_t>(a.seed);
+  o.per_case = o.per_case || a.per_case;
 
-  // On a terminal a line redrawn 10 times a second; in a log (a cluster job's, say) a line every
-  // 10 s, from rank 0.
-  const bool tty = ::isatty(STDERR_FILENO) != 0;
-  const auto every = tty ? std::chrono::milliseconds(100) : std::chrono::milliseconds(10000);
-  auto last = std::chrono::steady_clock::now() - (tty ? every : std::chrono::milliseconds(0));
-  const tune::ProgressFn progress = [&](const tune::Progress& p) {
-    const auto now = std::chrono::steady_clock::now();
-    if (!(tty || cluster::distributed()) || now - last < every) return;
-    last = now;
-    const double eta = p.evals > 0 ? p.elapsed / p.evals * (p.max_evals - p.evals) : 0;
-    char state[32];
-    std::snprintf(state, sizeof state, p.feasible ? "feasible" : "infeasible by %.3g", p.violation);
-    std::fprintf(stderr, "%s%-16s eval %5d/%-5d best %-11.5g %-22s %6.1f s  ETA <= %5.0f s %s",
-                 tty ? "\r" : "", p.stage.c_str(), p.evals, p.max_evals, p.best, state, p.elapsed,
-                 eta, tty ? "" : "\n");
-  };
-  std::unique_ptr<io::FolderLock> lock;
-  std::unique_ptr<io::Journal> journal;
-  on_all_ranks_agree([&] {
-    if (!leader()) return;
-    io::make_output_dir(a.out);
-    lock = std::make_unique<io::FolderLock>(a.out);
-    if (!a.front.empty()) {
-      if (a.resume) throw ConfigError(a.out, "--resume: a --front run keeps no journal to resume");
-    } else if (a.resume) {
-      std::string warning;
-      journal = io::Journal::resume(a.out + "/journal.jsonl", io::journal_fingerprint(c.problem, o), &warning);
-      if (!warning.empty()) std::fprintf(stderr, "sltune: warning: %s\n", warning.c_str());
-      std::fprintf(stderr, "resuming: replaying %d recorded evaluation(s)\n", journal->recorded());
-    } else {
-      const std::string path = a.out + "/journal.jsonl";
-      if (std::filesystem::exists(path))
-        std::fprintf(stderr, "sltune: note: starting over; %s is replaced (--resume continues it)\n",
-                     path.c_str());
-      journal = io::Journal::create(path, io::journal_fingerprint(c.problem, o));
-    }
-  });
-  // Over MPI every rank follows rank 0's journal, and a stop asked for on any rank is taken by
-  // all at the same evaluation.
-  tune::SharedLog shared(journal.get());
-  tune::EvaluationLog* log = journal.get();
-  if (cluster::distributed() && a.front.empty()) log = &shared;
-  cluster::set_stop_request(&g_stop);
-  const std::atomic<bool>* stop = cluster::distributed() ? &cluster::stop_agreed() : &g_stop;
-  const tune::ProgressFn no_progress;
-  const tune::ProgressFn& shown = leader() ? progress : no_progress;
-  set_stop_handlers(true);
-  if (!a.front.empty()) {
-    const auto front = tune::tune_front(tp, o, a.front, shown, stop);
-    set_stop_handlers(false);
-    if (tty && leader()) std::fprintf(stderr, "\n");
-    std::vector<io::Verdict> verdicts;
-    bool interrupted = false;
-    for (const auto& p : front) {
-      tune::TuneProblem at = tp;
-      at.eval.constraints.peak_u_relative = p.budget;
-      verdicts.push_back(io::verdict(at, p.result, o.threads));
-      on_all_ranks_agree([&] {
-        if (!leader()) return;
-        const std::string dir = a.out + "/front/" + io::format_number(p.budget);
-        io::make_output_dir(dir);
-        std::printf("budget %s: ", io::format_number(p.budget).c_str());
-        write_tune_outputs(dir, at, o, p.result, verdicts.back());
-      });
-      interrupted = interrupted || p.result.interrupted;
-    }
-    on_all_ranks_agree([&] {
-      if (!leader()) return;
-      io::write_file_atomic(a.out + "/front.json", io::front_json(tp, front, verdicts));
-      std::printf("wrote %s/front.json and front/<budget>/\n", a.out.c_str());
-    });
-    return interrupted ? stopped_exit_code() : 0;
-  }
-  const tune::TuneResult r = tune::tune(tp, o, shown, stop, log);
-  set_stop_handlers(false);
-  if (tty && leader()) std::fprintf(stderr, "\n");
-  const io::Verdict v = io::verdict(tp, r, o.threads);
-  on_all_ranks_agree([&] {
-    if (leader()) write_tune_outputs(a.out, tp, o, r, v);
-  });
-  return r.interrupted ? stopped_exit_code() : 0;
+  io::ProgressLine line(stderr);
+  const io::StopOnSignals signals;
+  io::RunOptions run;
+  run.out = a.out;
+  run.resume = a.resume;
+  run.front = a.front;
+  run.progress = std::ref(line);
+  run.stop = signals.flag();
+  const io::TuneRun r = io::run_tune(tp, o, run);
+  line.finish();
+  if (leader()) std::printf("%s", r.summary().c_str());
+  return r.interrupted ? signals.exit_code() : 0;
 }
 
 int run_compare(const Common& c, const std::vector<std::string>& gain_files, bool paper,
                 int threads, const std::string& out) {
   tune::TuneProblem tp;
   std::vector<eval::LabelledGains> sets;
-  on_all_ranks_agree([&] {
+  io::on_all_ranks([&] {
     tp = io::load_tune_problem(c.problem);
     for (const auto& f : gain_files) {
       const io::GainSet g = io::load_gains(f, tp.sim);
@@ -263,10 +126,11 @@ int run_compare(const Common& c, const std::vector<std::string>& gain_files, boo
       for (size_t j = 0; j < i; ++j)
         if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
     if (sets.size() < 2)
-      throw ConfigError(c.problem, "compare needs two gain sets: --gains A --gains B, or --gains A --paper");
+      throw ConfigError(c.problem,
+                        "compare needs two gain sets: --gains A --gains B, or --gains A --paper");
   });
   const std::vector<eval::Comparison> cmps = eval::compare_standard(tp.sim, tp.eval, sets, threads);
-  on_all_ranks_agree([&] {
+  io::on_all_ranks([&] {
     if (!leader()) return;
     const std::string md = io::comparison_markdown(cmps);
     if (!out.empty()) {
@@ -282,7 +146,8 @@ int run_compare(const Common& c, const std::vector<std::string>& gain_files, boo
 /// A shipped problem: in the source tree this program was built from, else where it is installed.
 std::string shipped(const std::string& name) {
   const std::string source = std::string(SLTUNE_PROBLEMS_SOURCE) + "/" + name;
-  return std::filesystem::exists(source) ? source : std::string(SLTUNE_PROBLEMS_INSTALLED) + "/" + name;
+  return std::filesystem::exists(source) ? source
+                                         : std::string(SLTUNE_PROBLEMS_INSTALLED) + "/" + name;
 }
 
 /// Runs the tools/plot package (matplotlib, Debian's /usr/bin/python3) on DIR.
@@ -343,27 +208,34 @@ int main(int argc, char** argv) {
   check_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
   check_cmd->add_option("--gains", common.gains, "gain file (overrides the problem's gains)");
 
-  auto* tune_cmd = app.add_subcommand("tune", "Tune the SL design parameters; write gains + report");
+  auto* tune_cmd =
+      app.add_subcommand("tune", "Tune the SL design parameters; write gains + report");
   TuneArgs targs;
   tune_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
   tune_cmd->add_option("--out", targs.out, "output folder")->required();
   tune_cmd->add_option("--optimizer", targs.optimizers,
                        "stage(s): nlopt:ALGORITHM or ceres (repeat for a pipeline)");
   tune_cmd->add_option("--threads", targs.threads, "parallel rollouts (default: all cores)");
-  tune_cmd->add_option("--seed", targs.seed, "seed of the optimiser")->check(CLI::NonNegativeNumber);
-  tune_cmd->add_option("--max-evals", targs.max_evals, "evaluations per stage")->check(CLI::PositiveNumber);
-  tune_cmd->add_option("--multistart", targs.multistart, "starts of local stages")->check(CLI::PositiveNumber);
-  tune_cmd->add_option("--restarts", targs.restarts,
-                       "seeded runs of the pipeline, the best on the held-out plants kept")
+  tune_cmd->add_option("--seed", targs.seed, "seed of the optimiser")
+      ->check(CLI::NonNegativeNumber);
+  tune_cmd->add_option("--max-evals", targs.max_evals, "evaluations per stage")
+      ->check(CLI::PositiveNumber);
+  tune_cmd->add_option("--multistart", targs.multistart, "starts of local stages")
+      ->check(CLI::PositiveNumber);
+  tune_cmd
+      ->add_option("--restarts", targs.restarts,
+                   "seeded runs of the pipeline, the best on the held-out plants kept")
       ->check(CLI::PositiveNumber);
   tune_cmd->add_flag("--per-case", targs.per_case, "one gain set per case");
   tune_cmd->add_flag("--resume", targs.resume,
                      "continue the tune recorded in DIR/journal.jsonl (same problem and options)");
-  tune_cmd->add_option("--front", targs.front,
-                       "peak budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
+  tune_cmd
+      ->add_option("--front", targs.front,
+                   "peak budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
       ->delimiter(',');
 
-  auto* cmp_cmd = app.add_subcommand("compare", "Compare gain sets on the validation set and the true plant");
+  auto* cmp_cmd =
+      app.add_subcommand("compare", "Compare gain sets on the validation set and the true plant");
   std::vector<std::string> cmp_gains;
   bool cmp_paper = false;
   int cmp_threads = 0;
@@ -378,9 +250,11 @@ int main(int argc, char** argv) {
   std::string plot_dir;
   plot_cmd->add_option("dir", plot_dir, "folder with simulate/tune/compare outputs")->required();
 
-  auto* bench_cmd = app.add_subcommand("bench", "Time rollouts, batches, gradients, threads and a tune");
+  auto* bench_cmd =
+      app.add_subcommand("bench", "Time rollouts, batches, gradients, threads and a tune");
   cli::BenchArgs bargs;
-  bench_cmd->add_option("problem", bargs.problem, "problem file (default: the shipped ppr_robust.yaml)");
+  bench_cmd->add_option("problem", bargs.problem,
+                        "problem file (default: the shipped ppr_robust.yaml)");
   bench_cmd->add_option("--threads", bargs.threads, "threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   bench_cmd->add_flag("--json", bargs.json, "print one JSON object");
@@ -412,8 +286,8 @@ int main(int argc, char** argv) {
     return run_check(common);
   } catch (const cluster::RankFailure& e) {  // every rank knows of it: rank 0 tells
     if (leader())
-      std::fprintf(stderr, "%s%s\n", e.exit_code == cluster::kRankFailedExit ? "sltune: error: " : "",
-                   e.what());
+      std::fprintf(stderr, "%s%s\n",
+                   e.exit_code == cluster::kRankFailedExit ? "sltune: error: " : "", e.what());
     return e.exit_code;
   } catch (const ConfigError& e) {  // from the same inputs on every rank
     if (leader()) std::fprintf(stderr, "%s\n", e.what());
