@@ -17,13 +17,13 @@
 namespace sltune::io {
 
 struct RunOptions {
-  std::string out;  ///< the output folder (made if missing)
+  std::string out{};  ///< the output folder (made if missing)
   /// Continue the tune recorded in out/journal.jsonl (same problem file and options).
   bool resume = false;
   /// Peak budgets: one tune each (tune::tune_front) into out/front/<B>/ and out/front.json
   /// instead of one tune into `out`; a front keeps no journal.
-  std::vector<double> front;
-  tune::ProgressFn progress;  ///< after every evaluation (on rank 0 only)
+  std::vector<double> front{};
+  tune::ProgressFn progress{};  ///< after every evaluation (on rank 0 only)
   /// Set (by a signal, a GUI, another thread) to stop before the next evaluation: the best gains
   /// so far are written and the reports marked interrupted.
   const std::atomic<bool>* stop = nullptr;
