@@ -193,9 +193,14 @@ sim::Problem detail::read_problem(const YamlNode& root) {
 
   const YamlNode plant = root.at("plant", "the plant: model, true, nominal");
   plant.expect_map({"model", "true", "nominal"});
-  const std::string model = plant.at("model", "ppr or arm2").choice({"ppr", "arm2"});
-  if (model == "ppr") read_plants<model::PprRobot>(plant, p);
-  if (model == "arm2") read_plants<model::TwoLinkArm>(plant, p);
+#define SLTUNE_PLANT_NAME(P) std::string(model::P::kName),
+  const std::vector<std::string> models{SLTUNE_PLANTS(SLTUNE_PLANT_NAME)};
+  const std::string name = plant.at("model", detail::join(models, " or ").c_str()).choice(models);
+#define SLTUNE_READ_PLANTS(P) \
+  if (name == model::P::kName) read_plants<model::P>(plant, p);
+  SLTUNE_PLANTS(SLTUNE_READ_PLANTS)
+#undef SLTUNE_PLANT_NAME
+#undef SLTUNE_READ_PLANTS
   const Coords coords{p.coordinates(), p.angular()};
 
   p.settings = read_settings(root.at("simulation", "step, horizon, ..."));

@@ -192,11 +192,11 @@ std::string YamlNode::string() const {
   return node_->Scalar();
 }
 
-std::string YamlNode::choice(std::initializer_list<const char*> choices) const {
-  const std::vector<std::string> c(choices.begin(), choices.end());
+std::string YamlNode::choice(const std::vector<std::string>& choices) const {
   const std::string v = string();
-  if (std::find(c.begin(), c.end(), v) == c.end())
-    fail("unknown value '" + v + "'" + suggestion(v, c) + "; expected one of " + join(c));
+  if (std::find(choices.begin(), choices.end(), v) == choices.end())
+    fail("unknown value '" + v + "'" + suggestion(v, choices) + "; expected one of " +
+         join(choices));
   return v;
 }
 

@@ -288,19 +288,7 @@ RolloutResult<T> rollout_fast(const Plant& truth, const Plant& nominal, const Sc
   }
 }
 
-#define SLTUNE_FAST_INSTANTIATE_T(P, T)                                                      \
-  template RolloutResult<T> rollout_fast<P, T>(const P&, const P&, const Scenario&,          \
-                                               const CaseGrid&, const SimSettings&,          \
-                                               const control::Design<T>&, bool, T*, int);
-#define SLTUNE_FAST_INSTANTIATE(P)                                                             \
-  template void rollout_batch<P>(const P* const*, const Scenario* const*, int, const P&,       \
-                                 const CaseGrid&, const SimSettings&,                          \
-                                 const control::Design<double>&, bool, RolloutResult<double>*,  \
-                                 double*, int);                                                 \
-  SLTUNE_FAST_INSTANTIATE_T(P, double)                                                         \
-  SLTUNE_FAST_INSTANTIATE_T(P, Jet4)                                                           \
-  SLTUNE_FAST_INSTANTIATE_T(P, Jet8)
-SLTUNE_FAST_INSTANTIATE(model::PprRobot)
-SLTUNE_FAST_INSTANTIATE(model::TwoLinkArm)
+#define SLTUNE_FAST_INSTANTIATE(P) SLTUNE_FAST_TEMPLATES(P, )
+SLTUNE_PLANTS(SLTUNE_FAST_INSTANTIATE)
 
 }  // namespace sltune::sim

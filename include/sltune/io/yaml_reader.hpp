@@ -56,7 +56,7 @@ class YamlNode {
   long integer() const;
   std::string string() const;         ///< a scalar
   /// One of `choices`; anything else is an error that lists them.
-  std::string choice(std::initializer_list<const char*> choices) const;
+  std::string choice(const std::vector<std::string>& choices) const;
 
   double number(const std::string& key) const { return at(key, "a number").number(); }
   double number(const std::string& key, double fallback) const;

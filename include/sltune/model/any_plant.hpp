@@ -1,5 +1,6 @@
-// The plants a problem file can name, as one closed set (a std::variant): the code that runs a
-// problem dispatches once on the plant type and is fully typed below that.
+// The plants a problem file can name, as one list: AnyPlant (a closed std::variant, so the code
+// that runs a problem dispatches once on the plant type and is fully typed below it), the
+// loader's `model:` names and the explicit instantiations of the rollouts all follow from it.
 #pragma once
 
 #include <variant>
@@ -7,8 +8,18 @@
 #include "sltune/model/ppr_robot.hpp"
 #include "sltune/model/two_link_arm.hpp"
 
+/// Calls X(Plant) for every plant type of sltune::model, in a fixed order (the first is the one
+/// a default AnyPlant holds). A plant is its header, included above, and its entry here.
+#define SLTUNE_PLANTS(X) X(PprRobot) X(TwoLinkArm)
+
 namespace sltune::model {
 
-using AnyPlant = std::variant<PprRobot, TwoLinkArm>;
+/// std::variant<P...>; the placeholder lets the list expand as ", P" for every P.
+template <class Placeholder, class... P>
+using VariantAfter = std::variant<P...>;
+
+#define SLTUNE_PLANT_AFTER_COMMA(P) , P
+using AnyPlant = VariantAfter<void SLTUNE_PLANTS(SLTUNE_PLANT_AFTER_COMMA)>;
+#undef SLTUNE_PLANT_AFTER_COMMA
 
 }  // namespace sltune::model

@@ -53,21 +53,23 @@ RolloutResult<T> rollout_fast(const Plant& truth, const Plant& nominal, const Sc
                               const control::Design<T>& design, bool pulse = false,
                               T* windows = nullptr, int window = 1);
 
-#define SLTUNE_FAST_EXTERN(P)                                                                   \
-  extern template void rollout_batch<P>(const P* const*, const Scenario* const*, int, const P&, \
-                                        const CaseGrid&, const SimSettings&,                    \
-                                        const control::Design<double>&, bool,                   \
-                                        RolloutResult<double>*, double*, int);                  \
-  SLTUNE_FAST_EXTERN_T(P, double)                                                               \
-  SLTUNE_FAST_EXTERN_T(P, Jet4)                                                                 \
-  SLTUNE_FAST_EXTERN_T(P, Jet8)
-#define SLTUNE_FAST_EXTERN_T(P, T)                                                         \
-  extern template RolloutResult<T> rollout_fast<P, T>(const P&, const P&, const Scenario&, \
-                                                      const CaseGrid&, const SimSettings&, \
-                                                      const control::Design<T>&, bool, T*, int);
-SLTUNE_FAST_EXTERN(model::PprRobot)
-SLTUNE_FAST_EXTERN(model::TwoLinkArm)
+/// The explicit instantiations of rollout_batch and rollout_fast (T = double, Jet4 and Jet8)
+/// for the plant model::P, with `EXTERN` empty (fast_rollout.cpp, for every plant of
+/// SLTUNE_PLANTS) or `extern` (here).
+#define SLTUNE_FAST_TEMPLATES(P, EXTERN)                                                           \
+  EXTERN template void rollout_batch<model::P>(const model::P* const*, const Scenario* const*,     \
+                                               int, const model::P&, const CaseGrid&,              \
+                                               const SimSettings&, const control::Design<double>&, \
+                                               bool, RolloutResult<double>*, double*, int);        \
+  SLTUNE_FAST_TEMPLATE(P, double, EXTERN)                                                          \
+  SLTUNE_FAST_TEMPLATE(P, Jet4, EXTERN)                                                            \
+  SLTUNE_FAST_TEMPLATE(P, Jet8, EXTERN)
+#define SLTUNE_FAST_TEMPLATE(P, T, EXTERN)                                                    \
+  EXTERN template RolloutResult<T> rollout_fast<model::P, T>(                                 \
+      const model::P&, const model::P&, const Scenario&, const CaseGrid&, const SimSettings&, \
+      const control::Design<T>&, bool, T*, int);
+#define SLTUNE_FAST_EXTERN(P) SLTUNE_FAST_TEMPLATES(P, extern)
+SLTUNE_PLANTS(SLTUNE_FAST_EXTERN)
 #undef SLTUNE_FAST_EXTERN
-#undef SLTUNE_FAST_EXTERN_T
 
 }  // namespace sltune::sim

@@ -94,14 +94,17 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
 
 using Jet8 = ceres::Jet<double, 8>;
 
-#define SLTUNE_ROLLOUT_EXTERN(P, T)                                                            \
-  extern template RolloutResult<T> rollout<P, T>(const P&, const P&, const Scenario&,          \
-                                                 const SimSettings&, const control::Design<T>&, \
-                                                 Trace*);
-SLTUNE_ROLLOUT_EXTERN(model::PprRobot, double)
-SLTUNE_ROLLOUT_EXTERN(model::TwoLinkArm, double)
-SLTUNE_ROLLOUT_EXTERN(model::PprRobot, Jet8)
-SLTUNE_ROLLOUT_EXTERN(model::TwoLinkArm, Jet8)
+/// The explicit instantiations of rollout for the plant model::P (T = double and Jet8), with
+/// `EXTERN` empty (rollout.cpp, for every plant of SLTUNE_PLANTS) or `extern` (here).
+#define SLTUNE_ROLLOUT_TEMPLATES(P, EXTERN)  \
+  SLTUNE_ROLLOUT_TEMPLATE(P, double, EXTERN) \
+  SLTUNE_ROLLOUT_TEMPLATE(P, Jet8, EXTERN)
+#define SLTUNE_ROLLOUT_TEMPLATE(P, T, EXTERN)                                                \
+  EXTERN template RolloutResult<T> rollout<model::P, T>(const model::P&, const model::P&,    \
+                                                        const Scenario&, const SimSettings&, \
+                                                        const control::Design<T>&, Trace*);
+#define SLTUNE_ROLLOUT_EXTERN(P) SLTUNE_ROLLOUT_TEMPLATES(P, extern)
+SLTUNE_PLANTS(SLTUNE_ROLLOUT_EXTERN)
 #undef SLTUNE_ROLLOUT_EXTERN
 
 }  // namespace sltune::sim
