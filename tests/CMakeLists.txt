@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(sltune_tests
   model/plant_test.cpp
+  model/inertia_box_test.cpp
   control/sl_controller_test.cpp
   sim/reference_test.cpp
   sim/rollout_test.cpp

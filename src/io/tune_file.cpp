@@ -60,10 +60,8 @@ void read_ranges(const YamlNode& n, const sim::Problem& p, eval::Uncertainty& u)
                 expected + " for every plant in it");
     u.params.push_back(range);
   }
-  // M(q) of both plants is positive definite in every configuration exactly when expressions
-  // that grow with every parameter's magnitude are positive (ppr: J3 + m2 m3 l^2 / (m2 + m3);
-  // arm2: I2 + m2 lc2^2 and det M at cos q2 = 1), so if any plant in the box is singular, so is
-  // one of its corners, once a range that contains 0 is split there.
+  static_assert(Plant::kInertiaCheckedAtCorners,
+                "a plant whose corners do not decide M(q) > 0 over a box needs its own check here");
   std::vector<std::vector<double>> values;
   size_t corners = 1;
   for (const eval::ParamRange& r : u.params) {

@@ -2,6 +2,8 @@
 // with d an acceleration-level disturbance. A plant type supplies, templated on the scalar:
 //   static constexpr int kDof;  kName;  kCoords (names);  kAngular (per coordinate);
 //   kParams (name, unit, domain);  kIdentityInput (B = I);
+//   kInertiaCheckedAtCorners (M(q) > 0 for every plant in a box of parameters if it holds at
+//     the box's corners, a range that contains 0 split there: the problem loader relies on it);
 //   void dynamics(q, qdot, M&, F&) const;   T potential(q) const;
 // and holds its physical parameters as `std::array<double, kParams.size()> p`.
 #pragma once

@@ -31,6 +31,11 @@ struct PprRobotT {
                                                      {"J3", "kg m^2", Domain::kNonNegative},
                                                      {"l", "m", Domain::kNonNegative}}};
   static constexpr bool kIdentityInput = true;
+  /// M(q) > 0 in every configuration exactly when J3 + m2 m3 l^2 / (m2 + m3) > 0 (the Schur
+  /// complement of diag(mx, my) in M is smallest at theta = 0, where it is that value). It does
+  /// not decrease as any parameter grows in its domain, so over a box it is smallest at the
+  /// corner of smallest values.
+  static constexpr bool kInertiaCheckedAtCorners = true;
   template <typename Q>
   using With = PprRobotT<Q>;
 

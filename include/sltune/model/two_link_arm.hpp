@@ -34,6 +34,12 @@ struct TwoLinkArmT {
                                                      {"I2", "kg m^2", Domain::kNonNegative},
                                                      {"g", "m/s^2", Domain::kNonNegative}}};
   static constexpr bool kIdentityInput = true;
+  /// M(q) > 0 in every configuration exactly when M22 = I2 + m2 lc2^2 > 0 and det M at
+  /// sin q2 = 0, where it is smallest, I2 (I1 + m1 lc1^2 + m2 l1^2) + m2 lc2^2 (I1 + m1 lc1^2),
+  /// is > 0. Both grow with m1, m2, l1, I1, I2, |lc1| and |lc2| (g is not in M), so over a box
+  /// they are smallest at the corner of smallest magnitudes (0 for a range of lc1 or lc2 that
+  /// contains it).
+  static constexpr bool kInertiaCheckedAtCorners = true;
   template <typename Q>
   using With = TwoLinkArmT<Q>;
 
