@@ -61,6 +61,8 @@ add_library(sltune
   src/eval/cluster.cpp
   src/tune/design_space.cpp
   src/tune/tuner.cpp
+  src/tune/search.cpp
+  src/tune/stage.cpp
   src/tune/shared_log.cpp
   src/tune/tune_options.cpp
   src/tune/nlopt_backend.cpp

@@ -17,10 +17,11 @@ add_executable(sltune_tests
   eval/evaluator_test.cpp
   eval/compare_test.cpp
   tune/tuner_test.cpp
+  tune/stage_test.cpp
   io/tune_file_test.cpp
   cli/tune_cli_test.cpp
 )
-target_link_libraries(sltune_tests PRIVATE sltune GTest::gtest_main)
+target_link_libraries(sltune_tests PRIVATE sltune GTest::gtest_main NLopt::nlopt)
 target_compile_options(sltune_tests PRIVATE ${SLTUNE_WARNINGS})
 # Preloaded by the CLI tests to fail writes as a full disk would.
 add_library(sltune_fail_write MODULE fault/fail_write.cpp)

@@ -1,13 +1,12 @@
 // NLopt back-end. Condition (21) and the other constraints are NLopt inequality constraints;
 // algorithms that take only bounds (BOBYQA, DIRECT, CRS, ...) run inside AUGLAG. The objective
 // is always finite (diverged rollouts carry a finite penalty), since NLopt cannot skip a point.
-#include <nlopt.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <nlopt.hpp>
 
-#include "run.hpp"
+#include "backend.hpp"
 
 namespace sltune::tune::detail {
 namespace {
@@ -19,6 +18,7 @@ namespace {
 // LN_NEWUOA_BOUND), GD_STOGO, GD_STOGO_RAND and GN_AGS (C++ parts that the C library linked here
 // lacks) and LD_LBFGS_NOCEDAL (not implemented by NLopt).
 const std::map<nlopt::algorithm, bool>& algorithms() {
+  // clang-format off
   static const std::map<nlopt::algorithm, bool> k{
       {nlopt::GN_DIRECT, false},         {nlopt::GN_DIRECT_L, false},
       {nlopt::GN_DIRECT_L_RAND, false},  {nlopt::GN_DIRECT_NOSCAL, false},
@@ -34,46 +34,47 @@ const std::map<nlopt::algorithm, bool>& algorithms() {
       {nlopt::LN_BOBYQA, false},         {nlopt::GN_ISRES, true},
       {nlopt::LD_SLSQP, true},           {nlopt::LD_CCSAQ, true},
       {nlopt::GN_ESCH, false}};
+  // clang-format on
   return k;
 }
 
 double finite(double v) { return std::isfinite(v) ? v : 1e30; }
 
 double objective(unsigned n, const double* x, double* grad, void* data) {
-  Run& run = *static_cast<Run*>(data);
-  if (run.stopped()) throw nlopt::forced_stop();
-  const eval::Evaluation& e = run.evaluate(x, grad != nullptr);
+  Search& search = *static_cast<Search*>(data);
+  if (search.stopped()) throw nlopt::forced_stop();
+  const eval::Evaluation& e = search.evaluate(x, grad != nullptr);
   if (grad != nullptr) {
-    run.to_x_gradient(e.gradient, x, grad);
-    for (unsigned j = 0; j < n; ++j) grad[j] = finite(run.objective_scale * grad[j]);
+    search.to_x_gradient(e.gradient, x, grad);
+    for (unsigned j = 0; j < n; ++j) grad[j] = finite(search.objective_scale * grad[j]);
   }
-  return finite(run.objective_scale * e.objective);
+  return finite(search.objective_scale * e.objective);
 }
 
 /// The constraints g(x) <= 0 of the design, and in the epigraph form (x has one more entry, t,
 /// after the design's) the terms of the objective: term_k(x) - t <= 0.
 void constraints(unsigned m, double* result, unsigned n, const double* x, double* grad,
                  void* data) {
-  Run& run = *static_cast<Run*>(data);
-  if (run.stopped()) throw nlopt::forced_stop();
-  const bool epigraph = static_cast<int>(n) == run.n() + 1;
-  const eval::Evaluation& e = run.evaluate(x, grad != nullptr);
+  Search& search = *static_cast<Search*>(data);
+  if (search.stopped()) throw nlopt::forced_stop();
+  const bool epigraph = static_cast<int>(n) == search.n() + 1;
+  const eval::Evaluation& e = search.evaluate(x, grad != nullptr);
   const unsigned mc = static_cast<unsigned>(e.constraints.size());
   for (unsigned i = 0; i < m; ++i) {
     const bool term = i >= mc;
-    const double s = term ? run.objective_scale : 1.0;
+    const double s = term ? search.objective_scale : 1.0;
     result[i] = finite(term ? s * e.terms[i - mc] - x[n - 1] : e.constraints[i]);
     if (grad == nullptr) continue;
     double* g = grad + i * n;
-    run.to_x_gradient(term ? e.term_gradients[i - mc] : e.constraint_gradients[i], x, g);
-    for (unsigned j = 0; j < static_cast<unsigned>(run.n()); ++j) g[j] = finite(s * g[j]);
+    search.to_x_gradient(term ? e.term_gradients[i - mc] : e.constraint_gradients[i], x, g);
+    for (unsigned j = 0; j < static_cast<unsigned>(search.n()); ++j) g[j] = finite(s * g[j]);
     if (epigraph) g[n - 1] = term ? -1.0 : 0.0;
   }
 }
 
 /// The epigraph objective: t, the last entry of x.
 double epigraph_objective(unsigned n, const double* x, double* grad, void* data) {
-  if (static_cast<Run*>(data)->stopped()) throw nlopt::forced_stop();
+  if (static_cast<Search*>(data)->stopped()) throw nlopt::forced_stop();
   if (grad != nullptr) {
     std::fill(grad, grad + n, 0.0);
     grad[n - 1] = 1.0;
@@ -82,6 +83,7 @@ double epigraph_objective(unsigned n, const double* x, double* grad, void* data)
 }
 
 std::string result_text(nlopt::result r) {
+  // clang-format off
   switch (r) {
     case nlopt::SUCCESS: return "success";
     case nlopt::STOPVAL_REACHED: return "stopval reached";
@@ -93,38 +95,40 @@ std::string result_text(nlopt::result r) {
     case nlopt::FORCED_STOP: return "stopped by user";
     default: return "failure " + std::to_string(static_cast<int>(r));
   }
+  // clang-format on
 }
 
-}  // namespace
-
-std::string run_nlopt(Run& run, const std::string& name, const std::vector<double>& x0,
+std::string run_nlopt(Search& search, const Stage& stage, const std::vector<double>& x0,
                       int max_evals) {
-  const auto alg = static_cast<nlopt::algorithm>(nlopt_algorithm_from_string(name.c_str()));
-  const unsigned nd = static_cast<unsigned>(run.n());
-  const TuneOptions& o = run.opt;
-  nlopt::srand(run.seed + static_cast<unsigned long>(run.stage));
-  std::vector<double> x = x0, lo = run.space.lower(), hi = run.space.upper();
+  const auto alg =
+      static_cast<nlopt::algorithm>(nlopt_algorithm_from_string(stage.algorithm.c_str()));
+  const unsigned nd = static_cast<unsigned>(search.n());
+  const TuneOptions& o = search.options;
+  nlopt::srand(search.seed + static_cast<unsigned long>(search.stage));
+  std::vector<double> x = x0, lo = search.space.lower(), hi = search.space.upper();
   for (unsigned j = 0; j < nd; ++j) x[j] = std::clamp(x[j], lo[j], hi[j]);
-  const eval::Evaluation& e0 = run.evaluate(x.data(), false);
+  const eval::Evaluation& e0 = search.evaluate(x.data(), false);
   const unsigned mc = static_cast<unsigned>(e0.constraints.size());
   // The optimiser sees the objective scaled to about 1 at the start: what an algorithm takes as
   // a small or large change (MMA's conservative models, say) should not depend on the units.
-  run.objective_scale = std::isfinite(e0.objective) && std::abs(e0.objective) > 1e-12
-                            ? 1.0 / std::abs(e0.objective)
-                            : 1.0;
+  search.objective_scale = std::isfinite(e0.objective) && std::abs(e0.objective) > 1e-12
+                               ? 1.0 / std::abs(e0.objective)
+                               : 1.0;
   // A local search minimises a largest-of-terms objective (combine: worst) in epigraph form,
   // min t subject to term_k(x) <= t: a linear objective and smooth constraints instead of the
   // kinks of a max, on which COBYLA's linear models and SLSQP's quadratic ones stall. A global
   // search keeps the max (t would be one more dimension to sample).
-  const bool epigraph = !e0.terms.empty() && name.rfind("G", 0) != 0;
-  const unsigned n = nd + (epigraph ? 1 : 0), m = mc + (epigraph ? static_cast<unsigned>(e0.terms.size()) : 0);
+  const bool epigraph = !e0.terms.empty() && !stage.global;
+  const unsigned n = nd + (epigraph ? 1 : 0),
+                 m = mc + (epigraph ? static_cast<unsigned>(e0.terms.size()) : 0);
   // NLopt's default first step (a quarter of the box) overshoots into diverging gains; start
   // with a step of about 30 % on log-scaled parameters (a tenth of the range otherwise).
   std::vector<double> step(nd);
-  const std::vector<int> free = run.space.free();
-  for (unsigned j = 0; j < nd; ++j) step[j] = run.space.p[free[j]].log ? 0.3 : 0.1 * (hi[j] - lo[j]);
+  const std::vector<int> free = search.space.free();
+  for (unsigned j = 0; j < nd; ++j)
+    step[j] = search.space.p[free[j]].log ? 0.3 : 0.1 * (hi[j] - lo[j]);
   if (epigraph) {
-    const double t0 = run.objective_scale * *std::max_element(e0.terms.begin(), e0.terms.end());
+    const double t0 = search.objective_scale * *std::max_element(e0.terms.begin(), e0.terms.end());
     x.push_back(t0);
     lo.push_back(0.0);
     hi.push_back(std::max(1.0, 4.0 * t0));
@@ -142,10 +146,10 @@ std::string run_nlopt(Run& run, const std::string& name, const std::vector<doubl
   opt.set_lower_bounds(lo);
   opt.set_upper_bounds(hi);
   if (epigraph)
-    opt.set_min_objective(epigraph_objective, &run);
+    opt.set_min_objective(epigraph_objective, &search);
   else
-    opt.set_min_objective(objective, &run);
-  opt.add_inequality_mconstraint(constraints, &run, std::vector<double>(m, kFeasTol / 10));
+    opt.set_min_objective(objective, &search);
+  opt.add_inequality_mconstraint(constraints, &search, std::vector<double>(m, kFeasTol / 10));
   opt.set_xtol_rel(o.xtol_rel);
   opt.set_ftol_rel(o.ftol_rel);
   opt.set_maxeval(max_evals);
@@ -162,6 +166,29 @@ std::string run_nlopt(Run& run, const std::string& name, const std::vector<doubl
     return std::string("failed: ") + e.what();
   }
 }
+
+std::string syntax() {
+  std::string all;
+  for (const auto& a : nlopt_supported()) all += (all.empty() ? "" : ", ") + a;
+  return "nlopt:NAME with NAME one of " + all;
+}
+
+/// An algorithm's name says its kind: G(lobal) or L(ocal), then N(o derivative) or D(erivative).
+std::string classify(Stage& stage) {
+  const auto& supported = nlopt_supported();
+  if (std::find(supported.begin(), supported.end(), stage.algorithm) == supported.end())
+    return "NLopt algorithm '" + stage.text +
+           "' is not supported (it needs a sub-optimiser of its own, ignores bounds or is not in "
+           "this NLopt build)";
+  stage.global = stage.algorithm[0] == 'G';
+  stage.uses_gradient = stage.algorithm[1] == 'D';
+  stage.smooth_constraint_models = stage.algorithm == "LD_MMA" || stage.algorithm == "LD_CCSAQ";
+  return "";
+}
+
+}  // namespace
+
+const Backend kNloptBackend{"nlopt", syntax, nlopt_known, classify, nullptr, run_nlopt};
 
 }  // namespace sltune::tune::detail
 

@@ -1,32 +1,28 @@
 // The rules a tuning run's options must follow, each in one place: TuneOptions::validate applies
-// them all, and the problem-file loader applies them where it reads a field, adding its position.
+// them all, the problem-file loader applies them where it reads a field, adding its position,
+// and tune() the one that needs the start's evaluation (diverging_start_problem). What a stage
+// is, and why a back-end cannot run it, Stage::parse says (stage.cpp, the back-ends' rows).
 #include <algorithm>
 #include <sstream>
 
+#include "backend.hpp"
 #include "sltune/error.hpp"
 #include "sltune/tune/tuner.hpp"
 
 namespace sltune::tune {
 
 std::string stage_problem(const std::string& stage) {
-  if (stage == "ceres") return "";
-  const std::string name = stage.rfind("nlopt:", 0) == 0 ? stage.substr(6) : "";
-  const auto& supported = nlopt_supported();
-  if (std::find(supported.begin(), supported.end(), name) != supported.end()) return "";
-  std::string all;
-  for (const auto& a : supported) all += (all.empty() ? "" : ", ") + a;
-  return (nlopt_known(name)
-              ? "NLopt algorithm '" + stage +
-                    "' is not supported (it needs a "
-                    "sub-optimiser of its own, ignores bounds or is not in this NLopt "
-                    "build)"
-              : "unknown optimiser '" + stage + "'") +
-         "; expected ceres or nlopt:NAME with NAME one of " + all;
+  std::string why;
+  Stage::parse(stage, &why);
+  return why;
 }
 
 std::string stage_problem(const std::string& stage, const eval::EvalSpec& spec) {
-  if (std::string why = stage_problem(stage); !why.empty()) return why;
-  return stage == "ceres" ? ceres_problem(spec) : "";
+  std::string why;
+  const std::optional<Stage> parsed = Stage::parse(stage, &why);
+  if (!parsed) return why;
+  const auto spec_problem = detail::backend(*parsed).spec_problem;
+  return spec_problem != nullptr ? spec_problem(spec) : "";
 }
 
 std::string pipeline_problem(const std::vector<std::string>& stages, const eval::EvalSpec& spec) {
@@ -35,17 +31,28 @@ std::string pipeline_problem(const std::vector<std::string>& stages, const eval:
                      std::any_of(c.peak_u.begin(), c.peak_u.end(), [](double l) { return l > 0; });
   if (!peaks || stages.empty()) return "";
   for (const auto& s : stages)
-    if (s == "nlopt:LD_MMA" || s == "nlopt:LD_CCSAQ")
+    if (const auto stage = Stage::parse(s); stage && stage->smooth_constraint_models)
       return s + " builds smooth conservative models of every constraint, and a peak |u| (a " +
              "maximum over the run) is not smooth: on problems/ppr_robust.yaml it ends " +
              "infeasible even after a simplex search; use nlopt:LD_SLSQP as the gradient stage";
   const std::string& last = stages.back();
-  if (last.rfind("nlopt:G", 0) == 0)
+  if (const auto stage = Stage::parse(last); stage && stage->global)
     return last + " is a global search: it ends where its budget runs out, near the peak " +
            "limits but not on them (on problems/ppr_robust.yaml GN_DIRECT_L ends infeasible, " +
            "GN_ISRES above the problem's own gains); end the pipeline with a local stage, e.g. " +
            "stages: [" + last + ", nlopt:LN_COBYLA]";
   return "";
+}
+
+std::string diverging_start_problem(const std::vector<std::string>& stages,
+                                    const eval::EvalSpec& spec, int diverged) {
+  if (!spec.constraints.no_divergence || diverged <= 0 || stages.empty()) return "";
+  const std::string& first = stages.front();
+  if (const auto stage = Stage::parse(first); !stage || !stage->uses_gradient) return "";
+  return first + " follows the gradient, and a diverging rollout has none: the start diverges " +
+         "on " + std::to_string(diverged) +
+         " training rollout(s), so no_divergence cannot be met from there; run it after a " +
+         "derivative-free stage, e.g. stages: [nlopt:LN_SBPLX, " + first + "]";
 }
 
 std::string ceres_problem(const eval::EvalSpec& spec) {

@@ -1,93 +1,17 @@
+// tune() and tune_front(): runs of the stage pipeline on a design's training plants, the peak
+// calibration and the choice among the runs on held-out plants.
 #include "sltune/tune/tuner.hpp"
 
-#include <boost/random/sobol.hpp>
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <optional>
-#include <cmath>
 #include <sstream>
 
-#include "run.hpp"
+#include "backend.hpp"
 #include "sltune/error.hpp"
 
 namespace sltune::tune {
-namespace detail {
-
-Run::Run(const eval::Evaluator& e, const DesignSpace& s, const TuneOptions& o,
-         const ProgressFn& progress, const std::atomic<bool>* stop, int* evals_total, int budget,
-         std::chrono::steady_clock::time_point t0, EvaluationLog* log)
-    : ev(e), space(s), opt(o), progress_(progress), stop_(stop), evals_total_(evals_total),
-      budget_(budget), t0_(t0), log_(log) {}
-
-/// The largest constraint value of `e` (<= 0 when every constraint is met).
-double violation(const eval::Evaluation& e) {
-  double v = 0;
-  for (double g : e.constraints) v = std::max(v, g);
-  return v;
-}
-
-const eval::Evaluation& Run::evaluate(const double* x, bool gradient) {
-  const std::vector<double> xv(x, x + n());
-  if (xv == cached_x_ && (cached_grad_ || !gradient)) return cached_;
-  const eval::Evaluation* replayed = nullptr;
-  if (log_ != nullptr && log_failure == nullptr) {
-    try {
-      replayed = log_->replay(*evals_total_ + 1, xv, gradient);
-    } catch (...) {  // a record at another point, or unreadable
-      log_failure = std::current_exception();
-    }
-  }
-  if (replayed != nullptr) {
-    cached_ = *replayed;
-  } else {
-    cached_ = ev.evaluate(space.from_x(x), gradient, false);
-    if (log_ != nullptr && log_failure == nullptr) {
-      try {
-        log_->record(*evals_total_ + 1, stage, xv, gradient, cached_);
-      } catch (...) {  // a full disk, say
-        log_failure = std::current_exception();
-      }
-    }
-  }
-  cached_x_ = xv;
-  cached_grad_ = gradient;
-  ++*evals_total_;
-  const double violation = detail::violation(cached_);
-  const bool feasible = violation <= kFeasTol;
-  const bool better = !has_best || (feasible && !best_feasible) ||
-                      (feasible == best_feasible &&
-                       (feasible ? cached_.objective < best_value : violation < best_violation));
-  if (better) {
-    has_best = true;
-    best_x = xv;
-    best_value = cached_.objective;
-    best_violation = violation;
-    best_feasible = feasible;
-    best_eval = cached_;
-    best_gradient_ = gradient;
-  }
-  history.push_back({*evals_total_, stage, cached_.objective, violation, best_value, feasible});
-  if (progress_) {
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    progress_({stage_name, *evals_total_, budget_, best_value, best_feasible, best_violation,
-               elapsed});
-  }
-  return cached_;
-}
-
-void Run::complete_best() {
-  if (!best_eval.jobs.empty()) return;
-  best_eval = ev.evaluate(space.from_x(best_x.data()), best_gradient_);
-}
-
-void Run::to_x_gradient(const std::vector<double>& dg, const double* x, double* out) const {
-  const control::Design<double> d = space.from_x(x);
-  const std::vector<int> f = space.free();
-  for (size_t j = 0; j < f.size(); ++j) out[j] = dg[f[j]] * space.dvalue_dx(static_cast<int>(j), d);
-}
-
-}  // namespace detail
 
 bool TuneResult::feasible() const {
   for (const auto& e : evaluations)
@@ -106,17 +30,13 @@ std::string TuneResult::brief() const {
 
 namespace {
 
-bool is_local(const std::string& stage) {
-  return stage == "ceres" || stage.rfind("nlopt:LN_", 0) == 0 || stage.rfind("nlopt:LD_", 0) == 0;
-}
-
 /// Start points of a local stage: the best point so far, then Sobol points of the box.
 std::vector<std::vector<double>> starts(const DesignSpace& space, const std::vector<double>& x0,
                                         int count, std::uint64_t seed) {
   std::vector<std::vector<double>> out{x0};
   const auto lo = space.lower(), hi = space.upper();
-  const std::vector<double> u = eval::unit_points(eval::Sampling::kSobol, count - 1,
-                                                  static_cast<int>(lo.size()), seed);
+  const std::vector<double> u =
+      eval::unit_points(eval::Sampling::kSobol, count - 1, static_cast<int>(lo.size()), seed);
   for (int i = 0; i + 1 < count; ++i) {
     std::vector<double> x(lo.size());
     for (size_t j = 0; j < lo.size(); ++j) x[j] = lo[j] + (hi[j] - lo[j]) * u[i * lo.size() + j];
@@ -125,37 +45,35 @@ std::vector<std::vector<double>> starts(const DesignSpace& space, const std::vec
   return out;
 }
 
-/// Runs `stages` (indices into options.stages) on `run`, each from the best point so far;
-/// returns how each ended.
-std::vector<std::string> run_stages(detail::Run& run, const TuneOptions& options,
-                                    const std::vector<int>& stages, const std::string& prefix) {
+/// Runs `stages` on `search` in order, each from the best point so far; returns how each ended.
+std::vector<std::string> run_stages(detail::Search& search, const std::vector<Stage>& stages,
+                                    const std::string& prefix) {
+  const TuneOptions& options = search.options;
   std::vector<std::string> ends;
-  for (int s : stages) {
-    if (run.stopped()) break;
-    const std::string& stage = options.stages[s];
-    run.stage = s;
-    run.stage_name = prefix + stage;
-    const int n_starts = is_local(stage) ? options.multistart : 1;
+  for (size_t s = 0; s < stages.size() && !search.stopped(); ++s) {
+    const Stage& stage = stages[s];
+    search.stage = static_cast<int>(s);
+    search.stage_name = prefix + stage.text;
+    const int n_starts = stage.local() ? options.multistart : 1;
     const int per_start = std::max(1, options.max_evals / n_starts);
     std::string term;
-    for (const auto& x0 : starts(run.space, run.best_x, n_starts, run.seed + s)) {
+    for (const auto& x0 : starts(search.space, search.best_x, n_starts, search.seed + s)) {
       // A local search that stops short of its budget with the best point still infeasible
       // (COBYLA's trust region, SLSQP's line search shrunk to nothing at the kink of a peak
       // constraint) goes on from that point with fresh steps while each go reduces the violation.
       std::vector<double> from = x0;
-      for (int left = per_start; !run.stopped();) {
-        const size_t before = run.history.size();
-        const double violation = run.has_best ? run.best_violation : HUGE_VAL;
-        term = stage == "ceres" ? detail::run_ceres(run, from, left)
-                                : detail::run_nlopt(run, stage.substr(6), from, left);
-        left -= static_cast<int>(run.history.size() - before);
-        if (!is_local(stage) || run.best_feasible || left < 10 ||
-            !(run.best_violation < 0.999 * violation))
+      for (int left = per_start; !search.stopped();) {
+        const size_t before = search.history.size();
+        const double violation = search.has_best ? search.best_violation : HUGE_VAL;
+        term = detail::backend(stage).run(search, stage, from, left);
+        left -= static_cast<int>(search.history.size() - before);
+        if (!stage.local() || search.best_feasible || left < 10 ||
+            !(search.best_violation < 0.999 * violation))
           break;
-        from = run.best_x;
+        from = search.best_x;
       }
     }
-    ends.push_back(prefix + stage + ": " + term);
+    ends.push_back(search.stage_name + ": " + term);
   }
   return ends;
 }
@@ -183,133 +101,202 @@ bool better(bool train_a, const eval::Evaluation& a, bool train_b, const eval::E
   return fa ? a.objective < b.objective : detail::violation(a) < detail::violation(b);
 }
 
+/// The constraints `e` breaks, each with its value ("condition21 0.012, ..."); "" when none.
+std::string broken_constraints(const eval::Evaluation& e) {
+  std::string broken;
+  for (size_t k = 0; k < e.constraints.size(); ++k)
+    if (e.constraints[k] > detail::kFeasTol)
+      broken += (broken.empty() ? "" : ", ") + e.constraint_names[k] + " " +
+                std::to_string(e.constraints[k]);
+  return broken;
+}
+
+/// What the designs of one tune() share.
+struct Context {
+  Context(const TuneProblem& problem, const TuneOptions& options, const ProgressFn& progress,
+          const std::atomic<bool>* stop, EvaluationLog* log);
+
+  const TuneProblem& problem;
+  const TuneOptions& options;
+  const ProgressFn& progress;
+  const std::atomic<bool>* stop;
+  EvaluationLog* log;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  std::vector<Stage> stages;
+  std::vector<eval::PlantSample> training, held_out;
+  std::vector<control::Design<double>> problem_gains;  ///< per case, the reference
+  std::vector<std::vector<int>> groups;                ///< the cases of each design (empty: all)
+  double unseen_peak = 0;  ///< the relative peak |u| allowed on plants the optimiser never sees
+  bool calibrate = false;  ///< tighten the training peak limits until the held-out plants keep it
+  int budget = 0;          ///< evaluations of the whole tune, for progress reports
+  int evals = 0;           ///< evaluations so far
+};
+
+Context::Context(const TuneProblem& p, const TuneOptions& o, const ProgressFn& progress_fn,
+                 const std::atomic<bool>* stop_flag, EvaluationLog* evaluation_log)
+    : problem(p), options(o), progress(progress_fn), stop(stop_flag), log(evaluation_log) {
+  for (const auto& s : o.stages) stages.push_back(*Stage::parse(s));
+  training = eval::training_plants(p.sim, p.eval.uncertainty);
+  held_out = eval::holdout_plants(p.sim, p.eval.uncertainty);
+  for (const auto& c : p.sim.cases) problem_gains.push_back(c.design);
+  if (o.per_case)
+    for (size_t c = 0; c < p.sim.cases.size(); ++c) groups.push_back({static_cast<int>(c)});
+  else
+    groups.push_back({});
+  const auto& con = p.eval.constraints;
+  unseen_peak = con.peak_u_unseen > 0 ? con.peak_u_unseen : con.peak_u_relative;
+  calibrate = !held_out.empty() && con.peak_u_relative > 0;
+  budget = static_cast<int>(groups.size()) * o.max_evals * static_cast<int>(stages.size()) *
+           (o.restarts + (calibrate ? kCalibrationRounds : 0));
+}
+
+/// The tune of one design for the cases of `group`: runs of the whole pipeline from the start,
+/// each seeded apart: `restarts` of them, then (peak calibration) while the best run's held-out
+/// peak ratios exceed the allowance, at most kCalibrationRounds more, with the training limits of
+/// each offending (case, mode, coordinate) tightened by its excess (and 0.5 % more). The held-out
+/// plants pick the best.
+class DesignTuner {
+ public:
+  DesignTuner(Context& c, const std::vector<int>& group);
+  /// Runs the pipeline as many times as the restarts and the calibration ask.
+  void run_restarts();
+  /// The chosen design, its evaluations and how the stages ended.
+  void add_to(TuneResult& result) const;
+
+ private:
+  /// Restart `r` of the pipeline: from the start point (the first) or near it.
+  std::unique_ptr<detail::Search> run_pipeline(int r);
+  /// The calibration step: false when no held-out peak ratio exceeds its allowance (or the
+  /// rounds are used up).
+  bool tighten_peak_limits();
+  /// Keeps `search` (restart `r`) when the held-out plants prefer it to the best so far.
+  void choose(std::unique_ptr<detail::Search> search, int r);
+  int first_case() const { return group_.empty() ? 0 : group_[0]; }
+
+  Context& c_;
+  const std::vector<int>& group_;
+  eval::Evaluator training_;
+  /// The held-out plants, judged with the peak ratio allowed on unseen plants.
+  std::optional<eval::Evaluator> held_out_;
+  DesignSpace space_;
+  std::vector<double> peak_scale_;  ///< per (case, mode, coordinate): training limits' factor
+  Holdout holdout_;
+  std::unique_ptr<detail::Search> best_;
+  std::vector<HistoryPoint> history_;
+  std::vector<std::string> terminations_;
+};
+
+DesignTuner::DesignTuner(Context& c, const std::vector<int>& group)
+    : c_(c),
+      group_(group),
+      training_(c.problem.sim, c.problem.eval, c.training, group, c.options.threads),
+      space_(c.problem.space) {
+  training_.set_gradient_parameters(c.problem.space.free());
+  training_.set_reference(c.problem_gains);
+  if (!c.held_out.empty()) {
+    eval::EvalSpec spec = c.problem.eval;
+    spec.constraints.peak_u_relative = c.unseen_peak;
+    held_out_.emplace(c.problem.sim, spec, c.held_out, group, c.options.threads);
+    held_out_->set_reference(c.problem_gains);
+  }
+  space_.start =
+      space_.project(space_.start_given ? space_.start : c.problem.sim.cases[first_case()].design);
+  const int n = c.problem.sim.dof();
+  peak_scale_.assign(c.calibrate ? training_.jobs() / static_cast<int>(c.training.size()) * n : 0,
+                     1.0);
+  holdout_.peak_scale = peak_scale_;
+}
+
+void DesignTuner::run_restarts() {
+  for (int r = 0; !(best_ && best_->stopped()); ++r) {
+    if (r >= c_.options.restarts && !tighten_peak_limits()) break;
+    std::unique_ptr<detail::Search> search = run_pipeline(r);
+    history_.insert(history_.end(), search->history.begin(), search->history.end());
+    if (held_out_)
+      choose(std::move(search), r);
+    else
+      best_ = std::move(search);
+  }
+  if (held_out_) holdout_.peak_ratio = held_out_->peak_ratios(holdout_.evaluation);
+}
+
+std::unique_ptr<detail::Search> DesignTuner::run_pipeline(int r) {
+  const TuneOptions& o = c_.options;
+  const std::string prefix = held_out_ ? "run " + std::to_string(r + 1) + ": " : "";
+  const std::uint64_t seed = r == 0 ? o.seed : eval::stream_seed(o.seed, r);
+  const std::vector<double> x0 =
+      r == 0 ? space_.to_x(space_.start) : restart_start(space_, space_.start, seed);
+  auto search = std::make_unique<detail::Search>(training_, space_, o, c_.progress, c_.stop,
+                                                 &c_.evals, c_.budget, c_.t0, c_.log);
+  search->condition21_margin = c_.problem.eval.constraints.condition21_margin;
+  search->seed = seed;
+  search->stage_name = prefix + "start";
+  search->evaluate(x0.data(), false);
+  if (r == 0) {
+    const std::string why =
+        diverging_start_problem(o.stages, c_.problem.eval, search->best_eval.diverged);
+    if (!why.empty()) throw ConfigError(c_.problem.sim.source, "optimizer: " + why);
+  }
+  for (auto& t : run_stages(*search, c_.stages, prefix)) terminations_.push_back(t);
+  if (search->log_failure) std::rethrow_exception(search->log_failure);
+  search->complete_best();
+  return search;
+}
+
+bool DesignTuner::tighten_peak_limits() {
+  if (!c_.calibrate || holdout_.calibration_rounds == kCalibrationRounds) return false;
+  const std::vector<double> ratio = held_out_->peak_ratios(holdout_.evaluation);
+  std::vector<double> factor(ratio.size(), 1.0);
+  for (size_t k = 0; k < ratio.size(); ++k)
+    if (ratio[k] > c_.unseen_peak) factor[k] = c_.unseen_peak / ratio[k] * 0.995;
+  if (std::all_of(factor.begin(), factor.end(), [](double f) { return f == 1.0; })) return false;
+  training_.scale_peak_limits(factor);
+  for (size_t k = 0; k < factor.size(); ++k) peak_scale_[k] *= factor[k];
+  ++holdout_.calibration_rounds;
+  return true;
+}
+
+void DesignTuner::choose(std::unique_ptr<detail::Search> search, int r) {
+  const eval::Evaluation e = held_out_->evaluate(space_.from_x(search->best_x.data()));
+  holdout_.restart_objectives.push_back(e.objective);
+  holdout_.restart_feasible.push_back(e.feasible(detail::kFeasTol));
+  holdout_.restart_violations.push_back(broken_constraints(e));
+  if (!best_ || better(search->best_feasible, e, best_->best_feasible, holdout_.evaluation)) {
+    holdout_.chosen = r;
+    holdout_.evaluation = e;
+    holdout_.peak_scale = peak_scale_;
+    best_ = std::move(search);
+  }
+}
+
+void DesignTuner::add_to(TuneResult& result) const {
+  result.terminations.insert(result.terminations.end(), terminations_.begin(), terminations_.end());
+  result.case_names.push_back(group_.empty() ? "" : c_.problem.sim.cases[first_case()].name);
+  result.designs.push_back(space_.from_x(best_->best_x.data()));
+  result.objectives.push_back(best_->best_value);
+  result.evaluations.push_back(best_->best_eval);
+  result.training_peak_ratio.push_back(training_.peak_ratios(best_->best_eval));
+  result.history.push_back(history_);
+  if (held_out_) result.holdout.push_back(holdout_);
+  result.interrupted = result.interrupted || best_->stopped();
+  result.rollouts += training_.rollouts() + (held_out_ ? held_out_->rollouts() : 0);
+}
+
 }  // namespace
 
 TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const ProgressFn& progress,
                 const std::atomic<bool>* stop, EvaluationLog* log) {
   options.validate(problem.space, problem.eval, problem.sim.source);
-  const auto t0 = std::chrono::steady_clock::now();
-  const sim::Problem& sp = problem.sim;
-  const auto& unc = problem.eval.uncertainty;
-  const std::vector<eval::PlantSample> plants = eval::training_plants(sp, unc);
-  const std::vector<eval::PlantSample> held = eval::holdout_plants(sp, unc);
-  const auto& con = problem.eval.constraints;
-  const double unseen = con.peak_u_unseen > 0 ? con.peak_u_unseen : con.peak_u_relative;
-  const bool calibrate = !held.empty() && con.peak_u_relative > 0;
-
-  std::vector<std::vector<int>> groups;
-  if (options.per_case)
-    for (size_t c = 0; c < sp.cases.size(); ++c) groups.push_back({static_cast<int>(c)});
-  else
-    groups.push_back({});
-
-  std::vector<control::Design<double>> own;
-  for (const auto& c : sp.cases) own.push_back(c.design);
-  std::vector<int> all_stages;
-  for (size_t s = 0; s < options.stages.size(); ++s) all_stages.push_back(static_cast<int>(s));
-
+  Context c(problem, options, progress, stop, log);
   TuneResult result;
   result.stages = options.stages;
-  int evals = 0;
-  const int budget = static_cast<int>(groups.size()) * options.max_evals *
-                     static_cast<int>(all_stages.size()) *
-                     (options.restarts + (calibrate ? kCalibrationRounds : 0));
-  for (const auto& group : groups) {
-    eval::Evaluator ev(sp, problem.eval, plants, group, options.threads);
-    ev.set_gradient_parameters(problem.space.free());
-    ev.set_reference(own);
-    std::optional<eval::Evaluator> hold;  // judged with the peak ratio allowed on unseen plants
-    eval::EvalSpec hold_spec = problem.eval;
-    hold_spec.constraints.peak_u_relative = unseen;
-    if (!held.empty()) {
-      hold.emplace(sp, hold_spec, held, group, options.threads);
-      hold->set_reference(own);
-    }
-    DesignSpace space = problem.space;
-    const int first = group.empty() ? 0 : group[0];
-    space.start = space.project(space.start_given ? space.start : sp.cases[first].design);
-    auto new_run = [&](std::uint64_t seed, const std::vector<double>& x, const std::string& label) {
-      auto run =
-          std::make_unique<detail::Run>(ev, space, options, progress, stop, &evals, budget, t0, log);
-      run->condition21_margin = problem.eval.constraints.condition21_margin;
-      run->seed = seed;
-      run->stage_name = label;
-      run->evaluate(x.data(), false);
-      return run;
-    };
-    // Runs of the whole pipeline from the start, each seeded apart: `restarts` of them, then
-    // (peak calibration) while the best run's held-out peak ratios exceed the allowance, at most
-    // kCalibrationRounds more, with the training limits of each offending (case, mode,
-    // coordinate) tightened by its excess (and 0.5 % more). The held-out plants pick the best.
-    std::unique_ptr<detail::Run> best;
-    Holdout ho;
-    std::vector<HistoryPoint> history;
-    const int n = sp.dof();
-    std::vector<double> scale(calibrate ? ev.jobs() / static_cast<int>(plants.size()) * n : 0, 1.0);
-    ho.peak_scale = scale;
-    for (int r = 0; !(best && best->stopped()); ++r) {
-      if (r >= options.restarts) {
-        if (!calibrate || ho.calibration_rounds == kCalibrationRounds) break;
-        const std::vector<double> ratio = hold->peak_ratios(ho.evaluation);
-        std::vector<double> factor(ratio.size(), 1.0);
-        for (size_t k = 0; k < ratio.size(); ++k)
-          if (ratio[k] > unseen) factor[k] = unseen / ratio[k] * 0.995;
-        if (std::all_of(factor.begin(), factor.end(), [](double f) { return f == 1.0; })) break;
-        ev.scale_peak_limits(factor);
-        for (size_t k = 0; k < factor.size(); ++k) scale[k] *= factor[k];
-        ++ho.calibration_rounds;
-      }
-      const std::string prefix = hold ? "run " + std::to_string(r + 1) + ": " : "";
-      const std::uint64_t seed = r == 0 ? options.seed : eval::stream_seed(options.seed, r);
-      auto run = new_run(seed, r == 0 ? space.to_x(space.start) : restart_start(space, space.start, seed),
-                         prefix + "start");
-      const std::string& first_stage = options.stages.front();
-      if (r == 0 && con.no_divergence && run->best_eval.diverged > 0 &&
-          (first_stage == "ceres" || first_stage.rfind("nlopt:LD_", 0) == 0))
-        throw ConfigError(sp.source,
-                          "optimizer: " + first_stage + " follows the gradient, and a diverging " +
-                              "rollout has none: the start diverges on " +
-                              std::to_string(run->best_eval.diverged) +
-                              " training rollout(s), so no_divergence cannot be met from there; " +
-                              "run it after a derivative-free stage, e.g. stages: [nlopt:LN_SBPLX, " +
-                              first_stage + "]");
-      for (auto& t : run_stages(*run, options, all_stages, prefix)) result.terminations.push_back(t);
-      if (run->log_failure) std::rethrow_exception(run->log_failure);
-      run->complete_best();
-      history.insert(history.end(), run->history.begin(), run->history.end());
-      if (!hold) {
-        best = std::move(run);
-        continue;
-      }
-      const eval::Evaluation e = hold->evaluate(space.from_x(run->best_x.data()));
-      ho.restart_objectives.push_back(e.objective);
-      ho.restart_feasible.push_back(e.feasible(detail::kFeasTol));
-      std::string broken;
-      for (size_t k = 0; k < e.constraints.size(); ++k)
-        if (e.constraints[k] > detail::kFeasTol)
-          broken += (broken.empty() ? "" : ", ") + e.constraint_names[k] + " " +
-                    std::to_string(e.constraints[k]);
-      ho.restart_violations.push_back(broken);
-      if (!best || better(run->best_feasible, e, best->best_feasible, ho.evaluation)) {
-        ho.chosen = r;
-        ho.evaluation = e;
-        ho.peak_scale = scale;
-        best = std::move(run);
-      }
-    }
-    if (hold) ho.peak_ratio = hold->peak_ratios(ho.evaluation);
-    result.case_names.push_back(group.empty() ? "" : sp.cases[first].name);
-    result.designs.push_back(space.from_x(best->best_x.data()));
-    result.objectives.push_back(best->best_value);
-    result.evaluations.push_back(best->best_eval);
-    result.training_peak_ratio.push_back(ev.peak_ratios(best->best_eval));
-    result.history.push_back(history);
-    if (hold) result.holdout.push_back(ho);
-    result.interrupted = result.interrupted || best->stopped();
-    result.rollouts += ev.rollouts() + (hold ? hold->rollouts() : 0);
+  for (const auto& group : c.groups) {
+    DesignTuner design(c, group);
+    design.run_restarts();
+    design.add_to(result);
   }
-  result.evals = evals;
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.evals = c.evals;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.t0).count();
   return result;
 }
 
@@ -317,8 +304,10 @@ std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions
                                    std::vector<double> budgets, const ProgressFn& progress,
                                    const std::atomic<bool>* stop) {
   if (options.per_case)
-    throw ConfigError(problem.sim.source, "--front tunes one design for all cases; drop --per-case");
-  if (budgets.empty() || std::any_of(budgets.begin(), budgets.end(), [](double b) { return !(b > 0); }))
+    throw ConfigError(problem.sim.source,
+                      "--front tunes one design for all cases; drop --per-case");
+  if (budgets.empty() ||
+      std::any_of(budgets.begin(), budgets.end(), [](double b) { return !(b > 0); }))
     throw ConfigError(problem.sim.source, "--front: expected peak budgets > 0, e.g. 1.0,1.05,1.1");
   std::sort(budgets.begin(), budgets.end());
   budgets.erase(std::unique(budgets.begin(), budgets.end()), budgets.end());
@@ -326,7 +315,7 @@ std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions
   const double excess = con.peak_u_unseen > 0 ? con.peak_u_unseen - con.peak_u_relative : 0;
   std::vector<std::string> local;  // the pipeline's local stages (its last stage if none is)
   for (const auto& s : options.stages)
-    if (is_local(s)) local.push_back(s);
+    if (const auto stage = Stage::parse(s); stage && stage->local()) local.push_back(s);
   if (local.empty()) local.push_back(options.stages.back());
   std::vector<FrontPoint> front;
   for (double b : budgets) {

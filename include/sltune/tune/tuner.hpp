@@ -11,6 +11,7 @@
 #include "sltune/eval/evaluator.hpp"
 #include "sltune/sim/problem.hpp"
 #include "sltune/tune/design_space.hpp"
+#include "sltune/tune/stage.hpp"
 
 namespace sltune::tune {
 
@@ -124,13 +125,19 @@ bool nlopt_known(const std::string& name);
 /// a sub-optimiser of their own), LN_NEWUOA (ignores bounds), GD_STOGO* and GN_AGS (not in the
 /// NLopt library linked) or LD_LBFGS_NOCEDAL (not implemented by NLopt).
 const std::vector<std::string>& nlopt_supported();
-/// Why `stage` ("ceres", "nlopt:NAME") cannot run, or "" when it can.
+/// Why `stage` ("ceres", "nlopt:NAME") cannot run, or "" when it can (as Stage::parse says).
 std::string stage_problem(const std::string& stage);
-/// Why `stage` cannot optimise `spec`, or "": stage_problem, and for Ceres ceres_problem.
+/// Why `stage` cannot optimise `spec`, or "": stage_problem, then its back-end's rule (for Ceres
+/// ceres_problem).
 std::string stage_problem(const std::string& stage, const eval::EvalSpec& spec);
 /// Why the pipeline `stages` cannot keep the peak limits of `spec`, or "": MMA and CCSAQ stall on
 /// a peak |u| (not smooth), and a global stage must not be the last (it ends off the limits).
 std::string pipeline_problem(const std::vector<std::string>& stages, const eval::EvalSpec& spec);
+/// Why the pipeline `stages` cannot keep no_divergence of `spec` from a start that diverges on
+/// `diverged` training rollouts, or "": a first stage that follows the gradient has none to
+/// follow there. tune() checks it at the start's evaluation.
+std::string diverging_start_problem(const std::vector<std::string>& stages,
+                                    const eval::EvalSpec& spec, int diverged);
 /// Why Ceres cannot minimise `spec`, or "": it minimises sums of squares (aggregate and combine
 /// `mean`) and keeps no constraint along the run.
 std::string ceres_problem(const eval::EvalSpec& spec);
