@@ -33,7 +33,7 @@ struct TuneOptions {
   double time_limit = 0;        ///< s per stage, 0 = none
   double xtol_rel = 1e-4;
   double ftol_rel = 1e-6;
-  int multistart = 1;           ///< local NLopt stages: start point + (n - 1) Sobol points
+  int multistart = 1;           ///< local stages: start point + (n - 1) Sobol points
   std::uint64_t seed = 1;
   int threads = 0;              ///< rollouts in parallel; <= 0: OpenMP default
   bool per_case = false;        ///< one design per case instead of one for all
