@@ -203,7 +203,7 @@ eval::Objective read_objective(const std::optional<YamlNode>& on, const sim::Pro
     const std::string c = cb->choice({"mean", "worst", "dominance"});
     obj.worst_case = c != "mean";
     obj.dominance = c == "dominance";
-    require(*cb, tune::combine_problem(obj));
+    require(*cb, tune::combine_error(obj));
   }
   if (auto ms = on->find("modes")) {
     obj.modes.clear();
@@ -265,9 +265,9 @@ tune::DesignSpace read_design_space(const YamlNode& dn, const eval::Constraints&
     ps.lo = v.number("min");
     const YamlNode hi = v.at("max", "the upper bound");
     ps.hi = hi.number();
-    require(hi, space.order_problem(k));
+    require(hi, space.order_error(k));
     if (auto sc = v.find("scale")) ps.log = sc->choice({"log", "linear"}) == "log";
-    require(v, space.lower_bound_problem(k));
+    require(v, space.lower_bound_error(k));
   }
   if (auto st = dn.find("start")) {
     st->expect_map(detail::design_names());
@@ -277,7 +277,7 @@ tune::DesignSpace read_design_space(const YamlNode& dn, const eval::Constraints&
     space.start_given = true;
     if (!space.contains(space.start)) st->fail("the start point is outside the design bounds");
   }
-  require(dn, tune::condition21_problem(space, con.condition21_margin));
+  require(dn, tune::condition21_error(space, con.condition21_margin));
   return space;
 }
 
@@ -289,10 +289,10 @@ tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
     o.stages.clear();
     for (const YamlNode& s : st->items("optimiser stages")) {
       o.stages.push_back(s.string());
-      require(s, tune::stage_problem(o.stages.back(), spec));
+      require(s, tune::stage_error(o.stages.back(), spec));
     }
-    require(*st, o.field_problem("stages"));
-    require(*st, tune::pipeline_problem(o.stages, spec));
+    require(*st, o.field_error("stages"));
+    require(*st, tune::pipeline_error(o.stages, spec));
   }
   auto count = [&](const char* key, int& out) {  // the lower bounds are the options' rules
     if (auto v = on.find(key)) {
@@ -307,8 +307,8 @@ tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
   count("threads", o.threads);
   if (auto v = on.find("time_limit")) o.time_limit = v->number();
   for (const char* field : {"max_evals", "multistart", "restarts", "time_limit"})
-    if (auto v = on.find(field)) require(*v, o.field_problem(field));
-  if (auto v = on.find("restarts")) require(*v, o.restarts_problem(spec));
+    if (auto v = on.find(field)) require(*v, o.field_error(field));
+  if (auto v = on.find("restarts")) require(*v, o.restarts_error(spec));
   if (o.threads < 0) on.at("threads", "").fail("expected a whole number >= 0");
   if (auto v = on.find("xtol_rel")) o.xtol_rel = v->non_negative();
   if (auto v = on.find("ftol_rel")) o.ftol_rel = v->non_negative();

@@ -21,7 +21,7 @@ struct Backend {
   /// or "".
   std::string (*classify)(Stage& stage);
   /// Why it cannot optimise `spec`, or ""; nullptr when it optimises any.
-  std::string (*spec_problem)(const eval::EvalSpec& spec);
+  std::string (*spec_error)(const eval::EvalSpec& spec);
   /// One optimisation from x0 with at most `budget` evaluations (Ceres: iterations); returns how
   /// it ended.
   std::string (*run)(Search& search, const Stage& stage, const std::vector<double>& x0, int budget);

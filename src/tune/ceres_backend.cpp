@@ -160,6 +160,6 @@ std::string classify(Stage& stage) {
 
 }  // namespace
 
-const Backend kCeresBackend{"ceres", syntax, knows, classify, ceres_problem, run_ceres};
+const Backend kCeresBackend{"ceres", syntax, knows, classify, ceres_error, run_ceres};
 
 }  // namespace sltune::tune::detail

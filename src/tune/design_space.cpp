@@ -70,11 +70,11 @@ double DesignSpace::max_condition21_margin() const {
   return best;
 }
 
-std::string DesignSpace::order_problem(int k) const {
+std::string DesignSpace::order_error(int k) const {
   return p[k].hi >= p[k].lo ? "" : "expected max >= min";
 }
 
-std::string DesignSpace::lower_bound_problem(int k) const {
+std::string DesignSpace::lower_bound_error(int k) const {
   const bool rate = is_rate(k);
   if (p[k].log && !(p[k].lo > 0)) return "a log-scaled parameter needs min > 0";
   if (!(rate ? p[k].lo >= 0 : p[k].lo > 0))

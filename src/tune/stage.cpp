@@ -7,7 +7,7 @@
 
 namespace sltune::tune {
 
-std::optional<Stage> Stage::parse(const std::string& text, std::string* problem) {
+std::optional<Stage> Stage::parse(const std::string& text, std::string* error) {
   Stage stage;
   stage.text = text;
   const detail::Backend* row = nullptr;
@@ -24,11 +24,11 @@ std::optional<Stage> Stage::parse(const std::string& text, std::string* problem)
                         ? row->classify(stage)
                         : "unknown optimiser '" + text + "'";
   if (why.empty()) return stage;
-  if (problem != nullptr) {
+  if (error != nullptr) {
     why += "; expected ";
     for (const detail::Backend* b : detail::kBackends)
       why += (b == detail::kBackends[0] ? "" : " or ") + b->syntax();
-    *problem = why;
+    *error = why;
   }
   return std::nullopt;
 }

@@ -1,6 +1,6 @@
 // The rules a tuning run's options must follow, each in one place: TuneOptions::validate applies
 // them all, the problem-file loader applies them where it reads a field, adding its position,
-// and tune() the one that needs the start's evaluation (diverging_start_problem). What a stage
+// and tune() the one that needs the start's evaluation (diverging_start_error). What a stage
 // is, and why a back-end cannot run it, Stage::parse says (stage.cpp, the back-ends' rows).
 #include <algorithm>
 #include <sstream>
@@ -11,21 +11,21 @@
 
 namespace sltune::tune {
 
-std::string stage_problem(const std::string& stage) {
+std::string stage_error(const std::string& stage) {
   std::string why;
   Stage::parse(stage, &why);
   return why;
 }
 
-std::string stage_problem(const std::string& stage, const eval::EvalSpec& spec) {
+std::string stage_error(const std::string& stage, const eval::EvalSpec& spec) {
   std::string why;
   const std::optional<Stage> parsed = Stage::parse(stage, &why);
   if (!parsed) return why;
-  const auto spec_problem = detail::backend(*parsed).spec_problem;
-  return spec_problem != nullptr ? spec_problem(spec) : "";
+  const auto spec_error = detail::backend(*parsed).spec_error;
+  return spec_error != nullptr ? spec_error(spec) : "";
 }
 
-std::string pipeline_problem(const std::vector<std::string>& stages, const eval::EvalSpec& spec) {
+std::string pipeline_error(const std::vector<std::string>& stages, const eval::EvalSpec& spec) {
   const auto& c = spec.constraints;
   const bool peaks = c.peak_u_relative > 0 ||
                      std::any_of(c.peak_u.begin(), c.peak_u.end(), [](double l) { return l > 0; });
@@ -44,8 +44,8 @@ std::string pipeline_problem(const std::vector<std::string>& stages, const eval:
   return "";
 }
 
-std::string diverging_start_problem(const std::vector<std::string>& stages,
-                                    const eval::EvalSpec& spec, int diverged) {
+std::string diverging_start_error(const std::vector<std::string>& stages,
+                                  const eval::EvalSpec& spec, int diverged) {
   if (!spec.constraints.no_divergence || diverged <= 0 || stages.empty()) return "";
   const std::string& first = stages.front();
   if (const auto stage = Stage::parse(first); !stage || !stage->uses_gradient) return "";
@@ -55,7 +55,7 @@ std::string diverging_start_problem(const std::vector<std::string>& stages,
          "derivative-free stage, e.g. stages: [nlopt:LN_SBPLX, " + first + "]";
 }
 
-std::string ceres_problem(const eval::EvalSpec& spec) {
+std::string ceres_error(const eval::EvalSpec& spec) {
   const eval::Objective& o = spec.objective;
   const std::string squares = "Ceres minimises sums of squares and supports only ";
   if (!o.aggregation.is_sum_of_squares())
@@ -69,21 +69,21 @@ std::string ceres_problem(const eval::EvalSpec& spec) {
   return "";
 }
 
-std::string TuneOptions::restarts_problem(const eval::EvalSpec& spec) const {
+std::string TuneOptions::restarts_error(const eval::EvalSpec& spec) const {
   if (restarts > 1 && spec.uncertainty.holdout.empty())
     return "restarts are chosen by how they do on held-out plants; add uncertainty.holdout (a "
            "sample set the optimiser never sees, e.g. {method: sobol, count: 64, seed: 5})";
   return "";
 }
 
-std::string combine_problem(const eval::Objective& objective) {
+std::string combine_error(const eval::Objective& objective) {
   if (objective.dominance && !objective.normalise_by_reference)
     return "'dominance' scores costs against the problem's own gains; expected normalise: "
            "problem_gains";
   return "";
 }
 
-std::string condition21_problem(const DesignSpace& space, double required) {
+std::string condition21_error(const DesignSpace& space, double required) {
   const double best = space.max_condition21_margin();
   if (best > required) return "";
   std::ostringstream s;
@@ -93,7 +93,7 @@ std::string condition21_problem(const DesignSpace& space, double required) {
   return s.str();
 }
 
-std::string TuneOptions::field_problem(const std::string& field) const {
+std::string TuneOptions::field_error(const std::string& field) const {
   if (field == "stages") return stages.empty() ? "expected at least one stage" : "";
   if (field == "max_evals") return max_evals < 1 ? "expected a whole number >= 1" : "";
   if (field == "multistart") return multistart < 1 ? "expected a whole number >= 1" : "";
@@ -109,11 +109,11 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
     if (!why.empty()) throw ConfigError(where, field + ": " + why);
   };
   for (const char* field : {"stages", "max_evals", "multistart", "restarts", "time_limit"})
-    check(std::string("optimizer.") + field, field_problem(field));
-  check("optimizer.restarts", restarts_problem(spec));
-  for (const auto& s : stages) check("optimizer", stage_problem(s, spec));
-  check("optimizer.stages", pipeline_problem(stages, spec));
-  check("objective.combine", combine_problem(spec.objective));
+    check(std::string("optimizer.") + field, field_error(field));
+  check("optimizer.restarts", restarts_error(spec));
+  for (const auto& s : stages) check("optimizer", stage_error(s, spec));
+  check("optimizer.stages", pipeline_error(stages, spec));
+  check("objective.combine", combine_error(spec.objective));
   if (std::all_of(space.p.begin(), space.p.end(),
                   [](const ParamSpace& p) { return !p.fixed && p.lo == 0 && p.hi == 0; }))
     check("design",
@@ -122,10 +122,10 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
   if (space.free().empty()) check("design", "every design parameter is fixed: nothing to tune");
   for (int k : space.free()) {
     const std::string field = "design." + std::string(control::Design<double>::kNames[k]);
-    check(field, space.order_problem(k));
-    check(field, space.lower_bound_problem(k));
+    check(field, space.order_error(k));
+    check(field, space.lower_bound_error(k));
   }
-  check("design", condition21_problem(space, spec.constraints.condition21_margin));
+  check("design", condition21_error(space, spec.constraints.condition21_margin));
   const bool scored =
       !spec.uncertainty.include.empty() ||
       std::any_of(spec.uncertainty.training.begin(), spec.uncertainty.training.end(),

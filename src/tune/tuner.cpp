@@ -234,7 +234,7 @@ std::unique_ptr<detail::Search> DesignTuner::run_pipeline(int r) {
   search->evaluate(x0.data(), false);
   if (r == 0) {
     const std::string why =
-        diverging_start_problem(o.stages, c_.problem.eval, search->best_eval.diverged);
+        diverging_start_error(o.stages, c_.problem.eval, search->best_eval.diverged);
     if (!why.empty()) throw ConfigError(c_.problem.sim.source, "optimizer: " + why);
   }
   for (auto& t : run_stages(*search, c_.stages, prefix)) terminations_.push_back(t);

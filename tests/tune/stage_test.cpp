@@ -85,7 +85,7 @@ TEST(Stage, UnknownStagesAreRefusedWithWhatIsExpected) {
     for (const std::string& supported : sltune::tune::nlopt_supported())
       EXPECT_NE(why.find(supported, expected.size()), std::string::npos) << supported;
     EXPECT_EQ(why.find('\n'), std::string::npos);
-    EXPECT_EQ(why, sltune::tune::stage_problem(text));
+    EXPECT_EQ(why, sltune::tune::stage_error(text));
   }
   EXPECT_FALSE(Stage::parse("nlopt:LN_NOPE").has_value());  // without a reason asked for
 }
@@ -108,19 +108,19 @@ TEST(Stage, KnownAlgorithmsTheBackEndCannotRunAreRefusedAsSuch) {
 TEST(Stage, GradientFirstStageFromADivergingStartIsRefused) {
   sltune::eval::EvalSpec spec;
   spec.constraints.no_divergence = true;
-  using sltune::tune::diverging_start_problem;
+  using sltune::tune::diverging_start_error;
   for (const char* first : {"nlopt:LD_SLSQP", "ceres"}) {
     SCOPED_TRACE(first);
-    const std::string why = diverging_start_problem({first, "nlopt:LN_COBYLA"}, spec, 3);
+    const std::string why = diverging_start_error({first, "nlopt:LN_COBYLA"}, spec, 3);
     EXPECT_EQ(why.rfind(std::string(first) + " follows the gradient", 0), 0u) << why;
     EXPECT_NE(why.find("diverges on 3 training rollout(s)"), std::string::npos) << why;
     EXPECT_NE(why.find(std::string("stages: [nlopt:LN_SBPLX, ") + first + "]"), std::string::npos)
         << why;
-    EXPECT_EQ(diverging_start_problem({first}, spec, 0), "");
+    EXPECT_EQ(diverging_start_error({first}, spec, 0), "");
   }
-  EXPECT_EQ(diverging_start_problem({"nlopt:LN_SBPLX", "nlopt:LD_SLSQP"}, spec, 3), "");
+  EXPECT_EQ(diverging_start_error({"nlopt:LN_SBPLX", "nlopt:LD_SLSQP"}, spec, 3), "");
   spec.constraints.no_divergence = false;
-  EXPECT_EQ(diverging_start_problem({"nlopt:LD_SLSQP"}, spec, 3), "");
+  EXPECT_EQ(diverging_start_error({"nlopt:LD_SLSQP"}, spec, 3), "");
 }
 
 // ... and tune() applies it at the start's evaluation: fast gain learning (alpha_d at its bound)

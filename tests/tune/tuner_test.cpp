@@ -347,7 +347,7 @@ TEST_P(EveryNlopt, RunsAndIsNoWorseThanTheStart) {
   o.stages = {"nlopt:" + GetParam()};
   // MMA, CCSAQ and a global stage alone are refused with peak limits: run them without.
   const bool refused = GetParam() == "LD_MMA" || GetParam() == "LD_CCSAQ" || GetParam()[0] == 'G';
-  EXPECT_EQ(sltune::tune::pipeline_problem(o.stages, p.eval).empty(), !refused);
+  EXPECT_EQ(sltune::tune::pipeline_error(o.stages, p.eval).empty(), !refused);
   if (refused) {
     EXPECT_THROW(o.validate(p.space, p.eval), sltune::ConfigError);
     p.eval.constraints.peak_u_relative = 0;

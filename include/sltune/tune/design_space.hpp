@@ -46,10 +46,10 @@ struct DesignSpace {
   }
 
   /// Why the bounds of parameter k are in the wrong order, or "".
-  std::string order_problem(int k) const;
+  std::string order_error(int k) const;
   /// Why the lower bound of parameter k cannot be searched, or "": a log scale needs min > 0,
   /// a gain min > 0 and a learning rate min >= 0.
-  std::string lower_bound_problem(int k) const;
+  std::string lower_bound_error(int k) const;
 };
 
 /// Condition (21) margin at (k1_0, k2_0) on an n x n log grid of (alpha_d, k1d) over the

@@ -22,10 +22,10 @@ struct Stage {
   /// Searches near its start point (multistart, goes on while it reduces a violation).
   bool local() const { return !global; }
 
-  /// The stage `text` names, or nullopt when no back-end runs it; then `*problem`, when given,
+  /// The stage `text` names, or nullopt when no back-end runs it; then `*error`, when given,
   /// says why in one line: "unknown optimiser 'X'; expected ceres or nlopt:NAME with NAME one of
   /// ...", or why the back-end cannot run an algorithm it knows.
-  static std::optional<Stage> parse(const std::string& text, std::string* problem = nullptr);
+  static std::optional<Stage> parse(const std::string& text, std::string* error = nullptr);
 };
 
 }  // namespace sltune::tune

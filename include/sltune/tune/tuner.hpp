@@ -42,9 +42,9 @@ struct TuneOptions {
   /// What is wrong with option `field` ("stages", "max_evals", "multistart", "restarts" or
   /// "time_limit")
   /// taken on its own, or "" when nothing is.
-  std::string field_problem(const std::string& field) const;
+  std::string field_error(const std::string& field) const;
   /// Why `restarts` cannot be used with `spec` (no held-out plants to choose by), or "".
-  std::string restarts_problem(const eval::EvalSpec& spec) const;
+  std::string restarts_error(const eval::EvalSpec& spec) const;
   /// Throws ConfigError naming the field when an option is unusable with this problem.
   void validate(const DesignSpace& space, const eval::EvalSpec& spec,
                 const std::string& where = "options") const;
@@ -126,26 +126,26 @@ bool nlopt_known(const std::string& name);
 /// NLopt library linked) or LD_LBFGS_NOCEDAL (not implemented by NLopt).
 const std::vector<std::string>& nlopt_supported();
 /// Why `stage` ("ceres", "nlopt:NAME") cannot run, or "" when it can (as Stage::parse says).
-std::string stage_problem(const std::string& stage);
-/// Why `stage` cannot optimise `spec`, or "": stage_problem, then its back-end's rule (for Ceres
-/// ceres_problem).
-std::string stage_problem(const std::string& stage, const eval::EvalSpec& spec);
+std::string stage_error(const std::string& stage);
+/// Why `stage` cannot optimise `spec`, or "": stage_error, then its back-end's rule (for Ceres
+/// ceres_error).
+std::string stage_error(const std::string& stage, const eval::EvalSpec& spec);
 /// Why the pipeline `stages` cannot keep the peak limits of `spec`, or "": MMA and CCSAQ stall on
 /// a peak |u| (not smooth), and a global stage must not be the last (it ends off the limits).
-std::string pipeline_problem(const std::vector<std::string>& stages, const eval::EvalSpec& spec);
+std::string pipeline_error(const std::vector<std::string>& stages, const eval::EvalSpec& spec);
 /// Why the pipeline `stages` cannot keep no_divergence of `spec` from a start that diverges on
 /// `diverged` training rollouts, or "": a first stage that follows the gradient has none to
 /// follow there. tune() checks it at the start's evaluation.
-std::string diverging_start_problem(const std::vector<std::string>& stages,
-                                    const eval::EvalSpec& spec, int diverged);
+std::string diverging_start_error(const std::vector<std::string>& stages,
+                                  const eval::EvalSpec& spec, int diverged);
 /// Why Ceres cannot minimise `spec`, or "": it minimises sums of squares (aggregate and combine
 /// `mean`) and keeps no constraint along the run.
-std::string ceres_problem(const eval::EvalSpec& spec);
+std::string ceres_error(const eval::EvalSpec& spec);
 /// Why the (case, mode) costs of `objective` cannot be combined as asked, or "": `dominance`
 /// scores against the problem's own gains, so it needs normalise: problem_gains.
-std::string combine_problem(const eval::Objective& objective);
+std::string combine_error(const eval::Objective& objective);
 /// Why no design in `space` can keep a condition (21) margin above `required`, or "".
-std::string condition21_problem(const DesignSpace& space, double required);
+std::string condition21_error(const DesignSpace& space, double required);
 
 using ProgressFn = std::function<void(const Progress&)>;
 
