@@ -56,7 +56,10 @@ add_library(sltune
   src/sim/problem.cpp
   src/eval/sampling.cpp
   src/eval/objective.cpp
+  src/eval/plan.cpp
   src/eval/evaluator.cpp
+  src/eval/reduction.cpp
+  src/eval/constraints.cpp
   src/eval/compare.cpp
   src/eval/cluster.cpp
   src/tune/design_space.cpp

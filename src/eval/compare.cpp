@@ -7,7 +7,9 @@
 #include <limits>
 #include <random>
 
+#include "plan.hpp"
 #include "sltune/eval/cluster.hpp"
+#include "transport.hpp"
 
 namespace sltune::eval {
 namespace {
@@ -37,21 +39,91 @@ RunMetrics measure(const sim::RolloutResult<double>& r, const Objective& obj) {
   return m;
 }
 
-void pack(cluster::Buffer& b, const RunMetrics& m) {
-  b.put<char>(m.diverged);
-  for (double x : {m.ise, m.rms_norm, m.pulse_peak, m.recovery, m.margin_min}) b.put(x);
-  for (const auto* v : {&m.rms, &m.max_abs, &m.peak_u}) b.put_array(v->data(), v->size());
+template <detail::FieldsOf<RunMetrics> S, class F>
+void fields(S& m, F&& f) {
+  f(m.diverged), f(m.ise), f(m.rms_norm), f(m.pulse_peak), f(m.recovery), f(m.margin_min);
+  f(m.rms), f(m.max_abs), f(m.peak_u);
 }
 
-RunMetrics unpack_metrics(cluster::Buffer& b, int n) {
-  RunMetrics m;
-  m.diverged = b.get<char>() != 0;
-  for (double* x : {&m.ise, &m.rms_norm, &m.pulse_peak, &m.recovery, &m.margin_min}) *x = b.get<double>();
-  for (auto* v : {&m.rms, &m.max_abs, &m.peak_u}) {
-    v->resize(n);
-    b.get_array(v->data(), n);
+/// Every set on every (case, mode, plant) through the evaluator's plan, runs indexed
+/// ((set x cases + case) x modes + mode) x plants + plant; over MPI each rank runs its share of
+/// the blocks and the runs go round after.
+std::vector<RunMetrics> run_sets(const sim::Problem& problem, const EvalSpec& spec,
+                                 const std::vector<LabelledGains>& sets,
+                                 const std::vector<PlantSample>& plants, int threads) {
+  const int nc = static_cast<int>(problem.cases.size()), np = static_cast<int>(plants.size());
+  const int nm = static_cast<int>(spec.objective.modes.size());
+  const int groups = static_cast<int>(sets.size()) * nc * nm;
+  std::vector<RunMetrics> runs(static_cast<size_t>(groups) * np);
+  const detail::RolloutInputs in(problem, plants);
+  const detail::Plan plan(groups, np);
+  const detail::Share mine = plan.share(cluster::rank());
+  std::vector<detail::Place> places;
+  for (int g = 0; g < groups; ++g) places.push_back({(g / nm) % nc, spec.objective.modes[g % nm]});
+  auto run = [&](const auto& b) {
+    const auto& design = sets[b.jobs[0] / (np * nc * nm)].per_case[b.c];
+    sim::RolloutResult<double> out[sim::kMaxBatchWidth];
+    sim::rollout_batch(b.truths, b.scenarios, b.count, *b.nominal, *b.grid, b.settings, design,
+                       true, out);
+    for (int l = 0; l < b.count; ++l) runs[b.jobs[l]] = measure(out[l], spec.objective);
+  };
+  detail::run_items(in, plan, mine, threads > 0 ? threads : omp_get_max_threads(), places, run);
+  if (!cluster::distributed()) return runs;
+  cluster::Buffer buffer;
+  for (int j = mine.first_job; j < mine.last_job; ++j) detail::pack(buffer, runs[j]);
+  std::vector<cluster::Buffer> all = cluster::allgather(buffer);
+  for (int r = 0; r < cluster::size(); ++r) {
+    const detail::Share theirs = plan.share(r);
+    for (int j = theirs.first_job; j < theirs.last_job; ++j)
+      runs[j] = detail::unpack<RunMetrics>(all[r]);
   }
-  return m;
+  return runs;
+}
+
+/// The cell of one set on one (case, mode) from its runs (one per plant) and the plants where
+/// every set converges.
+CompareCell tabulate(const RunMetrics* runs, int plants, const std::vector<int>& common, int n,
+                     bool has_pulse) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CompareCell cell;
+  cell.rms_settled.assign(n, 0.0);
+  cell.max_settled.assign(n, 0.0);
+  cell.peak_u.assign(n, 0.0);
+  cell.has_pulse = has_pulse;
+  cell.margin_min = INFINITY;
+  for (int p = 0; p < plants; ++p) {
+    const RunMetrics& r = runs[p];
+    cell.diverged += r.diverged;
+    cell.margin_min = std::min(cell.margin_min, r.margin_min);
+    cell.ise_per_plant.push_back(r.diverged ? nan : r.ise);
+    cell.rms_per_plant.push_back(r.diverged ? nan : r.rms_norm);
+    cell.peak_per_plant.push_back(r.diverged ? std::vector<double>(n, nan) : r.peak_u);
+  }
+  for (int p : common) {
+    const RunMetrics& r = runs[p];
+    cell.ise_mean += r.ise;
+    cell.ise_worst = std::max(cell.ise_worst, r.ise);
+    for (int i = 0; i < n; ++i) {
+      cell.rms_settled[i] += r.rms[i];
+      cell.max_settled[i] = std::max(cell.max_settled[i], r.max_abs[i]);
+      cell.peak_u[i] = std::max(cell.peak_u[i], r.peak_u[i]);
+    }
+    cell.pulse_peak_mean += r.pulse_peak;
+    cell.pulse_peak_worst = std::max(cell.pulse_peak_worst, r.pulse_peak);
+    cell.recovery_mean += r.recovery;
+    cell.recovery_worst = std::max(cell.recovery_worst, r.recovery);
+  }
+  const double k = common.empty() ? nan : static_cast<double>(common.size());
+  if (common.empty()) {
+    cell.ise_worst = cell.pulse_peak_worst = cell.recovery_worst = nan;
+    cell.max_settled.assign(n, nan);
+    cell.peak_u.assign(n, nan);
+  }
+  cell.ise_mean /= k;
+  for (double& v : cell.rms_settled) v /= k;
+  cell.pulse_peak_mean /= k;
+  cell.recovery_mean /= k;
+  return cell;
 }
 
 }  // namespace
@@ -71,115 +143,21 @@ Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
   for (sim::Mode m : spec.objective.modes) cmp.modes.emplace_back(sim::to_string(m));
   const int ns = static_cast<int>(sets.size()), nc = static_cast<int>(problem.cases.size());
   const int nm = static_cast<int>(spec.objective.modes.size()), np = cmp.plants;
-  const int jobs = ns * nc * nm * np;
-  std::vector<RunMetrics> runs(jobs);
-  std::vector<sim::Scenario> scaled;  // per (case, plant) with the plant's disturbance scale
-  for (int c = 0; c < nc; ++c)
-    for (const PlantSample& p : plants) {
-      sim::Scenario s = problem.cases[c];
-      s.disturbance.scale(p.disturbance_scale);
-      scaled.push_back(std::move(s));
-    }
-  // Batches of plants by index within each (set, case, mode), as the Evaluator forms them.
-  const int width = sim::batch_width(), per = (np + width - 1) / width;
-  const int nt = threads > 0 ? threads : omp_get_max_threads();
-  std::vector<sim::CaseGrid> grids;
-  for (const auto& c : problem.cases) grids.push_back(sim::make_grid(c, problem.settings));
-  // Over MPI, each rank runs a consecutive share of the batches; the runs go round after.
-  const long nb = ns * nc * nm * per, nr = cluster::size();
-  auto share_of = [&](long r) { return std::pair<int, int>(nb * r / nr, nb * (r + 1) / nr); };
-  const int b0 = share_of(cluster::rank()).first, b1 = share_of(cluster::rank()).second;
-#pragma omp parallel for schedule(dynamic) num_threads(nt)
-  for (int b = b0; b < b1; ++b) {
-    const int scm = b / per, s = scm / (nc * nm), c = (scm / nm) % nc, m = scm % nm;
-    const int first = (b % per) * width, lanes = std::min(width, np - first);
-    sim::SimSettings set = problem.settings;
-    set.mode = spec.objective.modes[m];
-    std::visit(
-        [&](const auto& nominal) {
-          using P = std::decay_t<decltype(nominal)>;
-          const P* truths[sim::kMaxBatchWidth];
-          const sim::Scenario* scenarios[sim::kMaxBatchWidth];
-          sim::RolloutResult<double> out[sim::kMaxBatchWidth];
-          for (int l = 0; l < lanes; ++l) {
-            truths[l] = &std::get<P>(plants[first + l].plant);
-            scenarios[l] = &scaled[c * np + first + l];
-          }
-          sim::rollout_batch(truths, scenarios, lanes, nominal, grids[c], set, sets[s].per_case[c],
-                             true, out);
-          for (int l = 0; l < lanes; ++l)
-            runs[scm * np + first + l] = measure(out[l], spec.objective);
-        },
-        problem.nominal);
-  }
-  if (cluster::distributed()) {
-    auto jobs_of = [&](int b, auto&& f) {
-      const int scm = b / per, first = (b % per) * width;
-      for (int p = first; p < std::min(np, first + width); ++p) f(scm * np + p);
-    };
-    cluster::Buffer mine;
-    for (int b = b0; b < b1; ++b) jobs_of(b, [&](int j) { pack(mine, runs[j]); });
-    std::vector<cluster::Buffer> all = cluster::allgather(mine);
-    for (long r = 0; r < nr; ++r)
-      for (int b = share_of(r).first; b < share_of(r).second; ++b)
-        jobs_of(b, [&](int j) { runs[j] = unpack_metrics(all[r], problem.dof()); });
-  }
-  auto run_at = [&](int s, int c, int m, int p) -> const RunMetrics& {
-    return runs[((s * nc + c) * nm + m) * np + p];
-  };
-  const int n = problem.dof();
+  const std::vector<RunMetrics> runs = run_sets(problem, spec, sets, plants, threads);
+  auto runs_of = [&](int s, int c, int m) { return runs.data() + ((s * nc + c) * nm + m) * np; };
   cmp.cells.assign(ns, std::vector<CompareCell>(nc * nm));
   for (int c = 0; c < nc; ++c)
     for (int m = 0; m < nm; ++m) {
       std::vector<int> common;
       for (int p = 0; p < np; ++p) {
         bool all = true;
-        for (int s = 0; s < ns; ++s) all = all && !run_at(s, c, m, p).diverged;
+        for (int s = 0; s < ns; ++s) all = all && !runs_of(s, c, m)[p].diverged;
         if (all) common.push_back(p);
       }
       cmp.common.push_back(static_cast<int>(common.size()));
-      for (int s = 0; s < ns; ++s) {
-        CompareCell& cell = cmp.cells[s][c * nm + m];
-        cell.rms_settled.assign(n, 0.0);
-        cell.max_settled.assign(n, 0.0);
-        cell.peak_u.assign(n, 0.0);
-        cell.has_pulse = !problem.cases[c].disturbance.pulses.empty();
-        cell.margin_min = INFINITY;
-        for (int p = 0; p < np; ++p) {
-          const RunMetrics& r = run_at(s, c, m, p);
-          cell.diverged += r.diverged;
-          cell.margin_min = std::min(cell.margin_min, r.margin_min);
-          const double nan = std::numeric_limits<double>::quiet_NaN();
-          cell.ise_per_plant.push_back(r.diverged ? nan : r.ise);
-          cell.rms_per_plant.push_back(r.diverged ? nan : r.rms_norm);
-          cell.peak_per_plant.push_back(r.diverged ? std::vector<double>(n, nan) : r.peak_u);
-        }
-        for (int p : common) {
-          const RunMetrics& r = run_at(s, c, m, p);
-          cell.ise_mean += r.ise;
-          cell.ise_worst = std::max(cell.ise_worst, r.ise);
-          for (int i = 0; i < n; ++i) {
-            cell.rms_settled[i] += r.rms[i];
-            cell.max_settled[i] = std::max(cell.max_settled[i], r.max_abs[i]);
-            cell.peak_u[i] = std::max(cell.peak_u[i], r.peak_u[i]);
-          }
-          cell.pulse_peak_mean += r.pulse_peak;
-          cell.pulse_peak_worst = std::max(cell.pulse_peak_worst, r.pulse_peak);
-          cell.recovery_mean += r.recovery;
-          cell.recovery_worst = std::max(cell.recovery_worst, r.recovery);
-        }
-        const double nan = std::numeric_limits<double>::quiet_NaN();
-        const double k = common.empty() ? nan : static_cast<double>(common.size());
-        if (common.empty()) {
-          cell.ise_worst = cell.pulse_peak_worst = cell.recovery_worst = nan;
-          cell.max_settled.assign(n, nan);
-          cell.peak_u.assign(n, nan);
-        }
-        cell.ise_mean /= k;
-        for (double& v : cell.rms_settled) v /= k;
-        cell.pulse_peak_mean /= k;
-        cell.recovery_mean /= k;
-      }
+      const bool has_pulse = !problem.cases[c].disturbance.pulses.empty();
+      for (int s = 0; s < ns; ++s)
+        cmp.cells[s][c * nm + m] = tabulate(runs_of(s, c, m), np, common, problem.dof(), has_pulse);
     }
   return cmp;
 }
@@ -207,12 +185,14 @@ std::vector<Dominance> dominance(const Comparison& c, int a, int b, int resample
         for (int s = 0; s < ns; ++s) all = all && !std::isnan(c.at(s, ci, m).ise_per_plant[p]);
         if (all) common.push_back(p);
       }
-      // The ratios on plants `idx` (with repeats): mean ISE, worst ISE, mean RMS, peak per coordinate.
+      // The ratios on plants `idx` (with repeats): mean ISE, worst ISE, mean RMS, peak per
+      // coordinate.
       auto ratios = [&](const std::vector<int>& idx) {
         std::vector<double> sum(3 + n, 0.0), ref(3 + n, 0.0);
         for (int p : idx) {
           sum[0] += x.ise_per_plant[p], ref[0] += y.ise_per_plant[p];
-          sum[1] = std::max(sum[1], x.ise_per_plant[p]), ref[1] = std::max(ref[1], y.ise_per_plant[p]);
+          sum[1] = std::max(sum[1], x.ise_per_plant[p]),
+          ref[1] = std::max(ref[1], y.ise_per_plant[p]);
           sum[2] += x.rms_per_plant[p], ref[2] += y.rms_per_plant[p];
           for (int i = 0; i < n; ++i) {
             sum[3 + i] = std::max(sum[3 + i], x.peak_per_plant[p][i]);
@@ -222,8 +202,9 @@ std::vector<Dominance> dominance(const Comparison& c, int a, int b, int resample
         for (size_t k = 0; k < sum.size(); ++k) sum[k] /= ref[k];
         return sum;
       };
-      Dominance d{ci, m, x.diverged, y.diverged, x.ise_mean / y.ise_mean,
-                  x.ise_worst / y.ise_worst, 0, {}, {}, {}, {}, {}};
+      Dominance d{
+          ci, m,  x.diverged, y.diverged, x.ise_mean / y.ise_mean, x.ise_worst / y.ise_worst, 0, {},
+          {}, {}, {},         {}};
       for (int i = 0; i < n; ++i) d.peak_ratio.push_back(x.peak_u[i] / y.peak_u[i]);
       d.peak_ci.resize(n);
       if (!common.empty()) {
@@ -234,14 +215,17 @@ std::vector<Dominance> dominance(const Comparison& c, int a, int b, int resample
         std::vector<std::vector<double>> draws(3 + n);
         std::vector<int> idx(common.size());
         for (int r = 0; r < resamples; ++r) {
-          for (int& p : idx) p = common[static_cast<size_t>((rng() >> 11) * 0x1.0p-53 * common.size())];
+          for (int& p : idx)
+            p = common[static_cast<size_t>((rng() >> 11) * 0x1.0p-53 * common.size())];
           const std::vector<double> v = ratios(idx);
           for (size_t k = 0; k < v.size(); ++k) draws[k].push_back(v[k]);
         }
         auto interval = [&](std::vector<double>& v) {
           if (v.empty()) return Interval{};
           std::sort(v.begin(), v.end());
-          const auto at = [&](double q) { return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)]; };
+          const auto at = [&](double q) {
+            return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)];
+          };
           return Interval{at(0.025), at(0.975)};
         };
         d.ise_ci = interval(draws[0]);
@@ -300,8 +284,8 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, dou
   for (const Comparison& c : cmps) {
     const double allowance = c.plants == 1 ? budget : unseen;
     for (const Dominance& d : dominance(c, a, static_cast<int>(c.sets.size()) - 1, 0)) {
-      const std::string where = c.cases[d.case_index] + ", " + c.modes[d.mode_index] + " (" +
-                                c.plant_set + ")";
+      const std::string where =
+          c.cases[d.case_index] + ", " + c.modes[d.mode_index] + " (" + c.plant_set + ")";
       auto ratio = [](double r) {
         char b[32];
         std::snprintf(b, sizeof b, "%.3g", r);

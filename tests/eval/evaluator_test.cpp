@@ -8,11 +8,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <vector>
 
-#include "sltune/io/problem_file.hpp"
 #include "../test_util.hpp"
+#include "sltune/error.hpp"
+#include "sltune/io/problem_file.hpp"
 
 namespace {
 
@@ -126,7 +128,8 @@ TEST(Evaluator, OneAndTwoThreadsAreBitwiseIdentical) {
   for (const char* agg : {"mean", "cvar"}) {
     SCOPED_TRACE(agg);
     sltune::eval::EvalSpec spec = p.eval;
-    if (std::string(agg) == "cvar") spec.objective.aggregation = {sltune::eval::AggKind::kCvar, 0.5};
+    if (std::string(agg) == "cvar")
+      spec.objective.aggregation = {sltune::eval::AggKind::kCvar, 0.5};
     Evaluator one(p.sim, spec, Training(p), {}, 1), two(p.sim, spec, Training(p), {}, 2);
     EXPECT_EQ(one.threads(), 1);
     EXPECT_EQ(two.threads(), 2);
@@ -219,11 +222,11 @@ TEST(Evaluator, Condition21GradientIsTheAnalyticDerivative) {
     const double m = (k2 + ad) * (k1 + ad * d.k2d) - d.k1d * ad;
     EXPECT_NEAR(e.constraints[i], (required - m) / s, 1e-14);
     std::vector<double> dm(kD, 0.0);
-    dm[0] = -ad;                                    // k1d
-    dm[1] = (k2 + ad) * ad;                         // k2d
+    dm[0] = -ad;                                            // k1d
+    dm[1] = (k2 + ad) * ad;                                 // k2d
     dm[4] = (k1 + ad * d.k2d) + (k2 + ad) * d.k2d - d.k1d;  // alpha_d
-    dm[5] = k2 + ad;                                // k1_0
-    dm[6] = k1 + ad * d.k2d;                        // k2_0
+    dm[5] = k2 + ad;                                        // k1_0
+    dm[6] = k1 + ad * d.k2d;                                // k2_0
     ASSERT_EQ(e.constraint_gradients[i].size(), static_cast<size_t>(kD));
     for (int k = 0; k < kD; ++k)
       EXPECT_NEAR(e.constraint_gradients[i][k], -dm[k] / s, 1e-13) << Design::kNames[k];
@@ -286,7 +289,8 @@ TEST(Evaluator, ResidualJacobianMatchesFiniteDifferences) {
     ev.residuals(up, ru.data(), nullptr);
     ev.residuals(down, rd.data(), nullptr);
     double col_max = 0;
-    for (int i = 0; i < R; ++i) col_max = std::max(col_max, std::abs(J[static_cast<size_t>(i) * kD + k]));
+    for (int i = 0; i < R; ++i)
+      col_max = std::max(col_max, std::abs(J[static_cast<size_t>(i) * kD + k]));
     ASSERT_GT(col_max, 0);
     // Every row (the whole column), to a tolerance relative to the column's largest entry.
     int checked = 0;
@@ -377,8 +381,9 @@ TEST(Evaluator, RelativePeakLimitsAreTheFactorTimesTheReferencePeaks) {
       const auto& c = p.sim.cases[e.jobs[first].case_index];
       const auto mode = p.eval.objective.modes[e.jobs[first].mode_index];
       for (int i = 0; i < n; ++i) {
-        const std::string name = "peak_u:" + c.name + ":" + std::string(sltune::sim::to_string(mode)) +
-                                 ":" + p.sim.coordinates()[i];
+        const std::string name = "peak_u:" + c.name + ":" +
+                                 std::string(sltune::sim::to_string(mode)) + ":" +
+                                 p.sim.coordinates()[i];
         const auto it = std::find(e.constraint_names.begin(), e.constraint_names.end(), name);
         ASSERT_NE(it, e.constraint_names.end()) << name;
         EXPECT_NEAR(e.constraints[it - e.constraint_names.begin()],
@@ -405,7 +410,8 @@ TEST(Evaluator, DominanceIsTheLargerOfCostExcessAndPeakExcess) {
   const Evaluation ref = ev.evaluate_per_case(OwnGains(p));
   ASSERT_GT(ref.diverged, 0) << "the test needs plants where the reference diverges";
   EXPECT_NEAR(ref.objective, 0.0, 1e-12);
-  const int nm = static_cast<int>(spec.objective.modes.size()), np = static_cast<int>(ev.plants().size());
+  const int nm = static_cast<int>(spec.objective.modes.size()),
+            np = static_cast<int>(ev.plants().size());
   int cost_active = 0;
   Design slow = Probe();  // slow learning: a cost term, not a peak, is the largest
   slow.alpha1 = slow.alpha2 = slow.alpha_d = 0.05;
@@ -451,6 +457,62 @@ TEST(Evaluator, RestrictedToOneCase) {
   for (const auto& j : h.jobs) EXPECT_EQ(j.case_index, 1);
 }
 
+// Each bad argument to a public function throws an ArgumentError whose message names what
+// was expected.
+void ExpectArgumentError(const std::function<void()>& call, const std::string& expected) {
+  try {
+    call();
+    ADD_FAILURE() << "no ArgumentError; expected one naming \"" << expected << "\"";
+  } catch (const sltune::ArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+}
+
+TEST(Evaluator, RefusesAConstructionWithoutPlantsScoredPlantsOrModes) {
+  const auto& p = Tiny();
+  ExpectArgumentError([&] { Evaluator(p.sim, p.eval, {}); }, "no plants, expected at least one");
+  std::vector<sltune::eval::PlantSample> unscored = Training(p);
+  for (auto& s : unscored) s.scored = false;
+  ExpectArgumentError([&] { Evaluator(p.sim, p.eval, unscored); },
+                      "plants is scored, expected at least one");
+  sltune::eval::EvalSpec no_modes = p.eval;
+  no_modes.objective.modes.clear();
+  ExpectArgumentError([&] { Evaluator(p.sim, no_modes, Training(p)); },
+                      "no modes in the objective, expected at least one");
+  ExpectArgumentError(
+      [&] {
+        Evaluator(p.sim, p.eval, Training(p), {0, 7});
+      },
+      "case index 7 out of range, expected 0 to 1");
+}
+
+TEST(Evaluator, RefusesBadArgumentsToItsFunctions) {
+  const auto& p = Tiny();
+  Evaluator ev(p.sim, p.eval, Training(p), {}, 1);
+  ExpectArgumentError([&] { ev.evaluate_per_case({Probe()}); },
+                      "1 designs, expected one per problem case (2)");
+  ExpectArgumentError([&] { ev.set_reference({}); },
+                      "0 designs, expected one per problem case (2)");
+  ExpectArgumentError([&] { ev.set_gradient_parameters({}); }, "0 parameters, expected 1 to 7");
+  ExpectArgumentError([&] { ev.set_gradient_parameters(std::vector<int>(8, 0)); },
+                      "8 parameters, expected 1 to 7");
+  ExpectArgumentError(
+      [&] {
+        ev.set_gradient_parameters({0, 9});
+      },
+      "parameter index 9, expected 0 to 6");
+  ExpectArgumentError(
+      [&] { ev.scale_peak_limits({1.0}); },
+      "1 factors, expected one per (case, mode, coordinate): " +
+          std::to_string(p.sim.cases.size() * p.eval.objective.modes.size() * p.sim.dof()));
+  const Evaluation before = ev.evaluate(Probe(), false, false);
+  ExpectArgumentError([&] { ev.peak_ratios(before); }, "no reference yet, expected set_reference");
+  ev.set_reference(OwnGains(p));
+  ExpectArgumentError([&] { ev.peak_ratios(before); }, "expected one made after set_reference");
+  EXPECT_EQ(ev.peak_ratios(ev.evaluate(Probe(), false, false)).size(),
+            p.sim.cases.size() * p.eval.objective.modes.size() * p.sim.dof());
+}
+
 }  // namespace
 
 namespace {
@@ -466,8 +528,10 @@ TEST(Evaluator, BlockwiseReductionIsTheAggregationOverEveryPlant) {
   for (size_t q = 0; q < plants.size(); q += 7) plants[q].scored = false;
   const int np = static_cast<int>(plants.size());
   using sltune::eval::AggKind;
-  for (auto [kind, param] : {std::pair{AggKind::kMean, 0.0}, {AggKind::kWorst, 0.0},
-                             {AggKind::kCvar, 0.9}, {AggKind::kMeanStd, 1.5}}) {
+  for (auto [kind, param] : {std::pair{AggKind::kMean, 0.0},
+                             {AggKind::kWorst, 0.0},
+                             {AggKind::kCvar, 0.9},
+                             {AggKind::kMeanStd, 1.5}}) {
     SCOPED_TRACE(static_cast<int>(kind));
     sltune::eval::EvalSpec spec = p.eval;
     spec.objective.aggregation = {kind, param};

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -58,8 +60,7 @@ double case_scale(const sim::Problem& problem, const sim::Scenario& scenario,
 /// for a diverged run penalty * (2 - t_fail / T): finite, above every converged cost, and larger
 /// the earlier the run failed.
 template <typename T>
-T rollout_cost(const sim::RolloutResult<T>& r, const Objective& obj, double scale,
-               double horizon) {
+T rollout_cost(const sim::RolloutResult<T>& r, const Objective& obj, double scale, double horizon) {
   if (r.diverged) return T(obj.divergence_penalty * (2.0 - r.t_fail / horizon));
   T c(0);
   for (size_t i = 0; i < obj.error_weight.size(); ++i)
@@ -68,43 +69,110 @@ T rollout_cost(const sim::RolloutResult<T>& r, const Objective& obj, double scal
   return value_of(c) < obj.divergence_penalty ? c : T(obj.divergence_penalty);
 }
 
-/// Aggregates `v` (one value per plant of a set) in a fixed order: the same inputs give the
-/// same bits whatever produced them.
+/// The number of the `count` values the CVaR tail at `beta` averages: ceil((1 - beta) count),
+/// 1e-9 below so that a whole number computed in floating point is not rounded up, at least 1.
+inline size_t cvar_tail_count(double beta, size_t count) {
+  return std::clamp<size_t>(
+      static_cast<size_t>(std::ceil((1.0 - beta) * static_cast<double>(count) - 1e-9)), 1, count);
+}
+
+/// `v` cut to its `m` largest values, largest first, ties in their order. Sorted by index:
+/// std::stable_sort's scratch buffer ignores the 64-byte alignment of an AVX-512 Jet.
 template <typename T>
-T aggregate(const Aggregation& a, const std::vector<T>& v) {
+void keep_largest(std::vector<T>& v, size_t m) {
+  std::vector<size_t> order(v.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t x, size_t y) { return value_of(v[x]) > value_of(v[y]); });
+  std::vector<T> kept;
+  for (size_t k = 0; k < std::min(m, order.size()); ++k) kept.push_back(v[order[k]]);
+  v = std::move(kept);
+}
+
+/// What an aggregation needs of a run of consecutive values of a set (a block): their sum, the
+/// first largest, for cvar the largest ones (largest first, ties in order) and for mean_std, in
+/// a second round once the set's mean is known, the sum of squared deviations from it. The
+/// parts of consecutive blocks fold, in block order, to the aggregation of the whole set.
+template <typename T>
+struct AggregationPart {
+  T sum{0.0}, worst{-std::numeric_limits<double>::infinity()}, spread{0.0};
+  std::vector<T> tail;
+};
+
+/// Adds the next value of the block (first round).
+template <typename T>
+void add_value(const Aggregation& a, AggregationPart<T>& part, const T& x) {
+  part.sum += x;
+  if (value_of(x) > value_of(part.worst)) part.worst = x;
+  if (a.kind == AggKind::kCvar) part.tail.push_back(x);
+}
+
+/// Ends a block's first round: its tail cut to what the tail of the whole set (`count` values)
+/// can hold.
+template <typename T>
+void close_block(const Aggregation& a, AggregationPart<T>& part, size_t count) {
+  if (a.kind == AggKind::kCvar) keep_largest(part.tail, cvar_tail_count(a.param, count));
+}
+
+/// Adds the next value of the block in the second round (mean_std), `mu` the set's mean.
+template <typename T>
+void add_spread(AggregationPart<T>& part, const T& x, const T& mu) {
+  part.spread += (x - mu) * (x - mu);
+}
+
+/// The sum of `field` over the parts, in order, over `count`.
+template <typename T>
+T mean_over(std::span<const AggregationPart<T>> parts, T AggregationPart<T>::*field, size_t count) {
+  T s = parts[0].*field;
+  for (size_t b = 1; b < parts.size(); ++b) s += parts[b].*field;
+  return s / static_cast<double>(count);
+}
+
+/// The aggregation of a set of `count` values from the parts of its blocks, in block order.
+template <typename T>
+T fold(const Aggregation& a, std::span<const AggregationPart<T>> parts, size_t count) {
   using std::sqrt;
-  const size_t n = v.size();
-  auto mean_of = [&](auto first, auto last) {
-    T s(0);
-    for (auto it = first; it != last; ++it) s += v[*it];
-    return s / static_cast<double>(last - first);
-  };
-  std::vector<size_t> idx(n);
-  std::iota(idx.begin(), idx.end(), 0);
   switch (a.kind) {
     case AggKind::kMean:
-      return mean_of(idx.begin(), idx.end());
-    case AggKind::kWorst:
-      return v[*std::max_element(idx.begin(), idx.end(), [&](size_t i, size_t j) {
-        return value_of(v[i]) < value_of(v[j]);
-      })];
+      return mean_over(parts, &AggregationPart<T>::sum, count);
+    case AggKind::kWorst: {
+      T w = parts[0].worst;
+      for (size_t b = 1; b < parts.size(); ++b)
+        if (value_of(parts[b].worst) > value_of(w)) w = parts[b].worst;
+      return w;
+    }
     case AggKind::kCvar: {
-      // Mean of the worst ceil((1 - beta) n) values (at least one).
-      std::stable_sort(idx.begin(), idx.end(),
-                       [&](size_t i, size_t j) { return value_of(v[i]) > value_of(v[j]); });
-      const size_t m = std::clamp<size_t>(
-          static_cast<size_t>(std::ceil((1.0 - a.param) * static_cast<double>(n) - 1e-9)), 1, n);
-      return mean_of(idx.begin(), idx.begin() + static_cast<long>(m));
+      std::vector<T> tail;
+      for (const AggregationPart<T>& p : parts)
+        tail.insert(tail.end(), p.tail.begin(), p.tail.end());
+      const size_t m = cvar_tail_count(a.param, count);
+      keep_largest(tail, m);
+      T s(0.0);
+      for (const T& x : tail) s += x;
+      return s / static_cast<double>(m);
     }
     case AggKind::kMeanStd: {
-      const T mu = mean_of(idx.begin(), idx.end());
-      T var(0);
-      for (const T& x : v) var += (x - mu) * (x - mu);
-      var /= static_cast<double>(n);
+      const T mu = mean_over(parts, &AggregationPart<T>::sum, count);
+      const T var = mean_over(parts, &AggregationPart<T>::spread, count);
       return value_of(var) > 0 ? T(mu + a.param * sqrt(var)) : mu;
     }
   }
-  return T(0);
+  return T(0.0);
+}
+
+/// Aggregates `v` (one value per plant of a set, at least one) as one block: the same inputs
+/// give the same bits whatever produced them.
+template <typename T>
+T aggregate(const Aggregation& a, const std::vector<T>& v) {
+  AggregationPart<T> part;
+  for (const T& x : v) add_value(a, part, x);
+  close_block(a, part, v.size());
+  const std::span<const AggregationPart<T>> parts(&part, 1);
+  if (a.kind == AggKind::kMeanStd) {
+    const T mu = mean_over(parts, &AggregationPart<T>::sum, v.size());
+    for (const T& x : v) add_spread(part, x, mu);
+  }
+  return fold(a, parts, v.size());
 }
 
 }  // namespace sltune::eval

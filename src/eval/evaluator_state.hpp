@@ -1,0 +1,138 @@
+// What an Evaluator holds beyond its interface: the rollout inputs and plans, the case scales,
+// the peak limits, what set_reference learnt of the reference design and which jobs enter the
+// cost; and the pieces of an evaluation (a job's result, a block's summary, the blocks of an
+// evaluation on every rank) with the functions that build them. Internal to src/eval.
+#pragma once
+
+#include <atomic>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "plan.hpp"
+#include "sltune/eval/evaluator.hpp"
+#include "transport.hpp"
+
+namespace sltune::eval::detail {
+
+using Jet = sim::Jet8;
+inline constexpr int kDesignSize = control::Design<double>::kSize;
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// What set_reference learnt of the reference design (empty before it ran).
+struct ReferenceRuns {
+  std::vector<char> converged;  ///< per job
+  std::vector<double> peak_u;   ///< per job and coordinate
+  std::vector<double> cost;     ///< per job, unnormalised
+  std::vector<double> worst;    ///< per group: the costliest converged scored job
+  bool empty() const { return cost.empty(); }
+};
+
+struct EvaluatorState {
+  EvaluatorState(const sim::Problem& problem, const EvalSpec& spec, std::vector<PlantSample> plants,
+                 std::vector<int> cases, int threads);
+
+  const sim::Problem& problem() const { return in.problem; }
+  const PlantSample& plant(int job) const { return in.plants[job % in.size()]; }
+  int dof() const { return in.problem.dof(); }
+  int modes() const { return static_cast<int>(spec.objective.modes.size()); }
+  int groups() const { return static_cast<int>(places.size()); }
+  int jobs() const { return groups() * in.size(); }
+  /// The cost scale of job j's (problem case, mode).
+  double scale_of(int job) const;
+  double limit(int job, int i) const { return peak_limit[static_cast<size_t>(job) * dof() + i]; }
+  /// Job j enters the cost: counted, or scored where nothing of its group is counted.
+  bool in_cost(int job) const {
+    return fallback[job / in.size()] ? plant(job).scored : counted[job] != 0;
+  }
+  /// Which jobs enter the cost: scored, and for dominance where the reference converged (all
+  /// scored ones of a group where it converges nowhere).
+  void count_jobs();
+
+  RolloutInputs in;
+  EvalSpec spec;
+  std::vector<int> cases;     ///< indices into problem.cases
+  std::vector<Place> places;  ///< per group (case of this evaluator, mode), case-major
+  int threads = 1;
+  int scored = 0;             ///< plants in the cost
+  std::vector<double> scale;  ///< per (problem case, mode)
+  std::vector<int> free{0, 1, 2, 3, 4, 5, 6};
+  Plan values, gradients;
+  std::vector<double> peak_limit;  ///< per job and coordinate; 0 = none
+  ReferenceRuns reference;
+  std::vector<char> counted;   ///< per job: scored and, for dominance, reference converged
+  std::vector<char> fallback;  ///< per group: none counted, the cost takes every scored job
+  std::vector<int> cost_jobs;  ///< per group: the jobs in its cost
+  mutable std::atomic<long> rollouts{0};
+};
+
+/// The gradient in design coordinates of a Jet whose lane q is parameter free[q].
+std::vector<double> derivative(const Jet& x, const std::vector<int>& free);
+
+/// A job's result as Jets whose lanes are the gradient parameters (zero derivative part when
+/// no gradient was asked for).
+struct JobResult {
+  Jet cost;
+  VecX<Jet> peak_u;
+  Jet margin_min;
+  bool diverged = false;
+  double t_fail = 0;
+  VecX<double> ise;
+};
+
+/// What the constraints and diagnostics need of one block's jobs (its cost's part is an
+/// AggregationPart beside it): first largest values, counts, and the times the diverged runs
+/// failed, in job order.
+struct BlockSummary {
+  Jet margin{-kInf}, worst_cost{-kInf};
+  int diverged = 0, converged_both = 0;
+  std::vector<Jet> excess;          ///< per coordinate: largest peak over its limit, minus 1
+  std::vector<Jet> counted_excess;  ///< the same over the counted jobs (dominance)
+  std::vector<char> limited;        ///< per coordinate: some job has a limit
+  std::vector<double> peak, reference_peak;  ///< per coordinate, where both converged
+  std::vector<double> t_fail;
+};
+
+template <FieldsOf<BlockSummary> S, class F>
+void fields(S& s, F&& f) {
+  f(s.margin), f(s.worst_cost), f(s.diverged), f(s.converged_both), f(s.excess);
+  f(s.counted_excess), f(s.limited), f(s.peak), f(s.reference_peak), f(s.t_fail);
+}
+template <FieldsOf<AggregationPart<Jet>> S, class F>
+void fields(S& s, F&& f) {
+  f(s.sum), f(s.worst), f(s.spread), f(s.tail);
+}
+template <FieldsOf<JobOutcome> S, class F>
+void fields(S& s, F&& f) {
+  f(s.case_index), f(s.mode_index), f(s.plant), f(s.cost), f(s.diverged), f(s.t_fail);
+  f(s.ise), f(s.peak_u), f(s.margin_min);
+}
+
+/// Every block of an evaluation, in block order, on every rank.
+struct Blocks {
+  std::span<const AggregationPart<Jet>> cost_of(int group) const {
+    return std::span(cost).subspan(first_block[group], first_block[group + 1] - first_block[group]);
+  }
+
+  std::vector<AggregationPart<Jet>> cost;
+  std::vector<BlockSummary> summary;
+  std::vector<int> first_block;  ///< per group, then the number of blocks
+};
+
+/// This rank's results (jobs [share.first_job, share.last_job)) summarised per block and every
+/// rank's blocks gathered, with mean_std the second round; with `outcomes`, every job's outcome
+/// appended to it. Throws RankFailure on every rank when a rank reports `failed`.
+Blocks reduce_blocks(const EvaluatorState& st, const Plan& plan, const Share& share,
+                     const std::vector<JobResult>& results, bool gradient,
+                     const std::string& failed, std::vector<JobOutcome>* outcomes);
+
+/// The objective from the blocks: per group the aggregation, then the (case, mode) costs
+/// combined; fills case_mode_cost, terms, objective and (with `gradient`) their gradients.
+void fold_objective(const EvaluatorState& st, const Blocks& blocks, bool gradient, Evaluation& e);
+
+/// The constraints (each g <= 0 when met, O(1)) and the peak ratios of an evaluation of
+/// `designs` (per problem case, seeded as in the evaluation).
+void add_constraints(const EvaluatorState& st, const Blocks& blocks,
+                     const std::vector<control::Design<Jet>>& designs, Evaluation& e);
+
+}  // namespace sltune::eval::detail

@@ -1,0 +1,113 @@
+// The work of an evaluation laid out before it runs, for the Evaluator and compare alike: jobs
+// (group-major: job = group x plants + plant, a group one (case, mode) or (set, case, mode)) in
+// items a thread runs at once (a SIMD batch of plants by job index, or one plant with Jets),
+// items in blocks of at most Evaluator::kBlockPlants plants of one group, and blocks in
+// consecutive shares per MPI rank. Every choice follows job indices alone, so a plant's lane
+// and its result are the same for any thread or rank count. Internal to src/eval.
+#pragma once
+
+#include <variant>
+#include <vector>
+
+#include "sltune/eval/evaluator.hpp"
+#include "sltune/sim/fast_rollout.hpp"
+
+namespace sltune::eval::detail {
+
+/// Work for one thread: jobs order[first, first + count) of one group; with `jet`, one job with
+/// derivatives, else a batch of values.
+struct Item {
+  int first = 0, count = 0;
+  bool jet = false;
+};
+
+/// The blocks [first, last) of a plan a rank runs, which hold its jobs [first_job, last_job).
+struct Share {
+  int first = 0, last = 0;
+  int first_job = 0, last_job = 0;
+};
+
+/// Items in blocks: block b holds jobs [block_job[b], block_job[b + 1]) of one group, run by
+/// items [block_item[b], block_item[b + 1]).
+struct Plan {
+  /// `groups` x `plants` jobs; where jet_plants[p] (empty: nowhere), plant p's jobs run alone
+  /// with Jets.
+  Plan(int groups, int plants, const std::vector<char>& jet_plants = {});
+  Plan() = default;
+  int blocks() const { return static_cast<int>(block_job.size()) - 1; }
+  /// The blocks of rank `rank` of cluster::size().
+  Share share(int rank) const;
+
+  std::vector<int> order;
+  std::vector<Item> items;
+  std::vector<int> block_job{0}, block_item{0};
+};
+
+/// What every rollout of a plan reads: the problem, the true plants, a time grid per problem
+/// case and, when a plant scales the disturbance, a scenario per (problem case, plant).
+struct RolloutInputs {
+  RolloutInputs(const sim::Problem& problem, std::vector<PlantSample> plants);
+  const sim::Scenario& scenario(int c, int plant) const {
+    return scaled.empty() ? problem.cases[c] : scaled[c][plant];
+  }
+  int size() const { return static_cast<int>(plants.size()); }
+
+  const sim::Problem& problem;
+  std::vector<PlantSample> plants;
+  std::vector<sim::CaseGrid> grids;
+  std::vector<std::vector<sim::Scenario>> scaled;
+};
+
+/// Where a group runs: its problem case and mode.
+struct Place {
+  int c = 0;
+  sim::Mode mode = sim::Mode::kContinuous;
+};
+
+/// One item ready to run: `count` jobs of problem case `c`, their true plants and scenarios.
+template <class P>
+struct Batch {
+  const int* jobs = nullptr;
+  int count = 0, c = 0;
+  bool jet = false;
+  const P* truths[sim::kMaxBatchWidth] = {};
+  const sim::Scenario* scenarios[sim::kMaxBatchWidth] = {};
+  const P* nominal = nullptr;
+  const sim::CaseGrid* grid = nullptr;
+  sim::SimSettings settings;
+};
+
+/// Runs the items of `share` in parallel (OpenMP, `threads`), run(Batch<P>) each, where
+/// places[g] says where group g runs.
+template <class Run>
+void run_items(const RolloutInputs& in, const Plan& plan, const Share& share, int threads,
+               const std::vector<Place>& places, Run&& run) {
+  const int np = in.size();
+  const int first = plan.block_item[share.first], last = plan.block_item[share.last];
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
+  for (int it = first; it < last; ++it) {
+    const Item& item = plan.items[it];
+    const Place& place = places[plan.order[item.first] / np];
+    std::visit(
+        [&](const auto& nominal) {
+          using P = std::decay_t<decltype(nominal)>;
+          Batch<P> b;
+          b.jobs = plan.order.data() + item.first;
+          b.count = item.count;
+          b.c = place.c;
+          b.jet = item.jet;
+          for (int l = 0; l < item.count; ++l) {
+            b.truths[l] = &std::get<P>(in.plants[b.jobs[l] % np].plant);
+            b.scenarios[l] = &in.scenario(place.c, b.jobs[l] % np);
+          }
+          b.nominal = &nominal;
+          b.grid = &in.grids[place.c];
+          b.settings = in.problem.settings;
+          b.settings.mode = place.mode;
+          run(b);
+        },
+        in.problem.nominal);
+  }
+}
+
+}  // namespace sltune::eval::detail
