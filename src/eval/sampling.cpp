@@ -39,7 +39,9 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t index) {
 }
 
 std::vector<double> unit_points(Sampling method, int count, int dims, std::uint64_t seed) {
-  SLTUNE_DEMAND(dims >= 0 && count >= 0);
+  if (dims < 0 || count < 0)
+    throw ArgumentError("unit_points: " + std::to_string(count) + " points of " +
+                        std::to_string(dims) + " dimensions, expected both >= 0");
   if (method == Sampling::kCorners) count = 1 << dims;
   std::vector<double> pts(static_cast<size_t>(count) * dims);
   if (dims == 0) return pts;

@@ -9,11 +9,13 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
-#include "sltune/sim/problem.hpp"
 #include "../test_util.hpp"
+#include "sltune/error.hpp"
+#include "sltune/sim/problem.hpp"
 
 namespace {
 
@@ -25,16 +27,31 @@ constexpr Sampling kRandomised[] = {Sampling::kSobol, Sampling::kLatinHypercube,
 
 std::string Name(Sampling s) {
   switch (s) {
-    case Sampling::kSobol: return "sobol";
-    case Sampling::kLatinHypercube: return "latin_hypercube";
-    case Sampling::kUniform: return "uniform";
-    case Sampling::kCorners: return "corners";
+    case Sampling::kSobol:
+      return "sobol";
+    case Sampling::kLatinHypercube:
+      return "latin_hypercube";
+    case Sampling::kUniform:
+      return "uniform";
+    case Sampling::kCorners:
+      return "corners";
   }
   return "?";
 }
 
 // The bin (of `bins` equal bins of [0,1)) that x falls in.
 int Bin(double x, int bins) { return static_cast<int>(std::floor(x * bins)); }
+
+TEST(UnitPoints, RefusesANegativeCountOrDimension) {
+  for (auto [count, dims] : {std::pair{-1, 3}, std::pair{4, -2}}) {
+    try {
+      unit_points(Sampling::kSobol, count, dims, 5);
+      ADD_FAILURE() << "no ArgumentError for " << count << " points of " << dims;
+    } catch (const sltune::ArgumentError& e) {
+      EXPECT_NE(std::string(e.what()).find("expected both >= 0"), std::string::npos) << e.what();
+    }
+  }
+}
 
 TEST(UnitPoints, InUnitCubeWithRightCount) {
   for (Sampling s : kRandomised)
@@ -70,7 +87,8 @@ TEST(UnitPoints, PointsAreDistinct) {
     const int n = 16, d = 5;
     const std::vector<double> p = unit_points(s, n, d, 3);
     std::set<std::vector<double>> seen;
-    for (int i = 0; i < n; ++i) seen.insert(std::vector<double>(p.begin() + i * d, p.begin() + (i + 1) * d));
+    for (int i = 0; i < n; ++i)
+      seen.insert(std::vector<double>(p.begin() + i * d, p.begin() + (i + 1) * d));
     EXPECT_EQ(seen.size(), static_cast<size_t>(n));
   }
 }
@@ -227,7 +245,8 @@ TEST(DrawPlants, IncludedPlantsComeFirstThenSamplesInTheirRanges) {
 TEST(DrawPlants, LabelsAndSampledPlantsAreDistinct) {
   const sltune::sim::Problem p = PprProblem();
   const sltune::eval::Uncertainty u = SomeRanges();
-  for (const auto& set : {sltune::eval::training_plants(p, u), sltune::eval::validation_plants(p, u)}) {
+  for (const auto& set :
+       {sltune::eval::training_plants(p, u), sltune::eval::validation_plants(p, u)}) {
     std::set<std::string> labels;
     std::set<std::array<double, 5>> plants;
     for (const auto& s : set) {

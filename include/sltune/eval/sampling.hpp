@@ -44,14 +44,15 @@ struct Uncertainty {
 struct PlantSample {
   model::AnyPlant plant;
   double disturbance_scale = 1;
-  std::string label;  ///< "true", "train:3", "validation:17", ...
-  bool scored = true; ///< in the cost and peak limits; false: only must not diverge
+  std::string label;   ///< "true", "train:3", "validation:17", ...
+  bool scored = true;  ///< in the cost and peak limits; false: only must not diverge
   /// An included plant (uncertainty.include: the true plant, say), which compare judges on its
   /// own: its relative peak limits are the reference's peaks on it, not the largest over the set.
   bool included = false;
 };
 
 /// `count` points of [0,1)^dims (row-major: point i is [i*dims, (i+1)*dims)).
+/// Throws ArgumentError for a negative count or dimension.
 std::vector<double> unit_points(Sampling method, int count, int dims, std::uint64_t seed);
 
 /// The plants of a set: `include` plants first (if `with_include`), then those of each spec;
