@@ -1,6 +1,7 @@
 // How a set of rollouts becomes one number: the cost of a rollout (weighted ISE plus control
-// effort, normalised per case), a finite penalty for a diverged rollout, aggregation over the
-// plants of a set (mean, worst, CVaR, mean + k std) and a weighted sum over cases and modes.
+// effort, normalised per case), a finite penalty for a diverged rollout and the aggregation over
+// the plants of a set (mean, worst, CVaR, mean + k std), taken block by block so that the
+// Evaluator's blockwise reduction and a direct aggregate() follow the one rule.
 #pragma once
 
 #include <algorithm>
