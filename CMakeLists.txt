@@ -23,6 +23,30 @@ if(SLTUNE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The Python module (python/, `import sltune`): AUTO builds it when pybind11 and NumPy are found
+# for the interpreter (Debian's /usr/bin/python3 by default, the one with NumPy, whatever python3
+# comes first on PATH). Off in a sanitizer build (Python would need the sanitizer runtime
+# preloaded) and in an MPI build (the module does not start MPI).
+set(SLTUNE_PYTHON AUTO CACHE STRING "Build the Python module: ON, OFF or AUTO")
+set_property(CACHE SLTUNE_PYTHON PROPERTY STRINGS AUTO ON OFF)
+set(sltune_python OFF)
+if(SLTUNE_PYTHON AND NOT SLTUNE_SANITIZE AND NOT SLTUNE_WITH_MPI)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Interpreter of the Python module")
+  endif()
+  if(SLTUNE_PYTHON STREQUAL "AUTO")
+    find_package(Python3 3.9 COMPONENTS Interpreter Development.Module NumPy QUIET)
+    find_package(pybind11 2.10 CONFIG QUIET)
+  else()
+    find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
+    find_package(pybind11 2.10 CONFIG REQUIRED)
+  endif()
+  if(Python3_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND)
+    set(sltune_python ON)
+  endif()
+endif()
+message(STATUS "sltune: Python module ${sltune_python}")
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
@@ -77,6 +101,9 @@ add_library(sltune
   src/version.cpp
 )
 add_library(sltune::sltune ALIAS sltune)
+if(sltune_python)
+  set_target_properties(sltune PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into _core.so
+endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type_upper)
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS
   "SLTUNE_VERSION=\"${PROJECT_VERSION}\";SLTUNE_BUILD_INFO=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper}}, SLTUNE_NATIVE=${SLTUNE_NATIVE}\"")
@@ -158,4 +185,7 @@ endif()
 if(SLTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(sltune_python)
+  add_subdirectory(python)
 endif()

@@ -1,0 +1,76 @@
+"""What the Python layer costs: a Python `evaluate` of a problem's training set against the C++
+evaluation of the same Evaluator in the same process (calls interleaved, medians), and a batch of
+designs on all threads against one thread and against one call per design.
+
+    PYTHONPATH=build/python /usr/bin/python3 python/bench.py [PROBLEM] [--repeats N] [--batch N]
+
+Prints one JSON object (docs/PERFORMANCE.md, "Python").
+"""
+
+import argparse
+import json
+import os
+import statistics
+import time
+
+import numpy as np
+
+import sltune
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def median_time(call, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        call()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("problem", nargs="?", default=os.path.join(ROOT, "problems", "ppr_robust.yaml"))
+    ap.add_argument("--repeats", type=int, default=21)
+    ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--threads", type=int, default=0)
+    args = ap.parse_args()
+
+    tp = sltune.load_tune_problem(args.problem, threads=args.threads)
+    x = tp.space.start
+    tp.evaluate(x)  # the Evaluator (and its reference) is made on first use
+    cpp, py = [], []
+    for _ in range(args.repeats):  # interleaved, so that a busy neighbour hits both alike
+        cpp += tp._core.time_evaluate(x, 1)
+        py.append(median_time(lambda: tp.evaluate(x), 1))
+    cpp_s, py_s = statistics.median(cpp), statistics.median(py)
+
+    rng = np.random.default_rng(1)
+    lo, hi = np.log(tp.space.lower), np.log(tp.space.upper)
+    designs = np.exp(rng.uniform(lo + 0.3 * (hi - lo), hi - 0.3 * (hi - lo), (args.batch, 7)))
+    reps = max(3, args.repeats // 7)
+    all_threads = median_time(lambda: tp.evaluate(designs), reps)
+    per_design = median_time(lambda: [tp.evaluate(d) for d in designs], reps)
+    threads = tp._core.threads
+    tp.threads = 1
+    tp.evaluate(x)
+    one_thread = median_time(lambda: tp.evaluate(designs), reps)
+    tp.threads = threads
+    print(json.dumps({
+        "problem": args.problem,
+        "cores": os.cpu_count(),
+        "evaluation_ms_cpp": 1e3 * cpp_s,
+        "evaluation_ms_python": 1e3 * py_s,
+        "python_overhead_percent": 100 * (py_s / cpp_s - 1),
+        "batch": args.batch,
+        "batch_s_all_threads": all_threads,
+        "batch_s_1_thread": one_thread,
+        "batch_s_one_call_per_design": per_design,
+        "batch_speedup_vs_1_thread": one_thread / all_threads,
+        "batch_speedup_vs_one_call_per_design": per_design / all_threads,
+    }, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,553 @@
+// sltune._core: the library's public API for Python (pybind11). Thin on purpose: designs come in
+// as NumPy arrays (one row per design or per case; sltune/__init__.py turns dicts, paths and
+// results into them), every long call runs with the GIL released, and results leave as NumPy
+// arrays, plain values or the JSON text the CLI writes.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <regex>
+
+#include "sltune/eval/sampling.hpp"
+#include "sltune/sltune.hpp"
+
+namespace py = pybind11;
+using namespace sltune;
+
+namespace {
+
+using Design = control::Design<double>;
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+constexpr int kD = Design::kSize;
+
+py::object g_config_error, g_output_error;  // sltune.ConfigError, sltune.OutputError
+
+/// The `n` designs of 7 numbers each at `x`, every number finite.
+std::vector<Design> designs_at(const double* x, long n) {
+  std::vector<Design> out(n);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < kD; ++k) {
+      const double v = x[i * kD + k];
+      if (!std::isfinite(v))
+        throw py::value_error("design " + std::to_string(i) + ": " +
+                              std::string(Design::kNames[k]) + " is not finite");
+      out[i][k] = v;
+    }
+  return out;
+}
+
+/// The designs in `a`, an (n, 7) or (7,) array.
+std::vector<Design> designs_of(const Array& a) {
+  if ((a.ndim() != 1 && a.ndim() != 2) || a.shape(a.ndim() - 1) != kD)
+    throw py::value_error("a design is 7 numbers (k1d k2d alpha1 alpha2 alpha_d k1_0 k2_0): "
+                          "expected shape (7,) or (n, 7)");
+  return designs_at(a.data(), a.ndim() == 1 ? 1 : a.shape(0));
+}
+
+std::vector<double> values_of(const Design& d) {
+  std::vector<double> v(kD);
+  for (int k = 0; k < kD; ++k) v[k] = d[k];
+  return v;
+}
+
+template <class T, class V = std::vector<T>>
+py::array_t<T> array(const V& v, std::vector<py::ssize_t> shape) {
+  py::array_t<T> a(shape);
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+std::vector<std::string> case_names(const sim::Problem& p) {
+  std::vector<std::string> names;
+  for (const auto& c : p.cases) names.push_back(c.name);
+  return names;
+}
+
+std::vector<std::string> mode_names(const std::vector<sim::Mode>& modes) {
+  std::vector<std::string> names;
+  for (auto m : modes) names.emplace_back(sim::to_string(m));
+  return names;
+}
+
+/// A problem file's simulation part.
+struct PyProblem {
+  sim::Problem p;
+
+  py::tuple simulate(int c, int mode, std::optional<Array> design) const {
+    if (c < 0 || c >= static_cast<int>(p.cases.size())) throw py::index_error("no such case");
+    const sim::Scenario& s = p.cases[c];
+    const Design d = design ? designs_of(*design).at(0) : s.design;
+    const sim::Mode m = mode < 0 ? p.settings.mode : static_cast<sim::Mode>(mode);
+    sim::Trace trace(p.dof(), 0);
+    std::string summary;
+    {
+      py::gil_scoped_release release;
+      const auto r = sim::simulate(p, s, d, m, &trace);
+      sim::Scenario run = s;
+      run.design = d;
+      summary = io::summary_json(p, {{&run, m, r}});
+    }
+    py::array_t<double> rows({static_cast<py::ssize_t>(trace.used),
+                              static_cast<py::ssize_t>(trace.rows.cols())});
+    std::copy_n(trace.rows.data(), trace.used * trace.rows.cols(), rows.mutable_data());
+    return py::make_tuple(rows, summary);
+  }
+
+  /// The physical parameters of the true plant or of the nominal model, by name.
+  static py::dict parameters(const model::AnyPlant& plant) {
+    py::dict d;
+    std::visit(
+        [&](const auto& pl) {
+          for (size_t i = 0; i < pl.kParams.size(); ++i) d[py::str(std::string(pl.kParams[i].name))] = pl.p[i];
+        },
+        plant);
+    return d;
+  }
+
+  py::array_t<double> designs() const {
+    std::vector<double> v;
+    for (const auto& c : p.cases)
+      for (int k = 0; k < kD; ++k) v.push_back(c.design[k]);
+    return array<double>(v, {static_cast<py::ssize_t>(p.cases.size()), kD});
+  }
+};
+
+/// A problem file with its tuning sections, and the Evaluator a tune scores designs with (its
+/// training plants, every case, the problem's own gains as the reference), made when first used.
+struct PyTuneProblem {
+  tune::TuneProblem tp;
+  int threads = 0;  ///< of evaluate; <= 0: all cores
+  std::mutex made;
+  std::unique_ptr<eval::Evaluator> ev;
+  int ev_threads = 0;
+
+  const eval::Evaluator& evaluator() {
+    std::lock_guard<std::mutex> lock(made);
+    if (!ev || ev_threads != threads) {
+      auto e = std::make_unique<eval::Evaluator>(
+          tp.sim, tp.eval, eval::training_plants(tp.sim, tp.eval.uncertainty),
+          std::vector<int>{}, threads);
+      e->set_gradient_parameters(tp.space.free());
+      std::vector<Design> own;
+      for (const auto& c : tp.sim.cases) own.push_back(c.design);
+      e->set_reference(own);
+      ev = std::move(e);
+      ev_threads = threads;
+    }
+    return *ev;
+  }
+
+  py::dict evaluate(const Array& x, bool gradient) {
+    const std::vector<Design> ds = designs_of(x);
+    const long n = static_cast<long>(ds.size());
+    std::vector<eval::Evaluation> es(n);
+    {
+      py::gil_scoped_release release;
+      const eval::Evaluator& e = evaluator();
+      if (n == 1) {
+        es[0] = e.evaluate(ds[0], gradient, false);
+      } else {
+        // One design per thread; the Evaluator's own loop nests inside and (OpenMP's default of
+        // one active level) runs on that thread alone. Each result is the same bits as alone.
+#pragma omp parallel for schedule(dynamic) num_threads(e.threads())
+        for (long i = 0; i < n; ++i) es[i] = e.evaluate(ds[i], gradient, false);
+      }
+    }
+    const auto& e0 = es[0];
+    const long nc = static_cast<long>(e0.constraints.size());
+    const long nk = static_cast<long>(e0.case_mode_cost.size());
+    std::vector<double> f, g, c, dc, cost;
+    std::vector<int> diverged;
+    std::vector<bool> feasible;
+    for (const auto& e : es) {
+      f.push_back(e.objective);
+      c.insert(c.end(), e.constraints.begin(), e.constraints.end());
+      cost.insert(cost.end(), e.case_mode_cost.begin(), e.case_mode_cost.end());
+      diverged.push_back(e.diverged);
+      feasible.push_back(e.feasible(tune::kFeasibilityTolerance));
+      if (!gradient) continue;
+      g.insert(g.end(), e.gradient.begin(), e.gradient.end());
+      for (const auto& row : e.constraint_gradients) dc.insert(dc.end(), row.begin(), row.end());
+    }
+    py::dict out;
+    out["objective"] = array<double>(f, {n});
+    out["constraint_names"] = e0.constraint_names;
+    out["constraints"] = array<double>(c, {n, nc});
+    out["costs"] = array<double>(cost, {n, nk});
+    out["diverged"] = array<int>(diverged, {n});
+    out["feasible"] = array<bool>(feasible, {n});
+    if (gradient) {
+      out["gradient"] = array<double>(g, {n, kD});
+      out["constraint_gradients"] = array<double>(dc, {n, nc, kD});
+    }
+    return out;
+  }
+
+  py::tuple plants(const std::string& set) const {
+    const auto& u = tp.eval.uncertainty;
+    std::vector<eval::PlantSample> ps;
+    if (set == "training")
+      ps = eval::training_plants(tp.sim, u);
+    else if (set == "validation")
+      ps = eval::validation_plants(tp.sim, u);
+    else if (set == "holdout")
+      ps = eval::holdout_plants(tp.sim, u);
+    else
+      throw py::value_error("set: expected 'training', 'validation' or 'holdout', got '" + set +
+                            "'");
+    std::vector<std::string> columns, labels;
+    std::visit(
+        [&](const auto& plant) {
+          for (const auto& spec : plant.kParams) columns.emplace_back(spec.name);
+        },
+        tp.sim.truth);
+    columns.emplace_back("disturbance_scale");
+    std::vector<double> v;
+    std::vector<bool> scored;
+    for (const auto& s : ps) {
+      std::visit([&](const auto& plant) { v.insert(v.end(), plant.p.begin(), plant.p.end()); },
+                 s.plant);
+      v.push_back(s.disturbance_scale);
+      labels.push_back(s.label);
+      scored.push_back(s.scored);
+    }
+    const auto rows = static_cast<py::ssize_t>(ps.size());
+    return py::make_tuple(array<double>(v, {rows, static_cast<py::ssize_t>(columns.size())}), columns,
+                          labels, scored);
+  }
+
+  py::dict space() const {
+    const auto& s = tp.space;
+    std::vector<double> lo, hi;
+    std::vector<bool> fixed, log;
+    for (const auto& p : s.p) {
+      lo.push_back(p.fixed ? p.value : p.lo);
+      hi.push_back(p.fixed ? p.value : p.hi);
+      fixed.push_back(p.fixed);
+      log.push_back(p.log && !p.fixed);
+    }
+    const Design start = s.project(s.start_given ? s.start : tp.sim.cases.front().design);
+    py::dict d;
+    d["lower"] = lo;
+    d["upper"] = hi;
+    d["fixed"] = fixed;
+    d["log"] = log;
+    d["start"] = values_of(start);
+    d["free"] = s.free();
+    return d;
+  }
+};
+
+tune::TuneOptions options_of(const PyTuneProblem& p, const std::optional<std::vector<std::string>>& stages,
+                             std::optional<int> max_evals, std::optional<int> multistart,
+                             std::optional<int> restarts, std::optional<bool> per_case,
+                             int threads, std::optional<std::uint64_t> seed) {
+  tune::TuneOptions o = p.tp.options;
+  if (stages) o.stages = *stages;
+  if (max_evals) o.max_evals = *max_evals;
+  if (multistart) o.multistart = *multistart;
+  if (restarts) o.restarts = *restarts;
+  if (per_case) o.per_case = *per_case;
+  if (seed) o.seed = *seed;
+  o.threads = threads;
+  return o;
+}
+
+/// The progress hook of a tune: after every evaluation it takes the GIL, runs Python's signal
+/// handlers (Ctrl-C raises KeyboardInterrupt there) and, at most every 0.1 s, the user's callable;
+/// an exception from either asks the run to stop and is raised once the outputs are written.
+struct Hook {
+  py::object fn;
+  std::atomic<bool> stop{false};
+  std::optional<py::error_already_set> error;
+  std::chrono::steady_clock::time_point last{};
+
+  void operator()(const tune::Progress& p) {
+    py::gil_scoped_acquire gil;
+    if (error) return;
+    try {
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      const auto now = std::chrono::steady_clock::now();
+      if (fn.is_none() || now - last < std::chrono::milliseconds(100)) return;
+      last = now;
+      py::dict d;
+      d["stage"] = p.stage;
+      d["evals"] = p.evals;
+      d["max_evals"] = p.max_evals;
+      d["best"] = p.best;
+      d["feasible"] = p.feasible;
+      d["violation"] = p.violation;
+      d["elapsed"] = p.elapsed;
+      fn(d);
+    } catch (py::error_already_set& e) {
+      error.emplace(std::move(e));
+      stop = true;
+    }
+  }
+};
+
+py::dict gains_dict(const io::GainSet& g) {
+  py::dict d, cases;
+  d["node"] = g.node;
+  d["all"] = g.all ? py::cast(values_of(*g.all)) : py::none();
+  for (const auto& [name, design] : g.per_case) cases[py::str(name)] = values_of(design);
+  d["cases"] = cases;
+  d["metadata"] = g.metadata;
+  return d;
+}
+
+io::GainSet gain_set(const py::dict& d) {
+  io::GainSet g;
+  g.node = d["node"].cast<std::string>();
+  if (!d["all"].is_none()) g.all = designs_of(d["all"].cast<Array>()).at(0);
+  for (auto [name, design] : d["cases"].cast<py::dict>())
+    g.per_case[name.cast<std::string>()] = designs_of(design.cast<Array>()).at(0);
+  g.metadata = d["metadata"].cast<std::map<std::string, std::string>>();
+  return g;
+}
+
+py::dict set_dict(const tune::TuneProblem& tp, const tune::TuneOptions& o, double budget,
+                  const std::string& dir, const tune::TuneResult& r, const io::Verdict& v) {
+  tune::TuneProblem at = tp;
+  if (budget > 0) at.eval.constraints.peak_u_relative = budget;
+  py::dict d;
+  d["budget"] = budget;
+  d["dir"] = dir.empty() ? py::object(py::none()) : py::str(dir);
+  std::vector<std::vector<double>> designs;
+  for (const auto& x : r.designs) designs.push_back(values_of(x));
+  d["designs"] = designs;
+  d["case_names"] = r.case_names;
+  d["objectives"] = r.objectives;
+  d["feasible"] = r.feasible();
+  d["evaluations"] = r.evals;
+  d["rollouts"] = r.rollouts;
+  d["seconds"] = r.seconds;
+  d["interrupted"] = r.interrupted;
+  d["brief"] = r.brief();
+  d["verdict"] = io::verdict_line(v);
+  d["adopt"] = v.adoption.adopt;
+  d["reasons"] = v.adoption.reasons;
+  d["gain_set"] = gains_dict(io::gains_from_result(at, o, r));
+  d["report"] = io::tune_report_json(at, o, r, v);
+  return d;
+}
+
+py::dict run(PyTuneProblem& p, std::optional<std::string> out,
+             std::optional<std::vector<std::string>> stages, std::optional<int> max_evals,
+             std::optional<int> multistart, std::optional<int> restarts,
+             std::optional<bool> per_case, std::vector<double> front, int threads,
+             std::optional<std::uint64_t> seed, bool resume, py::object progress) {
+  const tune::TuneOptions o =
+      options_of(p, stages, max_evals, multistart, restarts, per_case, threads, seed);
+  if (!out && resume) throw py::value_error("resume=True needs the folder of the run: out=...");
+  Hook hook;
+  hook.fn = std::move(progress);
+  const tune::ProgressFn fn = [&hook](const tune::Progress& pr) { hook(pr); };
+  const tune::TuneProblem& tp = p.tp;
+  py::list sets;
+  bool interrupted = false;
+  std::string summary;
+  std::vector<std::tuple<double, std::string, tune::TuneResult, io::Verdict>> done;
+  {
+    py::gil_scoped_release release;
+    if (out) {
+      io::RunOptions ro;
+      ro.out = *out;
+      ro.resume = resume;
+      ro.front = front;
+      ro.progress = fn;
+      ro.stop = &hook.stop;
+      io::TuneRun r = io::run_tune(tp, o, ro);
+      summary = r.summary();
+      interrupted = r.interrupted;
+      for (auto& s : r.sets)
+        done.emplace_back(s.budget, s.dir, std::move(s.result), std::move(s.verdict));
+    } else {
+      std::vector<tune::FrontPoint> points;
+      if (front.empty())
+        points.push_back({0, tune::tune(tp, o, fn, &hook.stop)});
+      else
+        points = tune::tune_front(tp, o, front, fn, &hook.stop);
+      for (auto& pt : points) {
+        tune::TuneProblem at = tp;
+        if (pt.budget > 0) at.eval.constraints.peak_u_relative = pt.budget;
+        io::Verdict v = io::verdict(at, pt.result, o.threads);
+        interrupted = interrupted || pt.result.interrupted;
+        summary += io::verdict_line(v) + "\n" + pt.result.brief() + "\n";
+        done.emplace_back(pt.budget, "", std::move(pt.result), std::move(v));
+      }
+    }
+  }
+  if (hook.error) throw *hook.error;
+  for (const auto& [budget, dir, r, v] : done) sets.append(set_dict(tp, o, budget, dir, r, v));
+  py::dict d;
+  d["sets"] = sets;
+  d["front"] = !front.empty();
+  d["interrupted"] = interrupted;
+  d["summary"] = summary;
+  d["out"] = out ? py::object(py::str(*out)) : py::none();
+  return d;
+}
+
+std::string compare(const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs,
+                    bool paper, int threads) {
+  const sim::Problem& sp = p.tp.sim;
+  const auto nc = static_cast<py::ssize_t>(sp.cases.size());
+  if (designs.ndim() != 3 || designs.shape(1) != nc || designs.shape(2) != kD ||
+      designs.shape(0) != static_cast<py::ssize_t>(labels.size()))
+    throw py::value_error("compare: expected one design per case for every gain set");
+  const std::vector<Design> all = designs_at(designs.data(), designs.shape(0) * nc);
+  std::vector<eval::LabelledGains> sets;
+  for (size_t i = 0; i < labels.size(); ++i)
+    sets.push_back({labels[i], {all.begin() + i * nc, all.begin() + (i + 1) * nc}});
+  if (paper) sets.push_back(eval::problem_gains(sp));
+  for (size_t i = 0; i < sets.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
+  if (sets.size() < 2)
+    throw ConfigError(sp.source, "compare needs two gain sets: gains=[A, B], or gains=[A] with "
+                                 "paper=True");
+  py::gil_scoped_release release;
+  return io::comparison_json(eval::compare_standard(sp, p.tp.eval, sets, threads));
+}
+
+/// Raises sltune.ConfigError(message, file, line, column) from `what` (FILE:LINE:COL: message or
+/// FILE: message) and sltune.OutputError from an IoError (PATH: what failed: reason).
+void raise(const py::object& type, const std::string& what, bool positioned) {
+  static const std::regex at(R"(^(.*?):(\d+):(\d+): (.*)$)"), file(R"(^(.*?): (.*)$)");
+  std::smatch m;
+  py::object e;
+  if (positioned && std::regex_match(what, m, at))
+    e = type(what, m[1].str(), std::stoi(m[2].str()), std::stoi(m[3].str()), m[4].str());
+  else if (std::regex_match(what, m, file))
+    e = type(what, m[1].str(), py::none(), py::none(), m[2].str());
+  else
+    e = type(what, py::none(), py::none(), py::none(), what);
+  PyErr_SetObject(type.ptr(), e.ptr());
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "sltune's C++ core; use the sltune package, not this module.";
+  m.attr("version") = sltune::version();
+  m.attr("build_info") = sltune::build_info();
+  m.attr("design_names") = std::vector<std::string>(Design::kNames.begin(), Design::kNames.end());
+  m.attr("feasibility_tolerance") = tune::kFeasibilityTolerance;
+  m.attr("plot_candidates") =
+      std::vector<std::string>{SLTUNE_PLOT_SCRIPT_SOURCE, SLTUNE_PLOT_SCRIPT_INSTALLED};
+
+  m.def("_register_errors", [](py::object config, py::object output) {
+    g_config_error = std::move(config);
+    g_output_error = std::move(output);
+  });
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ConfigError& e) {
+      raise(g_config_error, e.what(), true);
+    } catch (const IoError& e) {
+      raise(g_output_error, e.what(), false);
+    }
+  });
+
+  py::class_<PyProblem>(m, "Problem")
+      .def_static("load", [](const std::string& path) { return PyProblem{io::load_problem(path)}; })
+      .def_property_readonly("name", [](const PyProblem& p) { return p.p.name; })
+      .def_property_readonly("source", [](const PyProblem& p) { return p.p.source; })
+      .def_property_readonly("cases", [](const PyProblem& p) { return case_names(p.p); })
+      .def_property_readonly("coordinates", [](const PyProblem& p) { return p.p.coordinates(); })
+      .def_property_readonly("mode",
+                             [](const PyProblem& p) { return sim::to_string(p.p.settings.mode); })
+      .def_property_readonly("step", [](const PyProblem& p) { return p.p.settings.step; })
+      .def_property_readonly("steps", [](const PyProblem& p) { return p.p.settings.steps; })
+      .def_property_readonly("columns",
+                             [](const PyProblem& p) { return sim::trace_columns(p.p); })
+      .def_property_readonly("truth", [](const PyProblem& p) { return PyProblem::parameters(p.p.truth); })
+      .def_property_readonly("nominal",
+                             [](const PyProblem& p) { return PyProblem::parameters(p.p.nominal); })
+      .def("designs", &PyProblem::designs)
+      .def("simulate", &PyProblem::simulate, py::arg("case"), py::arg("mode"),
+           py::arg("design").none(true))
+      .def("margins", [](const PyProblem& p, const Array& designs) {
+        const std::vector<Design> ds = designs_of(designs);
+        if (ds.size() != p.p.cases.size()) throw py::value_error("one design per case expected");
+        std::vector<double> m;
+        for (const auto& d : ds) m.push_back(control::condition21_margin(d, d.k1_0, d.k2_0));
+        return m;
+      });
+
+  py::class_<PyTuneProblem>(m, "TuneProblem")
+      .def_static("load",
+                  [](const std::string& path) {
+                    auto p = std::make_unique<PyTuneProblem>();
+                    p->tp = io::load_tune_problem(path);
+                    return p;
+                  })
+      .def_property_readonly("problem", [](const PyTuneProblem& p) { return PyProblem{p.tp.sim}; })
+      .def_property_readonly("description", [](const PyTuneProblem& p) { return p.tp.description; })
+      .def_property_readonly("modes",
+                             [](const PyTuneProblem& p) {
+                               return mode_names(p.tp.eval.objective.modes);
+                             })
+      .def_readwrite("threads", &PyTuneProblem::threads)
+      .def("space", &PyTuneProblem::space)
+      .def("evaluate", &PyTuneProblem::evaluate, py::arg("x"), py::arg("gradient") = false)
+      .def("plants", &PyTuneProblem::plants, py::arg("set"))
+      .def("time_evaluate",  // seconds per call of the C++ evaluation, for python/bench.py
+           [](PyTuneProblem& p, const Array& x, int repeats) {
+             const Design d = designs_of(x).at(0);
+             py::gil_scoped_release release;
+             const eval::Evaluator& e = p.evaluator();
+             std::vector<double> s;
+             for (int i = 0; i < repeats; ++i) {
+               const auto t0 = std::chrono::steady_clock::now();
+               const eval::Evaluation r = e.evaluate(d, false, false);
+               s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+             }
+             return s;
+           })
+      .def("to_x",
+           [](const PyTuneProblem& p, const Array& d) {
+             return p.tp.space.to_x(designs_of(d).at(0));
+           })
+      .def("from_x",
+           [](const PyTuneProblem& p, const Array& x) {
+             const auto free = p.tp.space.free();
+             if (x.ndim() != 1 || x.shape(0) != static_cast<py::ssize_t>(free.size()))
+               throw py::value_error("x: expected " + std::to_string(free.size()) +
+                                     " numbers, one per free parameter");
+             return values_of(p.tp.space.from_x(x.data()));
+           })
+      .def("x_bounds", [](const PyTuneProblem& p) {
+        return py::make_tuple(p.tp.space.lower(), p.tp.space.upper());
+      })
+      .def("validate", [](const PyTuneProblem& p, std::optional<std::vector<std::string>> stages,
+                          std::optional<int> max_evals, std::optional<int> multistart,
+                          std::optional<int> restarts, std::optional<bool> per_case) {
+        options_of(p, stages, max_evals, multistart, restarts, per_case, 0, std::nullopt)
+            .validate(p.tp.space, p.tp.eval, p.tp.sim.source);
+      });
+
+  m.def("tune", &run, py::arg("problem"), py::arg("out"), py::arg("stages"),
+        py::arg("max_evals"), py::arg("multistart"), py::arg("restarts"), py::arg("per_case"),
+        py::arg("front"), py::arg("threads"), py::arg("seed"), py::arg("resume"),
+        py::arg("progress"));
+  m.def("compare", &compare, py::arg("problem"), py::arg("labels"), py::arg("designs"),
+        py::arg("paper"), py::arg("threads"));
+  m.def("read_gains", [](const std::string& path, const PyProblem* p) {
+    return gains_dict(io::load_gains(path, p ? p->p : sim::Problem{}));
+  }, py::arg("path"), py::arg("problem").none(true));
+  m.def("write_gains", [](const std::string& path, const py::dict& gains) {
+    const io::GainSet g = gain_set(gains);
+    py::gil_scoped_release release;
+    io::write_gains(path, g);
+  });
+}
