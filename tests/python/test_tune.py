@@ -1,0 +1,65 @@
+"""sltune.tune against the CLI's tune: the same gains file byte for byte, with and without an
+output folder; resume; progress; compare against the CLI's compare.json."""
+import json
+import time
+
+import pytest
+
+import sltune
+from conftest import TINY, run_cli
+
+
+def test_tune_writes_the_clis_gains_byte_for_byte(cli_tune, tmp_path):
+    calls = []
+    t0 = time.monotonic()
+    r = sltune.tune(TINY, tmp_path / "py", max_evals=20, threads=1, progress=calls.append)
+    elapsed = time.monotonic() - t0
+    cli_gains = (cli_tune / "gains.yaml").read_bytes()
+    assert (tmp_path / "py" / "gains.yaml").read_bytes() == cli_gains
+    for f in ("report.json", "report.md", "condition21_slice.csv", "journal.jsonl"):
+        assert (tmp_path / "py" / f).exists()
+    assert r.out == str(tmp_path / "py") and not r.interrupted
+    assert r.evaluations == 20 and isinstance(r.gains, dict)
+    assert r.verdict in run_cli("tune", TINY, "--out", tmp_path / "cli2", "--max-evals", 20).stdout
+    assert r.report["verdict"] is not None
+    # progress: dicts, at most one per 0.1 s
+    assert calls and set(calls[0]) >= {"stage", "evals", "max_evals", "best", "feasible"}
+    assert len(calls) <= elapsed / 0.1 + 1
+    # the same result without any file, and written by write_gains
+    r2 = sltune.tune(TINY, max_evals=20)
+    assert r2.out is None and r2.gains == r.gains and r2.objective == r.objective
+    sltune.write_gains(tmp_path / "again.yaml", r2)
+    assert (tmp_path / "again.yaml").read_bytes() == cli_gains
+    assert sltune.read_gains(tmp_path / "again.yaml")["all"] == r.gains
+
+
+def test_resume_replays_to_the_same_gains(cli_tune, tmp_path):
+    import shutil
+    shutil.copytree(cli_tune, tmp_path / "run", ignore=shutil.ignore_patterns(".sltune.lock"))
+    r = sltune.tune(TINY, tmp_path / "run", max_evals=20, resume=True)
+    assert (tmp_path / "run" / "gains.yaml").read_bytes() == (cli_tune / "gains.yaml").read_bytes()
+    assert r.evaluations == 20
+
+
+def test_options_as_the_cli_takes_them(tmp_path):
+    r = sltune.tune(TINY, stages=["nlopt:LN_SBPLX"], max_evals=8, seed=3)
+    cli = run_cli("tune", TINY, "--out", tmp_path, "--optimizer", "nlopt:LN_SBPLX",
+                  "--max-evals", 8, "--seed", 3)
+    assert (tmp_path / "gains.yaml").read_text().count("\n") > 5
+    assert sltune.read_gains(tmp_path / "gains.yaml")["all"] == r.gains
+    assert r.brief.split(",")[0] in cli.stdout
+    per = sltune.tune(TINY, max_evals=5, per_case=True)
+    assert set(per.gains) == {"wave", "hold"} and len(per.objective) == 2
+    front = sltune.tune(TINY, tmp_path / "front", max_evals=5, front=[1.2, 1.5])
+    assert [s.budget for s in front.sets] == [1.2, 1.5]
+    assert (tmp_path / "front" / "front.json").exists()
+
+
+def test_compare_is_the_clis_compare_json(cli_tune, tmp_path):
+    gains = cli_tune / "gains.yaml"
+    run_cli("compare", TINY, "--gains", gains, "--paper", "--out", tmp_path)
+    expected = json.loads((tmp_path / "compare.json").read_text())
+    assert sltune.compare(TINY, gains=[gains], paper=True) == expected
+    tp = sltune.load_tune_problem(TINY)
+    got = sltune.compare(tp, gains=[(cli_tune.name, sltune.read_gains(gains))])
+    assert got == expected
