@@ -46,8 +46,9 @@ std::vector<Design> designs_at(const double* x, long n) {
 /// The designs in `a`, an (n, 7) or (7,) array.
 std::vector<Design> designs_of(const Array& a) {
   if ((a.ndim() != 1 && a.ndim() != 2) || a.shape(a.ndim() - 1) != kD)
-    throw py::value_error("a design is 7 numbers (k1d k2d alpha1 alpha2 alpha_d k1_0 k2_0): "
-                          "expected shape (7,) or (n, 7)");
+    throw py::value_error(
+        "a design is 7 numbers (k1d k2d alpha1 alpha2 alpha_d k1_0 k2_0): "
+        "expected shape (7,) or (n, 7)");
   return designs_at(a.data(), a.ndim() == 1 ? 1 : a.shape(0));
 }
 
@@ -94,8 +95,8 @@ struct PyProblem {
       run.design = d;
       summary = io::summary_json(p, {{&run, m, r}});
     }
-    py::array_t<double> rows({static_cast<py::ssize_t>(trace.used),
-                              static_cast<py::ssize_t>(trace.rows.cols())});
+    py::array_t<double> rows(
+        {static_cast<py::ssize_t>(trace.used), static_cast<py::ssize_t>(trace.rows.cols())});
     std::copy_n(trace.rows.data(), trace.used * trace.rows.cols(), rows.mutable_data());
     return py::make_tuple(rows, summary);
   }
@@ -105,7 +106,8 @@ struct PyProblem {
     py::dict d;
     std::visit(
         [&](const auto& pl) {
-          for (size_t i = 0; i < pl.kParams.size(); ++i) d[py::str(std::string(pl.kParams[i].name))] = pl.p[i];
+          for (size_t i = 0; i < pl.kParams.size(); ++i)
+            d[py::str(std::string(pl.kParams[i].name))] = pl.p[i];
         },
         plant);
     return d;
@@ -131,9 +133,9 @@ struct PyTuneProblem {
   const eval::Evaluator& evaluator() {
     std::lock_guard<std::mutex> lock(made);
     if (!ev || ev_threads != threads) {
-      auto e = std::make_unique<eval::Evaluator>(
-          tp.sim, tp.eval, eval::training_plants(tp.sim, tp.eval.uncertainty),
-          std::vector<int>{}, threads);
+      auto e = std::make_unique<eval::Evaluator>(tp.sim, tp.eval,
+                                                 eval::training_plants(tp.sim, tp.eval.uncertainty),
+                                                 std::vector<int>{}, threads);
       e->set_gradient_parameters(tp.space.free());
       std::vector<Design> own;
       for (const auto& c : tp.sim.cases) own.push_back(c.design);
@@ -219,8 +221,8 @@ struct PyTuneProblem {
       scored.push_back(s.scored);
     }
     const auto rows = static_cast<py::ssize_t>(ps.size());
-    return py::make_tuple(array<double>(v, {rows, static_cast<py::ssize_t>(columns.size())}), columns,
-                          labels, scored);
+    return py::make_tuple(array<double>(v, {rows, static_cast<py::ssize_t>(columns.size())}),
+                          columns, labels, scored);
   }
 
   py::dict space() const {
@@ -245,10 +247,11 @@ struct PyTuneProblem {
   }
 };
 
-tune::TuneOptions options_of(const PyTuneProblem& p, const std::optional<std::vector<std::string>>& stages,
+tune::TuneOptions options_of(const PyTuneProblem& p,
+                             const std::optional<std::vector<std::string>>& stages,
                              std::optional<int> max_evals, std::optional<int> multistart,
-                             std::optional<int> restarts, std::optional<bool> per_case,
-                             int threads, std::optional<std::uint64_t> seed) {
+                             std::optional<int> restarts, std::optional<bool> per_case, int threads,
+                             std::optional<std::uint64_t> seed) {
   tune::TuneOptions o = p.tp.options;
   if (stages) o.stages = *stages;
   if (max_evals) o.max_evals = *max_evals;
@@ -412,8 +415,9 @@ std::string compare(const PyTuneProblem& p, std::vector<std::string> labels, con
     for (size_t j = 0; j < i; ++j)
       if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
   if (sets.size() < 2)
-    throw ConfigError(sp.source, "compare needs two gain sets: gains=[A, B], or gains=[A] with "
-                                 "paper=True");
+    throw ConfigError(sp.source,
+                      "compare needs two gain sets: gains=[A, B], or gains=[A] with "
+                      "paper=True");
   py::gil_scoped_release release;
   return io::comparison_json(eval::compare_standard(sp, p.tp.eval, sets, threads));
 }
@@ -468,9 +472,9 @@ PYBIND11_MODULE(_core, m) {
                              [](const PyProblem& p) { return sim::to_string(p.p.settings.mode); })
       .def_property_readonly("step", [](const PyProblem& p) { return p.p.settings.step; })
       .def_property_readonly("steps", [](const PyProblem& p) { return p.p.settings.steps; })
-      .def_property_readonly("columns",
-                             [](const PyProblem& p) { return sim::trace_columns(p.p); })
-      .def_property_readonly("truth", [](const PyProblem& p) { return PyProblem::parameters(p.p.truth); })
+      .def_property_readonly("columns", [](const PyProblem& p) { return sim::trace_columns(p.p); })
+      .def_property_readonly("truth",
+                             [](const PyProblem& p) { return PyProblem::parameters(p.p.truth); })
       .def_property_readonly("nominal",
                              [](const PyProblem& p) { return PyProblem::parameters(p.p.nominal); })
       .def("designs", &PyProblem::designs)
@@ -493,15 +497,13 @@ PYBIND11_MODULE(_core, m) {
                   })
       .def_property_readonly("problem", [](const PyTuneProblem& p) { return PyProblem{p.tp.sim}; })
       .def_property_readonly("description", [](const PyTuneProblem& p) { return p.tp.description; })
-      .def_property_readonly("modes",
-                             [](const PyTuneProblem& p) {
-                               return mode_names(p.tp.eval.objective.modes);
-                             })
+      .def_property_readonly(
+          "modes", [](const PyTuneProblem& p) { return mode_names(p.tp.eval.objective.modes); })
       .def_readwrite("threads", &PyTuneProblem::threads)
       .def("space", &PyTuneProblem::space)
       .def("evaluate", &PyTuneProblem::evaluate, py::arg("x"), py::arg("gradient") = false)
       .def("plants", &PyTuneProblem::plants, py::arg("set"))
-      .def("time_evaluate",  // seconds per call of the C++ evaluation, for python/bench.py
+      .def("time_evaluate",  // seconds per call of the C++ evaluation, for python/bench/evaluate_overhead.py
            [](PyTuneProblem& p, const Array& x, int repeats) {
              const Design d = designs_of(x).at(0);
              py::gil_scoped_release release;
@@ -510,14 +512,13 @@ PYBIND11_MODULE(_core, m) {
              for (int i = 0; i < repeats; ++i) {
                const auto t0 = std::chrono::steady_clock::now();
                const eval::Evaluation r = e.evaluate(d, false, false);
-               s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+               s.push_back(
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
              }
              return s;
            })
-      .def("to_x",
-           [](const PyTuneProblem& p, const Array& d) {
-             return p.tp.space.to_x(designs_of(d).at(0));
-           })
+      .def("to_x", [](const PyTuneProblem& p,
+                      const Array& d) { return p.tp.space.to_x(designs_of(d).at(0)); })
       .def("from_x",
            [](const PyTuneProblem& p, const Array& x) {
              const auto free = p.tp.space.free();
@@ -526,9 +527,10 @@ PYBIND11_MODULE(_core, m) {
                                      " numbers, one per free parameter");
              return values_of(p.tp.space.from_x(x.data()));
            })
-      .def("x_bounds", [](const PyTuneProblem& p) {
-        return py::make_tuple(p.tp.space.lower(), p.tp.space.upper());
-      })
+      .def("x_bounds",
+           [](const PyTuneProblem& p) {
+             return py::make_tuple(p.tp.space.lower(), p.tp.space.upper());
+           })
       .def("validate", [](const PyTuneProblem& p, std::optional<std::vector<std::string>> stages,
                           std::optional<int> max_evals, std::optional<int> multistart,
                           std::optional<int> restarts, std::optional<bool> per_case) {
@@ -536,15 +538,17 @@ PYBIND11_MODULE(_core, m) {
             .validate(p.tp.space, p.tp.eval, p.tp.sim.source);
       });
 
-  m.def("tune", &run, py::arg("problem"), py::arg("out"), py::arg("stages"),
-        py::arg("max_evals"), py::arg("multistart"), py::arg("restarts"), py::arg("per_case"),
-        py::arg("front"), py::arg("threads"), py::arg("seed"), py::arg("resume"),
-        py::arg("progress"));
+  m.def("tune", &run, py::arg("problem"), py::arg("out"), py::arg("stages"), py::arg("max_evals"),
+        py::arg("multistart"), py::arg("restarts"), py::arg("per_case"), py::arg("front"),
+        py::arg("threads"), py::arg("seed"), py::arg("resume"), py::arg("progress"));
   m.def("compare", &compare, py::arg("problem"), py::arg("labels"), py::arg("designs"),
         py::arg("paper"), py::arg("threads"));
-  m.def("read_gains", [](const std::string& path, const PyProblem* p) {
-    return gains_dict(io::load_gains(path, p ? p->p : sim::Problem{}));
-  }, py::arg("path"), py::arg("problem").none(true));
+  m.def(
+      "read_gains",
+      [](const std::string& path, const PyProblem* p) {
+        return gains_dict(io::load_gains(path, p ? p->p : sim::Problem{}));
+      },
+      py::arg("path"), py::arg("problem").none(true));
   m.def("write_gains", [](const std::string& path, const py::dict& gains) {
     const io::GainSet g = gain_set(gains);
     py::gil_scoped_release release;

@@ -2,7 +2,7 @@
 evaluation of the same Evaluator in the same process (calls interleaved, medians), and a batch of
 designs on all threads against one thread and against one call per design.
 
-    PYTHONPATH=build/python /usr/bin/python3 python/bench.py [PROBLEM] [--repeats N] [--batch N]
+    PYTHONPATH=build/python /usr/bin/python3 python/bench/evaluate_overhead.py [PROBLEM] [--repeats N] [--batch N]
 
 Prints one JSON object (docs/PERFORMANCE.md, "Python").
 """
@@ -17,15 +17,19 @@ import numpy as np
 
 import sltune
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
-def median_time(call, repeats):
+def median_time(call, repeats, cpu=None):
+    """Median wall time of `call`; with a list `cpu`, appends the process's CPU time per call
+    over its wall time (how many threads were busy)."""
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         call()
         times.append(time.perf_counter() - t0)
+        if cpu is not None:
+            cpu.append((time.process_time() - c0) / times[-1])
     return statistics.median(times)
 
 
@@ -50,7 +54,8 @@ def main() -> None:
     lo, hi = np.log(tp.space.lower), np.log(tp.space.upper)
     designs = np.exp(rng.uniform(lo + 0.3 * (hi - lo), hi - 0.3 * (hi - lo), (args.batch, 7)))
     reps = max(3, args.repeats // 7)
-    all_threads = median_time(lambda: tp.evaluate(designs), reps)
+    busy = []
+    all_threads = median_time(lambda: tp.evaluate(designs), reps, busy)
     per_design = median_time(lambda: [tp.evaluate(d) for d in designs], reps)
     threads = tp._core.threads
     tp.threads = 1
@@ -68,6 +73,8 @@ def main() -> None:
         "batch_s_1_thread": one_thread,
         "batch_s_one_call_per_design": per_design,
         "batch_speedup_vs_1_thread": one_thread / all_threads,
+        "batch_cpu_over_wall": statistics.median(busy),
+        "load_average_1min": os.getloadavg()[0],
         "batch_speedup_vs_one_call_per_design": per_design / all_threads,
     }, indent=2))
 
