@@ -388,7 +388,6 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
       }
     }
   }
-  if (hook.error) throw *hook.error;
   for (const auto& [budget, dir, r, v] : done) sets.append(set_dict(tp, o, budget, dir, r, v));
   py::dict d;
   d["sets"] = sets;
@@ -396,6 +395,10 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
   d["interrupted"] = interrupted;
   d["summary"] = summary;
   d["out"] = out ? py::object(py::str(*out)) : py::none();
+  if (hook.error) {  // the stopped run's result goes with the exception (sltune.tune: e.result)
+    if (py::hasattr(hook.error->value(), "__dict__")) hook.error->value().attr("sltune_run") = d;
+    throw *hook.error;
+  }
   return d;
 }
 
@@ -503,7 +506,8 @@ PYBIND11_MODULE(_core, m) {
       .def("space", &PyTuneProblem::space)
       .def("evaluate", &PyTuneProblem::evaluate, py::arg("x"), py::arg("gradient") = false)
       .def("plants", &PyTuneProblem::plants, py::arg("set"))
-      .def("time_evaluate",  // seconds per call of the C++ evaluation, for python/bench/evaluate_overhead.py
+      .def("time_evaluate",  // seconds per call of the C++ evaluation, for
+                             // python/bench/evaluate_overhead.py
            [](PyTuneProblem& p, const Array& x, int repeats) {
              const Design d = designs_of(x).at(0);
              py::gil_scoped_release release;

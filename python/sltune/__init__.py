@@ -395,16 +395,28 @@ def tune(problem: Union[TuneProblem, PathLike], out: Optional[PathLike] = None, 
     ``progress(info)`` is called at most every 0.1 s with a dict: stage, evals, max_evals,
     best, feasible, violation, elapsed.
 
-    Ctrl-C (or an exception from ``progress``) stops the run before its next evaluation; the
-    best gains so far and the reports are written, marked interrupted, as the CLI does, and
-    then the KeyboardInterrupt (or the exception) is raised. ConfigError for bad options,
+    Ctrl-C (in the main thread, where Python takes signals) or an exception from ``progress``
+    stops the run before its next evaluation; the best gains so far and the reports are
+    written, marked interrupted, as the CLI does, and then the KeyboardInterrupt (or the
+    exception) is raised, with the stopped run's TuneResult as its ``result`` attribute (its
+    gains are the best so far, also with ``out=None``). ConfigError for bad options,
     OutputError for an output that cannot be written.
     """
     tp = _tune_problem(problem)
-    run = _core.tune(tp._core, None if out is None else os.fspath(out),
-                     None if stages is None else list(stages), max_evals, multistart, restarts,
-                     per_case, [] if front is None else [float(b) for b in front], int(threads),
-                     seed, bool(resume), progress)
+    try:
+        run = _core.tune(tp._core, None if out is None else os.fspath(out),
+                         None if stages is None else list(stages), max_evals, multistart,
+                         restarts, per_case, [] if front is None else [float(b) for b in front],
+                         int(threads), seed, bool(resume), progress)
+    except BaseException as e:
+        stopped = e.__dict__.pop("sltune_run", None) if hasattr(e, "__dict__") else None
+        if stopped is not None:
+            e.result = _result(stopped)
+        raise
+    return _result(run)
+
+
+def _result(run: Dict[str, Any]) -> "TuneResult":
     sets = [TuneResult._of(s, run) for s in run["sets"]]
     first = sets[0]
     first.sets = sets

@@ -1,4 +1,5 @@
-"""The GIL is released in the long calls: a second Python thread makes progress meanwhile."""
+"""The GIL is released in the long calls: a second Python thread runs while one call is under
+way (holding the GIL, a call into C++ would let no other Python thread run until it returns)."""
 import threading
 import time
 
@@ -8,35 +9,47 @@ import sltune
 from conftest import PAPER, TINY
 
 
-def ticks_during(call):
-    """How often another Python thread ran its loop while `call` ran, and how long it took."""
+def stamps_inside(call):
+    """Times at which another Python thread ran during the middle 60 % of one `call`."""
     done = threading.Event()
-    count = [0]
+    stamps = []
 
     def spin():
         while not done.is_set():
-            count[0] += 1
+            stamps.append(time.perf_counter())
+            for _ in range(100):
+                pass
 
     t = threading.Thread(target=spin)
     t.start()
+    time.sleep(0.01)
     t0 = time.perf_counter()
     call()
-    seconds = time.perf_counter() - t0
+    t1 = time.perf_counter()
     done.set()
     t.join()
-    return count[0], seconds
+    lo, hi = t0 + 0.2 * (t1 - t0), t1 - 0.2 * (t1 - t0)
+    return [s for s in stamps if lo < s < hi], t1 - t0
 
 
-def test_other_threads_run_during_evaluate_simulate_and_tune():
+def edited(tmp_path, path, old, new):
+    text = open(path).read()
+    assert old in text
+    out = tmp_path / "edited.yaml"
+    out.write_text(text.replace(old, new, 1))
+    return out
+
+
+def test_other_threads_run_during_evaluate_simulate_tune_and_compare(tmp_path):
     tp = sltune.load_tune_problem(TINY)
     tp.evaluate(tp.space.start)  # the evaluator is made on first use
-    designs = np.tile(tp.space.start, (400, 1))
-    baseline, _ = ticks_during(lambda: time.sleep(0.2))  # the loop's rate with the GIL free
-    for call in (lambda: tp.evaluate(designs),
-                 lambda: [sltune.load_problem(PAPER).simulate("case_I") for _ in range(20)],
-                 lambda: sltune.tune(tp, max_evals=30)):
-        ticks, seconds = ticks_during(call)
-        assert seconds > 0.1
-        # Holding the GIL, the spinning thread would get a tick every 5 ms switch interval at
-        # most (a few hundred per second); released, it runs freely.
-        assert ticks > 0.05 * baseline / 0.2 * seconds, (ticks, seconds, baseline)
+    long_sim = sltune.load_problem(edited(tmp_path, PAPER, "horizon: 70 ", "horizon: 3500 "))
+    many = sltune.load_tune_problem(edited(tmp_path, TINY, "count: 8, seed: 2",
+                                           "count: 200, seed: 2"))
+    for name, call in [("evaluate", lambda: tp.evaluate(np.tile(tp.space.start, (300, 1)))),
+                       ("simulate", lambda: long_sim.simulate("case_I")),
+                       ("tune", lambda: sltune.tune(tp, max_evals=40)),
+                       ("compare", lambda: sltune.compare(many, gains=[tp.space.start]))]:
+        inside, seconds = stamps_inside(call)
+        assert seconds > 0.05, (name, seconds)
+        assert len(inside) >= 3, (name, seconds, len(inside))
