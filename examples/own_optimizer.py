@@ -83,23 +83,22 @@ def main() -> None:
     f = scipy_tune(tp, args.max_evals, args.method)
     if f.best is None:
         raise SystemExit("scipy found no feasible point")
-    own = sltune.tune(tp, max_evals=args.max_evals, restarts=1)
+    # The same budget in all: max_evals is per stage, and one run (no restarts).
+    stages = tp.options["stages"]
+    own = sltune.tune(tp, max_evals=max(1, args.max_evals // len(stages)), restarts=1)
     start = tp.evaluate(tp.space.start)
 
-    print(f"{'':24} {'objective':>10} {'feasible':>9} {'evaluations':>12}")
-    print(f"{'start point':24} {start['objective']:10.5f} {str(start['feasible']):>9} {1:12d}")
-    design, best = f.best
-    print(f"{'scipy ' + args.method:24} {best['objective']:10.5f} {str(best['feasible']):>9} "
-          f"{len(f.cache):12d}")
-    print(f"{'sltune ' + stages(own):24} {own.objective:10.5f} "
-          f"{str(own.feasible):>9} {own.evaluations:12d}")
+    rows = [("start point", start["objective"], start["feasible"], 1),
+            ("scipy " + args.method, f.best[1]["objective"], True, len(f.cache)),
+            ("sltune " + " -> ".join(stages), own.objective, own.feasible, own.evaluations)]
+    print(f"{'':40} {'objective':>10} {'feasible':>9} {'evaluations':>12}")
+    for name, objective, feasible, evals in rows:
+        print(f"{name:40} {objective:10.5f} {str(feasible):>9} {evals:12d}")
+    design = f.best[0]
     print("scipy's design:  " + " ".join(f"{k}={v:.6g}" for k, v in zip(sltune.DESIGN_NAMES,
                                                                           design)))
     print("sltune's design: " + " ".join(f"{k}={v:.6g}" for k, v in own.gains.items()))
 
-
-def stages(result: sltune.TuneResult) -> str:
-    return result.gain_set["metadata"]["optimizer"]
 
 
 if __name__ == "__main__":

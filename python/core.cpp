@@ -49,6 +49,7 @@ std::vector<Design> designs_of(const Array& a) {
     throw py::value_error(
         "a design is 7 numbers (k1d k2d alpha1 alpha2 alpha_d k1_0 k2_0): "
         "expected shape (7,) or (n, 7)");
+  if (a.ndim() == 2 && a.shape(0) == 0) throw py::value_error("no designs: shape (0, 7)");
   return designs_at(a.data(), a.ndim() == 1 ? 1 : a.shape(0));
 }
 
@@ -127,13 +128,13 @@ struct PyTuneProblem {
   tune::TuneProblem tp;
   int threads = 0;  ///< of evaluate; <= 0: all cores
   std::mutex made;
-  std::unique_ptr<eval::Evaluator> ev;
+  std::shared_ptr<const eval::Evaluator> ev;  // shared: a call in another thread may replace it
   int ev_threads = 0;
 
-  const eval::Evaluator& evaluator() {
+  std::shared_ptr<const eval::Evaluator> evaluator() {
     std::lock_guard<std::mutex> lock(made);
     if (!ev || ev_threads != threads) {
-      auto e = std::make_unique<eval::Evaluator>(tp.sim, tp.eval,
+      auto e = std::make_shared<eval::Evaluator>(tp.sim, tp.eval,
                                                  eval::training_plants(tp.sim, tp.eval.uncertainty),
                                                  std::vector<int>{}, threads);
       e->set_gradient_parameters(tp.space.free());
@@ -143,7 +144,7 @@ struct PyTuneProblem {
       ev = std::move(e);
       ev_threads = threads;
     }
-    return *ev;
+    return ev;
   }
 
   py::dict evaluate(const Array& x, bool gradient) {
@@ -152,7 +153,8 @@ struct PyTuneProblem {
     std::vector<eval::Evaluation> es(n);
     {
       py::gil_scoped_release release;
-      const eval::Evaluator& e = evaluator();
+      const auto held = evaluator();
+      const eval::Evaluator& e = *held;
       if (n == 1) {
         es[0] = e.evaluate(ds[0], gradient, false);
       } else {
@@ -503,6 +505,19 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly(
           "modes", [](const PyTuneProblem& p) { return mode_names(p.tp.eval.objective.modes); })
       .def_readwrite("threads", &PyTuneProblem::threads)
+      .def_property_readonly("options",
+                             [](const PyTuneProblem& p) {
+                               const tune::TuneOptions& o = p.tp.options;
+                               py::dict d;
+                               d["stages"] = o.stages;
+                               d["max_evals"] = o.max_evals;
+                               d["multistart"] = o.multistart;
+                               d["restarts"] = o.restarts;
+                               d["per_case"] = o.per_case;
+                               d["seed"] = o.seed;
+                               d["threads"] = o.threads;
+                               return d;
+                             })
       .def("space", &PyTuneProblem::space)
       .def("evaluate", &PyTuneProblem::evaluate, py::arg("x"), py::arg("gradient") = false)
       .def("plants", &PyTuneProblem::plants, py::arg("set"))
@@ -511,11 +526,11 @@ PYBIND11_MODULE(_core, m) {
            [](PyTuneProblem& p, const Array& x, int repeats) {
              const Design d = designs_of(x).at(0);
              py::gil_scoped_release release;
-             const eval::Evaluator& e = p.evaluator();
+             const auto ev = p.evaluator();
              std::vector<double> s;
              for (int i = 0; i < repeats; ++i) {
                const auto t0 = std::chrono::steady_clock::now();
-               const eval::Evaluation r = e.evaluate(d, false, false);
+               const eval::Evaluation r = ev->evaluate(d, false, false);
                s.push_back(
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
              }

@@ -218,8 +218,8 @@ class TuneProblem:
     """A problem file with its tuning sections: what ``sltune tune`` optimises.
 
     Made by ``load_tune_problem``. ``problem`` is its simulation part (a ``Problem``),
-    ``space`` the design space, ``modes`` the objective's modes, ``threads`` the rollouts
-    ``evaluate`` runs in parallel (0: all cores).
+    ``space`` the design space, ``modes`` the objective's modes, ``options`` the optimizer
+    section, ``threads`` the rollouts ``evaluate`` runs in parallel (0: all cores).
     """
 
     def __init__(self, core: "_core.TuneProblem"):
@@ -233,6 +233,9 @@ class TuneProblem:
     source = property(lambda self: self.problem.source)
     cases = property(lambda self: self.problem.cases)
     modes = property(lambda self: list(self._core.modes))
+    options = property(lambda self: dict(self._core.options),
+                       doc="The problem file's optimizer section: stages, max_evals (per stage), "
+                           "multistart, restarts, per_case, seed, threads.")
     description = property(lambda self: self._core.description)
 
     @property

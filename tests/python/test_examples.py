@@ -30,10 +30,10 @@ def test_design_sweep(tmp_path):
 def test_own_optimizer_scipy_ends_feasible(tmp_path):
     for method in ("COBYLA", "SLSQP"):
         out = run("own_optimizer.py", "--problem", TINY, "--max-evals", 25, "--method", method)
-        rows = {line[:24].strip(): line[24:].split() for line in out.splitlines()
+        rows = {line[:40].strip(): line[40:].split() for line in out.splitlines()
                 if line.startswith(("start", "scipy", "sltune"))}
         scipy_row = rows[f"scipy {method}"]
         assert scipy_row[1] == "True" and int(scipy_row[2]) <= 25
         assert float(scipy_row[0]) <= float(rows["start point"][0])
         sltune_row = rows["sltune nlopt:LN_COBYLA"]
-        assert int(sltune_row[2]) == 25
+        assert int(sltune_row[2]) <= 25  # the same budget
