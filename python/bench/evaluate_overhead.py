@@ -45,10 +45,14 @@ def main() -> None:
     x = tp.space.start
     tp.evaluate(x)  # the Evaluator (and its reference) is made on first use
     cpp, py = [], []
-    for _ in range(args.repeats):  # interleaved, so that a busy neighbour hits both alike
-        cpp += tp._core.time_evaluate(x, 1)
+    for i in range(args.repeats):  # interleaved (ABBA), so that a busy neighbour hits both alike
+        if i % 2 == 0:
+            cpp += tp._core.time_evaluate(x, 1)
         py.append(median_time(lambda: tp.evaluate(x), 1))
+        if i % 2 == 1:
+            cpp += tp._core.time_evaluate(x, 1)
     cpp_s, py_s = statistics.median(cpp), statistics.median(py)
+    cpp_min, py_min = min(cpp), min(py)
 
     rng = np.random.default_rng(1)
     lo, hi = np.log(tp.space.lower), np.log(tp.space.upper)
@@ -68,6 +72,9 @@ def main() -> None:
         "evaluation_ms_cpp": 1e3 * cpp_s,
         "evaluation_ms_python": 1e3 * py_s,
         "python_overhead_percent": 100 * (py_s / cpp_s - 1),
+        "evaluation_ms_cpp_min": 1e3 * cpp_min,
+        "evaluation_ms_python_min": 1e3 * py_min,
+        "python_overhead_percent_min": 100 * (py_min / cpp_min - 1),
         "batch": args.batch,
         "batch_s_all_threads": all_threads,
         "batch_s_1_thread": one_thread,
