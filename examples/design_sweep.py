@@ -37,7 +37,7 @@ def main() -> None:
     ap.add_argument("--problem", default=os.path.join(ROOT, "problems", "ppr_robust.yaml"))
     ap.add_argument("--scales", type=float, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4],
                     help="link lengths as multiples of the problem's")
-    ap.add_argument("--max-evals", type=int, default=150, help="evaluations per tune")
+    ap.add_argument("--max-evals", type=int, default=150, help="evaluations per stage of a tune")
     ap.add_argument("--restarts", type=int, default=1)
     ap.add_argument("--out", default="sweep", help="folder for sweep.csv and sweep.png")
     args = ap.parse_args()
@@ -68,7 +68,14 @@ def main() -> None:
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot(table[:, 0], table[:, 1], "o--", label="start point")
-    ax.plot(table[:, 0], table[:, 2], "o-", label=f"tuned ({args.max_evals} evaluations)")
+    ax.plot(table[:, 0], table[:, 2], "-", color="C1")
+    ok = table[:, 3] > 0
+    if ok.any():
+        ax.plot(table[ok, 0], table[ok, 2], "o", color="C1",
+                label=f"tuned ({args.max_evals} evaluations per stage)")
+    if not ok.all():
+        ax.plot(table[~ok, 0], table[~ok, 2], "x", color="C3", markersize=9,
+                label="tuned, constraints not met (a larger budget may meet them)")
     ax.set_xlabel("link length l [m] (true plant)")
     ax.set_ylabel("objective (training plants)")
     ax.set_title(f"Best tracking cost against link length: {base.problem.name}")
