@@ -8,6 +8,7 @@
 #include "design_yaml.hpp"
 #include "problem_yaml.hpp"
 #include "sltune/error.hpp"
+#include "sltune/io/tune_file.hpp"
 #include "text.hpp"
 
 namespace sltune::io {

@@ -2,48 +2,25 @@
 
 #include <exception>
 
+#include "../eval/transport.hpp"
 #include "sltune/error.hpp"
 #include "sltune/eval/cluster.hpp"
+
+namespace sltune::eval::detail {
+
+/// What the optimisers use of an evaluation (what the journal keeps), for pack and unpack.
+template <FieldsOf<Evaluation> S, class F>
+void fields(S& e, F&& f) {
+  f(e.objective), f(e.diverged), f(e.gradient), f(e.constraints), f(e.case_mode_cost), f(e.terms);
+  f(e.constraint_gradients), f(e.term_gradients);
+}
+
+}  // namespace sltune::eval::detail
 
 namespace sltune::tune {
 namespace {
 
 enum Status : char { kNone, kFound, kFailed };
-
-void put(cluster::Buffer& b, const std::vector<double>& v) {
-  b.put(v.size());
-  b.put_array(v.data(), v.size());
-}
-std::vector<double> get(cluster::Buffer& b) {
-  std::vector<double> v(b.get<size_t>());
-  b.get_array(v.data(), v.size());
-  return v;
-}
-void put(cluster::Buffer& b, const std::vector<std::vector<double>>& m) {
-  b.put(m.size());
-  for (const auto& v : m) put(b, v);
-}
-std::vector<std::vector<double>> get_matrix(cluster::Buffer& b) {
-  std::vector<std::vector<double>> m(b.get<size_t>());
-  for (auto& v : m) v = get(b);
-  return m;
-}
-
-/// What the optimisers use of an evaluation (what the journal keeps).
-void put(cluster::Buffer& b, const eval::Evaluation& e) {
-  b.put(e.objective);
-  b.put(e.diverged);
-  for (const auto* v : {&e.gradient, &e.constraints, &e.case_mode_cost, &e.terms}) put(b, *v);
-  for (const auto* m : {&e.constraint_gradients, &e.term_gradients}) put(b, *m);
-}
-eval::Evaluation get_evaluation(cluster::Buffer& b) {
-  eval::Evaluation e;
-  e.objective = b.get<double>();
-  e.diverged = b.get<int>();
-  for (auto* v : {&e.gradient, &e.constraints, &e.case_mode_cost, &e.terms}) *v = get(b);
-  for (auto* m : {&e.constraint_gradients, &e.term_gradients}) *m = get_matrix(b);
-  return e;
-}
 
 int exit_code_of(const std::exception_ptr& error) {
   try {
@@ -88,13 +65,13 @@ const eval::Evaluation* SharedLog::replay(int index, const std::vector<double>& 
     }
     b.put<char>(error ? kFailed : e != nullptr ? kFound : kNone);
     if (error) put_failure(b, error);
-    if (e != nullptr) put(b, *e);
+    if (e != nullptr) eval::detail::pack(b, *e);
   }
   cluster::broadcast(b);
   share_failure(b, error);
   b.pos = 0;
   if (b.get<char>() != kFound) return nullptr;
-  replayed_ = get_evaluation(b);
+  replayed_ = eval::detail::unpack<eval::Evaluation>(b);
   return &replayed_;
 }
 

@@ -2,29 +2,30 @@
 // files written (ROS 2 gain file, JSON and Markdown reports), how they fit together with
 // `simulate` and `check`, and byte-identical output for the same seed.
 #include <fcntl.h>
-#include <sys/file.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
-#include <ostream>
 #include <cmath>
-#include <thread>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <regex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli_util.hpp"
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/io/gains_file.hpp"
 #include "sltune/io/problem_file.hpp"
+#include "sltune/io/tune_file.hpp"
 
 namespace sltune::test {
 namespace {

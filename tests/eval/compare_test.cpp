@@ -1,13 +1,15 @@
 // The tuned-against-reference verdict of `compare`: the rule (no divergence, strictly lower mean
 // ISE, no higher peak |u| on any coordinate) on hand-made cells, and a gain set against itself.
+#include "sltune/eval/compare.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "sltune/eval/compare.hpp"
-#include "sltune/io/problem_file.hpp"
-#include "sltune/io/report.hpp"
 #include "../test_util.hpp"
+#include "sltune/io/compare_report.hpp"
+#include "sltune/io/problem_file.hpp"
+#include "sltune/io/tune_file.hpp"
 
 namespace sltune::test {
 namespace {

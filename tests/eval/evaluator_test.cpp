@@ -15,6 +15,7 @@
 #include "../test_util.hpp"
 #include "sltune/error.hpp"
 #include "sltune/io/problem_file.hpp"
+#include "sltune/io/tune_file.hpp"
 
 namespace {
 

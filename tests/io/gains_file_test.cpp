@@ -11,6 +11,7 @@
 #include "../test_util.hpp"
 #include "sltune/error.hpp"
 #include "sltune/io/problem_file.hpp"
+#include "sltune/io/tune_file.hpp"
 #include "sltune/tune/tuner.hpp"
 
 namespace sltune::test {

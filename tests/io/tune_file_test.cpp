@@ -1,6 +1,8 @@
 // The tuning sections of problem files (uncertainty, objective, constraints, design,
 // optimizer): a valid file loads to the values it states; every mistake is a ConfigError
 // "bad.yaml:LINE:COL: ..." at the offending node that names what was expected.
+#include "sltune/io/tune_file.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>

@@ -16,6 +16,7 @@
 #include "../test_util.hpp"
 #include "sltune/eval/sampling.hpp"
 #include "sltune/io/problem_file.hpp"
+#include "sltune/io/tune_file.hpp"
 #include "sltune/sim/problem.hpp"
 
 namespace {

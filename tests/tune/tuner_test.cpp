@@ -5,17 +5,17 @@
 
 #include <gtest/gtest.h>
 
-#include <cctype>
-
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include "../test_util.hpp"
 #include "sltune/error.hpp"
 #include "sltune/io/problem_file.hpp"
-#include "../test_util.hpp"
+#include "sltune/io/tune_file.hpp"
 
 namespace {
 

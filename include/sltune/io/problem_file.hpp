@@ -1,12 +1,11 @@
-// Problem files (problems/*.yaml): the plant and its nominal model, the time grid and the cases.
-// The format is described in README.md; every mistake is reported as FILE:LINE:COL. The tuning
-// sections are read by tune_file.hpp (included here, where they used to be declared).
+// Problem files (problems/*.yaml): the plant and its nominal model, the time grid and the cases
+// (the tuning sections: tune_file.hpp). The format is described in README.md; every mistake is
+// reported as FILE:LINE:COL.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include "sltune/io/tune_file.hpp"
 #include "sltune/sim/problem.hpp"
 
 namespace sltune::io {
