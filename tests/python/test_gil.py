@@ -35,21 +35,24 @@ def stamps_inside(call):
 def edited(tmp_path, path, old, new):
     text = open(path).read()
     assert old in text
-    out = tmp_path / "edited.yaml"
+    out = tmp_path / f"edited_{len(list(tmp_path.iterdir()))}.yaml"
     out.write_text(text.replace(old, new, 1))
     return out
 
 
 def test_other_threads_run_during_evaluate_simulate_tune_and_compare(tmp_path):
-    tp = sltune.load_tune_problem(TINY)
-    tp.evaluate(tp.space.start)  # the evaluator is made on first use
-    long_sim = sltune.load_problem(edited(tmp_path, PAPER, "horizon: 70 ", "horizon: 3500 "))
+    # Each call made long enough (about 0.3 s on a quiet machine with AVX-512) that a second
+    # thread has time to run in its middle.
+    heavy = sltune.load_tune_problem(edited(tmp_path, TINY, "count: 4, seed: 1", "count: 400, seed: 1"))
+    heavy.evaluate(heavy.space.start)  # the evaluator is made on first use
+    long_sim = sltune.load_problem(edited(tmp_path, PAPER, "horizon: 70 ", "horizon: 10500 "))
     many = sltune.load_tune_problem(edited(tmp_path, TINY, "count: 8, seed: 2",
-                                           "count: 200, seed: 2"))
-    for name, call in [("evaluate", lambda: tp.evaluate(np.tile(tp.space.start, (300, 1)))),
+                                           "count: 2000, seed: 2"))
+    start = heavy.space.start
+    for name, call in [("evaluate", lambda: heavy.evaluate(np.tile(start, (64, 1)))),
                        ("simulate", lambda: long_sim.simulate("case_I")),
-                       ("tune", lambda: sltune.tune(tp, max_evals=40)),
-                       ("compare", lambda: sltune.compare(many, gains=[tp.space.start]))]:
+                       ("tune", lambda: sltune.tune(heavy, max_evals=40)),
+                       ("compare", lambda: sltune.compare(many, gains=[start]))]:
         inside, seconds = stamps_inside(call)
         assert seconds > 0.05, (name, seconds)
         assert len(inside) >= 3, (name, seconds, len(inside))
