@@ -313,13 +313,18 @@ std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions
   budgets.erase(std::unique(budgets.begin(), budgets.end()), budgets.end());
   const auto& con = problem.eval.constraints;
   const double excess = con.peak_u_unseen > 0 ? con.peak_u_unseen - con.peak_u_relative : 0;
-  std::vector<std::string> local;  // the pipeline's local stages (its last stage if none is)
+  // The polish of a point from its neighbour: the pipeline's last local stage (its last stage
+  // if none is local). From a converged design one constraint-handling local method is what a
+  // budget step needs; the global or simplex stages before it spend their evaluations away from
+  // that start (measured on ppr_robust, from the design at 1.1, COBYLA alone against SBPLX then
+  // COBYLA: 1.05 0.935 after 614 evaluations against 0.937 after 3,383; 1.2 0.805 after 198
+  // against 0.805 after 632; 1.0 infeasible after 833 against 3,325).
+  std::string polish = options.stages.back();
   for (const auto& s : options.stages)
-    if (const auto stage = Stage::parse(s); stage && stage->local()) local.push_back(s);
-  if (local.empty()) local.push_back(options.stages.back());
+    if (const auto stage = Stage::parse(s); stage && stage->local()) polish = s;
   // The anchor: the budget nearest the problem's own, by the whole pipeline (at the problem's
   // own budget that is the problem's default tune, which anchor_log may replay); then outward,
-  // each budget from its inner neighbour's design with the local stages, one run.
+  // each budget from its inner neighbour's design with the polish, one run.
   size_t anchor = 0;
   for (size_t i = 1; i < budgets.size(); ++i)
     if (std::abs(budgets[i] - con.peak_u_relative) <
@@ -338,13 +343,8 @@ std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions
       if (!done[from]) return;
       p.space.start = front[from].result.designs.front();
       p.space.start_given = true;
-      o.stages = local;
+      o.stages = {polish};
       o.restarts = 1;
-      // Relaxing a budget starts from a feasible, converged design and needs only a polish:
-      // on ppr_robust, 1.2 from 1.1 with a sixth of the evaluations ends 0.805 against 0.803
-      // with all (632 evaluations, not 3,083). Tightening starts infeasible and keeps them all
-      // (1.05 from 1.1: 0.937 with all, 0.944 with a sixth, infeasible with a third).
-      if (from < i) o.max_evals = std::max(1, o.max_evals / 6);
       log = nullptr;
     }
     front[i] = {budgets[i], tune(p, o, progress, stop, log)};

@@ -5,7 +5,9 @@
 #     the simulation, overlay, comparison and tuning figures (compare.md removed first: the
 #     report is built from compare.json).
 # check_report.py checks that every figure exists, decodes, is 1600x1000 px and that report.md and
-# report.html show each one. Also checks that a folder with nothing to plot exits 2.
+# report.html show each one. render_failure.py: a figure that cannot be rendered (in any of the
+# processes that render them) is named once and left out, exit 1. Also checks that a folder with
+# nothing to plot exits 2.
 #
 # Usage: tests/plot/plot_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
@@ -60,6 +62,7 @@ run "$work/compare.log" "$sltune" compare "$problem" --gains "$tiny/tune/gains.y
 rm "$tiny/compare/compare.md"
 run "$work/plot_tiny.log" "$sltune" plot "$tiny"
 "$py" "$src/tests/plot/check_report.py" "$tiny" sim overlay compare tune || fail=1
+"$py" "$src/tests/plot/render_failure.py" "$src" "$tiny" || fail=1
 
 # A folder with nothing to plot: one line, exit 2.
 mkdir -p "$work/empty"

@@ -24,10 +24,19 @@ def main(argv):
     fig_dir = os.path.join(root, "figures")
     os.makedirs(fig_dir, exist_ok=True)
     with style.context():
+        child = style.SAVERS.fork(min(len(os.sched_getaffinity(0)), 4))
         figs = {"sim": sim_figures.per_set(data.sim_sets, fig_dir, log),
                 "overlay": sim_figures.overlays(data.sim_sets, fig_dir, log),
                 "compare": compare_figures.draw(data.comparisons, fig_dir, log),
                 "tune": tune_figures.draw(data, fig_dir, log)}
+    if child:
+        style.SAVERS.finish_child()
+    for failure in style.SAVERS.wait():
+        path = failure.split(": ", 1)[0]
+        log.warn("could not draw " + failure)
+        log.failures.append(path)
+        for key in figs:
+            figs[key] = [r for r in figs[key] if r["path"] != path]
     report.write(root, data, figs)
     n = sum(len(v) for v in figs.values())
     print("plot: wrote %d figure(s) to %s, report.md and report.html" % (n, fig_dir))

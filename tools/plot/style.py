@@ -2,6 +2,7 @@
 
 import math
 import os
+import sys
 import textwrap
 
 import matplotlib
@@ -61,11 +62,74 @@ def suptitle(fig, text, width=125):
     fig.suptitle("\n".join(textwrap.fill(line, width) for line in text.split("\n")))
 
 
+class Savers:
+    """Figures rendered by several processes: fork() starts copies of this one after the inputs
+    are read; every process draws every figure (cheap) but lays out and renders (most of a
+    figure's time) only every width-th, so the figures of `tools/run` take about half the time
+    on 2 cores. Agg holds no threads, so the fork is safe; the bytes of each PNG are those of a
+    single process."""
+
+    def __init__(self):
+        self.width, self.index, self.count = 1, 0, 0
+        self.children = []  # (pid, read end of its pipe)
+        self.failed = []    # in a child: "path: error" of its figures that could not be drawn
+        self.pipe = None
+
+    def fork(self, width):
+        """Starts width - 1 children; True in a child (which then reports with finish_child)."""
+        for i in range(1, width):
+            r, w = os.pipe()
+            pid = os.fork()
+            if pid == 0:
+                os.close(r)
+                for _, other in self.children:
+                    os.close(other)
+                self.width, self.index, self.pipe, self.children = width, i, w, []
+                sys.stderr = open(os.devnull, "w")  # the parent prints every warning once
+                return True
+            os.close(w)
+            self.children.append((pid, r))
+        self.width = width
+        return False
+
+    def save(self, fig, path):
+        mine = self.count % self.width == self.index
+        self.count += 1
+        try:
+            if mine:
+                fig.tight_layout()
+                write_atomic(path, lambda f: fig.savefig(f, dpi=DPI, format="png"))
+        except Exception as exc:
+            if self.pipe is None:
+                raise
+            self.failed.append("%s: %s: %s" % (path, type(exc).__name__, exc))
+        finally:
+            plt.close(fig)
+        return path
+
+    def finish_child(self):
+        os.write(self.pipe, "\n".join(self.failed).encode())
+        os._exit(0)
+
+    def wait(self):
+        """In the parent: waits for the children; returns "path: error" of every figure they
+        could not draw."""
+        failed = []
+        for pid, r in self.children:
+            with os.fdopen(r, "rb") as f:
+                failed += [line for line in f.read().decode().split("\n") if line]
+            _, status = os.waitpid(pid, 0)
+            if status != 0:
+                failed.append("figure worker %d: exit code %d" % (pid, os.waitstatus_to_exitcode(status)))
+        self.children = []
+        return failed
+
+
+SAVERS = Savers()
+
+
 def save(fig, path):
-    fig.tight_layout()
-    write_atomic(path, lambda f: fig.savefig(f, dpi=DPI, format="png"))
-    plt.close(fig)
-    return path
+    return SAVERS.save(fig, path)
 
 
 def plain_log_ticks(ax, lo, hi, axis="x"):

@@ -175,8 +175,8 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options,
 /// (constraints.peak_u_relative), returned in ascending order. The budget nearest the problem's
 /// own runs the whole pipeline (at the problem's own budget it is the problem's default tune,
 /// replayed from `anchor_log` when given: another run's journal of it); each other starts from
-/// its neighbour towards that one with the pipeline's local stages, one run (with a sixth of the
-/// evaluations where it relaxes the budget: its start is feasible and converged).
+/// its neighbour towards that one with the pipeline's last local stage (its last stage if none
+/// is local), one run.
 /// constraints.peak_u_unseen keeps its excess over the budget. One design for all cases (not
 /// per_case).
 struct FrontPoint {
