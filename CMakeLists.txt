@@ -90,6 +90,7 @@ add_library(sltune
   src/eval/reduction.cpp
   src/eval/constraints.cpp
   src/eval/compare.cpp
+  src/eval/verify.cpp
   src/eval/cluster.cpp
   src/tune/design_space.cpp
   src/tune/tuner.cpp
@@ -108,6 +109,7 @@ add_library(sltune
   src/io/journal.cpp
   src/io/tune_report.cpp
   src/io/compare_report.cpp
+  src/io/verify_report.cpp
   src/io/urdf_file.cpp
   src/version.cpp
 )

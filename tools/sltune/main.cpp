@@ -109,23 +109,32 @@ int run_tune(const Common& c, const TuneArgs& a) {
   return r.interrupted ? signals.exit_code() : 0;
 }
 
+/// The gain sets of compare and verify: each file (labelled by its folder, else its name),
+/// then with `paper` the problem's own.
+std::vector<eval::LabelledGains> load_sets(const tune::TuneProblem& tp,
+                                           const std::vector<std::string>& gain_files, bool paper) {
+  std::vector<eval::LabelledGains> sets;
+  for (const auto& f : gain_files) {
+    const io::GainSet g = io::load_gains(f, tp.sim);
+    eval::LabelledGains l{std::filesystem::path(f).parent_path().filename().string(), {}};
+    if (l.label.empty()) l.label = std::filesystem::path(f).stem().string();
+    for (const auto& cs : tp.sim.cases) l.per_case.push_back(*g.for_case(cs.name));
+    sets.push_back(l);
+  }
+  if (paper) sets.push_back(eval::problem_gains(tp.sim));
+  for (size_t i = 0; i < sets.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
+  return sets;
+}
+
 int run_compare(const Common& c, const std::vector<std::string>& gain_files, bool paper,
                 int threads, const std::string& out) {
   tune::TuneProblem tp;
   std::vector<eval::LabelledGains> sets;
   io::on_all_ranks([&] {
     tp = io::load_tune_problem(c.problem);
-    for (const auto& f : gain_files) {
-      const io::GainSet g = io::load_gains(f, tp.sim);
-      eval::LabelledGains l{std::filesystem::path(f).parent_path().filename().string(), {}};
-      if (l.label.empty()) l.label = std::filesystem::path(f).stem().string();
-      for (const auto& cs : tp.sim.cases) l.per_case.push_back(*g.for_case(cs.name));
-      sets.push_back(l);
-    }
-    if (paper) sets.push_back(eval::problem_gains(tp.sim));
-    for (size_t i = 0; i < sets.size(); ++i)
-      for (size_t j = 0; j < i; ++j)
-        if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
+    sets = load_sets(tp, gain_files, paper);
     if (sets.size() < 2)
       throw ConfigError(c.problem,
                         "compare needs two gain sets: --gains A --gains B, or --gains A --paper");
@@ -144,6 +153,31 @@ int run_compare(const Common& c, const std::vector<std::string>& gain_files, boo
     }
     std::printf("%s", md.c_str());
   });
+  return 0;
+}
+
+struct VerifyArgs {
+  std::vector<std::string> gains;
+  bool paper = false;
+  std::string out;
+  eval::VerifyOptions options;
+};
+
+int run_verify(const Common& c, const VerifyArgs& a) {
+  const tune::TuneProblem tp = io::load_tune_problem(c.problem);
+  const std::vector<eval::LabelledGains> sets = load_sets(tp, a.gains, a.paper);
+  if (sets.empty())
+    throw ConfigError(c.problem, "verify needs a gain set: --gains A, --paper, or both");
+  if (tp.eval.uncertainty.dims() == 0)
+    throw ConfigError(c.problem, "verify: the problem has no uncertainty box (uncertainty.parameters)");
+  if (!a.out.empty()) io::make_output_dir(a.out);
+  const eval::Verification v = eval::verify(tp.sim, tp.eval, sets, a.options);
+  const std::string md = io::verification_markdown(v);
+  if (!a.out.empty()) {
+    io::write_file_atomic(a.out + "/verify.md", md);
+    io::write_file_atomic(a.out + "/verify.json", io::verification_json(v));
+  }
+  std::printf("%s", md.c_str());
   return 0;
 }
 
@@ -255,6 +289,28 @@ int main(int argc, char** argv) {
   cmp_cmd->add_option("--threads", cmp_threads, "parallel rollouts (default: all cores)");
   cmp_cmd->add_option("--out", cmp_out, "also write compare.md and compare.json here");
 
+  auto* ver_cmd = app.add_subcommand(
+      "verify", "Worst plant of the uncertainty box per gain set, and a scenario certificate");
+  VerifyArgs vargs;
+  ver_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
+  ver_cmd->add_option("--gains", vargs.gains, "gain file (repeatable; the last set is the reference)");
+  ver_cmd->add_flag("--paper", vargs.paper, "also the problem's own (the paper's) gains, the reference");
+  ver_cmd->add_option("--out", vargs.out, "also write verify.md and verify.json here");
+  ver_cmd->add_option("--points", vargs.options.search_points, "Sobol points of the search (after the box's corners)")
+      ->check(CLI::NonNegativeNumber);
+  ver_cmd->add_option("--iterations", vargs.options.polish_iterations, "compass-search iterations per target")
+      ->check(CLI::NonNegativeNumber);
+  ver_cmd->add_option("--epsilon", vargs.options.epsilon, "certificate: violation level (default 0.01)")
+      ->check(CLI::Range(1e-9, 0.999999));
+  ver_cmd->add_option("--beta", vargs.options.beta, "certificate: 1 - confidence (default 1e-3)")
+      ->check(CLI::Range(1e-300, 0.999999));
+  ver_cmd->add_option("--budget", vargs.options.budget,
+                      "certificate: peak |u_i| allowed, x the reference's worst case (default: peak_u_relative)")
+      ->check(CLI::PositiveNumber);
+  ver_cmd->add_option("--seed", vargs.options.seed, "seed of the search and the certificate's plants");
+  ver_cmd->add_option("--threads", vargs.options.threads, "parallel rollouts (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+
   auto* plot_cmd = app.add_subcommand("plot", "Figures and report.md/html from the outputs in DIR");
   std::string plot_dir;
   plot_cmd->add_option("dir", plot_dir, "folder with simulate/tune/compare outputs")->required();
@@ -289,6 +345,7 @@ int main(int argc, char** argv) {
     if (sim_cmd->parsed()) return run_simulate(common, case_names, mode, out_dir);
     if (tune_cmd->parsed()) return run_tune(common, targs);
     if (cmp_cmd->parsed()) return run_compare(common, cmp_gains, cmp_paper, cmp_threads, cmp_out);
+    if (ver_cmd->parsed()) return run_verify(common, vargs);
     if (plot_cmd->parsed()) return run_plot(plot_dir);
     if (bench_cmd->parsed()) {
       if (bargs.problem.empty()) bargs.problem = shipped("ppr_robust.yaml");

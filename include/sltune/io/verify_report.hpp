@@ -1,0 +1,15 @@
+// The report of `sltune verify`: verify.json (for tools: every worst plant with its parameters
+// and its values, the certificate) and verify.md (for people: the same as tables, and what the
+// certificate's bound assumes).
+#pragma once
+
+#include <string>
+
+#include "sltune/eval/verify.hpp"
+
+namespace sltune::io {
+
+std::string verification_json(const eval::Verification& v);
+std::string verification_markdown(const eval::Verification& v);
+
+}  // namespace sltune::io

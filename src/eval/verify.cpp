@@ -1,0 +1,287 @@
+// The worst-case search over the uncertainty box and the scenario certificate (verify.hpp).
+//
+// The search, per set and (case, mode): a global stage (the box's corners, where the extremes
+// of a mechanical model's response usually lie, then Sobol points), every plant run once for
+// every target at once; then for each target a compass search from its best point (steps of a
+// quarter of the box along each dimension, halved when no step improves, projected on the box),
+// each iteration's candidates of every target of the (case, mode) in one batched evaluation.
+// Everything is seeded and follows plant indices alone: the same answer at any thread count.
+#include "sltune/eval/verify.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "sltune/error.hpp"
+
+namespace sltune::eval {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kMaxCornerDims = 10;     // 2^10 corners at most
+constexpr double kFirstStep = 0.25;    // of the box, per dimension
+constexpr double kLastStep = 1.0 / 1024;
+
+/// Target t of a set on one (case, mode) at a plant: what the search maximises. Targets 0..n-1:
+/// peak |u_i| where the set converges (-inf where it diverges), n: ISE likewise, n + 1: the ISE
+/// with a diverging plant worst of all (+inf).
+double target_value(const PlantMetrics& m, int t, int n) {
+  if (t == n + 1) return m.diverged ? kInf : m.ise;
+  if (m.diverged) return -kInf;
+  return t < n ? m.peak_u[t] : m.ise;
+}
+
+std::vector<std::string> target_names(const std::vector<std::string>& coordinates) {
+  std::vector<std::string> names;
+  for (const auto& c : coordinates) names.push_back("peak_u:" + c);
+  names.push_back("ise");
+  names.push_back("divergence");
+  return names;
+}
+
+/// Every plant's metrics for one set on one (case, mode) of comparison `c`.
+std::vector<PlantMetrics> metrics_of(const Comparison& c, int set, int cm) {
+  const CompareCell& cell = c.cells[set][cm];
+  std::vector<PlantMetrics> out(c.plants);
+  for (int p = 0; p < c.plants; ++p) {
+    out[p].diverged = std::isnan(cell.ise_per_plant[p]);
+    out[p].ise = cell.ise_per_plant[p];
+    out[p].peak_u = cell.peak_per_plant[p];
+  }
+  return out;
+}
+
+BoxPoint point_of(const Uncertainty& u, const PlantSample& s, const std::vector<double>& unit) {
+  BoxPoint b{unit, {}};
+  std::visit([&](const auto& plant) {
+    for (const ParamRange& r : u.params) b.values.push_back(plant.p[r.index]);
+  }, s.plant);
+  if (u.disturbance_hi > u.disturbance_lo) b.values.push_back(s.disturbance_scale);
+  return b;
+}
+
+std::vector<double> unit_row(const std::vector<double>& pts, int i, int dims) {
+  return {pts.begin() + static_cast<long>(i) * dims, pts.begin() + static_cast<long>(i + 1) * dims};
+}
+
+/// The compass search of one set on one (case, mode) for every target at once, from the global
+/// stage's best plant of each; `run` evaluates a list of unit points.
+template <class Run>
+void polish(std::vector<WorstCase>& worst, int dims, int n, int iterations, Run&& run,
+            long long& plants_run) {
+  const int nt = static_cast<int>(worst.size());
+  std::vector<double> step(nt, kFirstStep);
+  for (int it = 0; it < iterations; ++it) {
+    std::vector<std::vector<double>> candidates;
+    std::vector<int> owner;
+    for (int t = 0; t < nt; ++t) {
+      // Done: the step is below resolution, or a diverging plant has been found.
+      if (step[t] < kLastStep || worst[t].value == kInf) continue;
+      for (int j = 0; j < dims; ++j)
+        for (double sign : {-1.0, 1.0}) {
+          std::vector<double> x = worst[t].plant.unit;
+          x[j] = std::clamp(x[j] + sign * step[t], 0.0, 1.0);
+          if (x[j] == worst[t].plant.unit[j]) continue;
+          candidates.push_back(std::move(x));
+          owner.push_back(t);
+        }
+    }
+    if (candidates.empty()) break;
+    const auto [points, metrics] = run(candidates);
+    plants_run += static_cast<long long>(candidates.size());
+    std::vector<char> improved(nt, 0);
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      const int t = owner[k];
+      const double v = target_value(metrics[k], t, n);
+      if (v > worst[t].value) {
+        worst[t] = {worst[t].target, points[k], metrics[k], v};
+        improved[t] = 1;
+      }
+    }
+    for (int t = 0; t < nt; ++t)
+      if (!improved[t]) step[t] /= 2;
+  }
+}
+
+/// A copy of `problem` with its case `c` alone, of `spec` with mode `m` alone.
+struct OneGroup {
+  OneGroup(const sim::Problem& problem, const EvalSpec& spec, int c, int m) : p(problem), s(spec) {
+    p.cases = {problem.cases[c]};
+    s.objective.modes = {spec.objective.modes[m]};
+  }
+  sim::Problem p;
+  EvalSpec s;
+};
+
+}  // namespace
+
+int certificate_size(double epsilon, double beta) {
+  if (!(epsilon > 0 && epsilon < 1) || !(beta > 0 && beta < 1))
+    throw ArgumentError("certificate: expected 0 < epsilon < 1 and 0 < beta < 1");
+  return static_cast<int>(std::ceil(std::log(beta) / std::log1p(-epsilon)));
+}
+
+double clopper_pearson_upper(int k, int n, double beta) {
+  if (n <= 0 || k < 0 || k > n || !(beta > 0 && beta < 1))
+    throw ArgumentError("clopper_pearson_upper: expected 0 <= k <= n, n > 0, 0 < beta < 1");
+  if (k == n) return 1;
+  if (k == 0) return 1 - std::pow(beta, 1.0 / n);
+  // P(X <= k) for X ~ B(n, p) falls from 1 to 0 as p goes from 0 to 1: bisect for beta.
+  auto cdf = [&](double p) {
+    double sum = 0;
+    for (int i = 0; i <= k; ++i)
+      sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) +
+                      i * std::log(p) + (n - i) * std::log1p(-p));
+    return sum;
+  };
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 200 && hi - lo > 1e-15; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (cdf(mid) > beta ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u,
+                      const std::vector<double>& unit, const std::string& label) {
+  if (static_cast<int>(unit.size()) != u.dims())
+    throw ArgumentError("box_plant: a point of " + std::to_string(unit.size()) +
+                        " coordinates, the box has " + std::to_string(u.dims()));
+  PlantSample s{problem.nominal, 1.0, label, true};
+  std::visit([&](auto& plant) {
+    for (size_t j = 0; j < u.params.size(); ++j) {
+      const ParamRange& r = u.params[j];
+      plant.p[r.index] = r.lo + (r.hi - r.lo) * unit[j];
+    }
+  }, s.plant);
+  if (u.disturbance_hi > u.disturbance_lo)
+    s.disturbance_scale = u.disturbance_lo + (u.disturbance_hi - u.disturbance_lo) * unit.back();
+  return s;
+}
+
+Verification verify(const sim::Problem& problem, const EvalSpec& spec,
+                    const std::vector<LabelledGains>& sets, const VerifyOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Uncertainty& u = spec.uncertainty;
+  const int dims = u.dims();
+  if (sets.empty()) throw ArgumentError("verify: no gain set");
+  if (dims == 0) throw ArgumentError("verify: the problem has no uncertainty box");
+  if (options.search_points < 0 || options.polish_iterations < 0)
+    throw ArgumentError("verify: expected search_points >= 0 and polish_iterations >= 0");
+  const int ns = static_cast<int>(sets.size()), nc = static_cast<int>(problem.cases.size());
+  const int nm = static_cast<int>(spec.objective.modes.size()), n = problem.dof();
+
+  Verification v;
+  v.options = options;
+  v.coordinates = problem.coordinates();
+  for (const auto& s : sets) {
+    v.sets.push_back(s.label);
+    v.gains.push_back(s.per_case);
+  }
+  for (const auto& c : problem.cases) v.cases.push_back(c.name);
+  for (sim::Mode m : spec.objective.modes) v.modes.emplace_back(sim::to_string(m));
+  std::visit([&](const auto& plant) {
+    for (const ParamRange& r : u.params) {
+      v.parameters.emplace_back(plant.params()[r.index].name);
+      v.lower.push_back(r.lo);
+      v.upper.push_back(r.hi);
+    }
+  }, problem.nominal);
+  if (u.disturbance_hi > u.disturbance_lo) {
+    v.parameters.emplace_back("disturbance");
+    v.lower.push_back(u.disturbance_lo);
+    v.upper.push_back(u.disturbance_hi);
+  }
+  const Constraints& con = spec.constraints;
+  v.budget = options.budget > 0 ? options.budget
+                                : (con.peak_u_relative > 0 ? con.peak_u_relative : 1.0);
+  v.peak_limit = con.peak_u_limit.empty() ? con.peak_u : con.peak_u_limit;
+  v.peak_limit.resize(n, 0.0);
+  v.cells.assign(ns, std::vector<VerifyCell>(nc * nm));
+
+  auto plants_at = [&](const std::vector<std::vector<double>>& units, const std::string& prefix) {
+    std::vector<PlantSample> out;
+    for (size_t i = 0; i < units.size(); ++i)
+      out.push_back(box_plant(problem, u, units[i], prefix + ":" + std::to_string(i)));
+    return out;
+  };
+
+  // The global stage: corners, then Sobol points; every set on every (case, mode) at once.
+  std::vector<std::vector<double>> global;
+  if (dims <= kMaxCornerDims) {
+    const std::vector<double> c = unit_points(Sampling::kCorners, 0, dims, 0);
+    for (int i = 0; i < (1 << dims); ++i) global.push_back(unit_row(c, i, dims));
+  }
+  const std::vector<double> sobol =
+      unit_points(Sampling::kSobol, options.search_points, dims, stream_seed(options.seed, 1));
+  for (int i = 0; i < options.search_points; ++i) global.push_back(unit_row(sobol, i, dims));
+  const std::vector<PlantSample> global_plants = plants_at(global, "search");
+  const Comparison g = compare(problem, spec, sets, global_plants, "search", options.threads);
+  v.rollouts += static_cast<long long>(global.size()) * ns * nc * nm;
+
+  const std::vector<std::string> names = target_names(v.coordinates);
+  for (int s = 0; s < ns; ++s)
+    for (int c = 0; c < nc; ++c)
+      for (int m = 0; m < nm; ++m) {
+        const int cm = c * nm + m;
+        const std::vector<PlantMetrics> at = metrics_of(g, s, cm);
+        std::vector<WorstCase>& worst = v.cells[s][cm].worst;
+        for (size_t t = 0; t < names.size(); ++t) {
+          int best = 0;
+          for (int p = 1; p < g.plants; ++p)
+            if (target_value(at[p], static_cast<int>(t), n) >
+                target_value(at[best], static_cast<int>(t), n))
+              best = p;
+          worst.push_back({names[t], point_of(u, global_plants[best], global[best]), at[best],
+                           target_value(at[best], static_cast<int>(t), n)});
+        }
+        const OneGroup one(problem, spec, c, m);
+        const std::vector<LabelledGains> set{{sets[s].label, {sets[s].per_case[c]}}};
+        long long ran = 0;
+        polish(worst, dims, n, options.polish_iterations,
+               [&](const std::vector<std::vector<double>>& units) {
+                 const std::vector<PlantSample> plants = plants_at(units, "polish");
+                 const Comparison r = compare(one.p, one.s, set, plants, "polish", options.threads);
+                 std::vector<BoxPoint> points;
+                 for (size_t i = 0; i < units.size(); ++i)
+                   points.push_back(point_of(u, plants[i], units[i]));
+                 return std::pair{points, metrics_of(r, 0, 0)};
+               },
+               ran);
+        v.rollouts += ran;
+      }
+  v.search_plants = static_cast<int>(global.size());
+
+  // The certificate: N plants i.i.d. uniform in the box, a stream of its own.
+  v.certificate_plants = certificate_size(options.epsilon, options.beta);
+  const std::vector<double> iid = unit_points(Sampling::kUniform, v.certificate_plants, dims,
+                                              stream_seed(options.seed, 2));
+  std::vector<std::vector<double>> cert_units;
+  for (int i = 0; i < v.certificate_plants; ++i) cert_units.push_back(unit_row(iid, i, dims));
+  const Comparison cert = compare(problem, spec, sets, plants_at(cert_units, "certificate"),
+                                  "certificate", options.threads);
+  v.rollouts += static_cast<long long>(v.certificate_plants) * ns * nc * nm;
+  for (int s = 0; s < ns; ++s)
+    for (int cm = 0; cm < nc * nm; ++cm) {
+      VerifyCell& cell = v.cells[s][cm];
+      const std::vector<WorstCase>& ref = v.cells[ns - 1][cm].worst;
+      for (const PlantMetrics& pm : metrics_of(cert, s, cm)) {
+        bool over = false;
+        for (int i = 0; i < n && !pm.diverged; ++i) {
+          const double ref_worst = ref[i].value;  // the reference's worst peak |u_i| found
+          over = over || (std::isfinite(ref_worst) && pm.peak_u[i] > v.budget * ref_worst) ||
+                 (v.peak_limit[i] > 0 && pm.peak_u[i] > v.peak_limit[i]);
+        }
+        cell.cert_diverged += pm.diverged;
+        cell.cert_over_budget += over;
+      }
+      cell.cert_violations = cell.cert_diverged + cell.cert_over_budget;
+      cell.cert_bound = clopper_pearson_upper(cell.cert_violations, v.certificate_plants,
+                                              options.beta);
+    }
+  v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return v;
+}
+
+}  // namespace sltune::eval

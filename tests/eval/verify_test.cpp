@@ -1,0 +1,250 @@
+// sltune verify: the scenario certificate's arithmetic against the binomial law; the worst-case
+// search against re-simulation of the plants it reports (the reference rollout, not the batched
+// one that found them) and against an independent uniform sample of the box it must not miss;
+// the same answer at any thread count; and the command line.
+#include "sltune/eval/verify.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "../cli/cli_util.hpp"
+#include "sltune/io/tune_file.hpp"
+#include "sltune/io/verify_report.hpp"
+#include "sltune/sim/problem.hpp"
+
+namespace sltune::test {
+namespace {
+
+/// P(X <= k) for X ~ B(n, p), summed term by term.
+double BinomialCdf(int k, int n, double p) {
+  double sum = 0, term = std::pow(1 - p, n);  // P(X = 0)
+  for (int i = 0; i <= k; ++i) {
+    sum += term;
+    term *= static_cast<double>(n - i) / (i + 1) * p / (1 - p);
+  }
+  return sum;
+}
+
+TEST(Certificate, SizeIsTheSmallestNWhoseCleanRecordCertifiesEpsilon) {
+  // (1 - eps)^N <= beta: N clean plants make a violation rate above eps less likely than beta.
+  for (double eps : {0.01, 0.05, 0.1})
+    for (double beta : {1e-3, 1e-6, 0.05}) {
+      const int n = eval::certificate_size(eps, beta);
+      EXPECT_LE(std::pow(1 - eps, n), beta) << eps << " " << beta;
+      EXPECT_GT(std::pow(1 - eps, n - 1), beta) << eps << " " << beta;
+    }
+  EXPECT_EQ(eval::certificate_size(0.01, 1e-3), 688);  // the example
+  EXPECT_THROW(eval::certificate_size(0, 1e-3), ArgumentError);
+  EXPECT_THROW(eval::certificate_size(0.01, 1), ArgumentError);
+}
+
+TEST(Certificate, BoundIsWhereKOrFewerViolationsHaveProbabilityBeta) {
+  // Published one-sided 95 % upper limits (Clopper and Pearson 1934; the 90 % two-sided tables).
+  EXPECT_NEAR(eval::clopper_pearson_upper(1, 10, 0.05), 0.3942, 5e-5);
+  EXPECT_NEAR(eval::clopper_pearson_upper(5, 10, 0.05), 0.7776, 5e-5);
+  EXPECT_NEAR(eval::clopper_pearson_upper(0, 688, 1e-3), 1 - std::pow(1e-3, 1.0 / 688), 1e-15);
+  EXPECT_NEAR(eval::clopper_pearson_upper(0, 688, 1e-3), 0.01, 1e-4);
+  EXPECT_EQ(eval::clopper_pearson_upper(7, 7, 0.1), 1.0);
+  double last = 0;
+  for (int k = 0; k < 20; ++k) {
+    const double e = eval::clopper_pearson_upper(k, 688, 1e-3);
+    EXPECT_NEAR(BinomialCdf(k, 688, e), 1e-3, 1e-9) << k;
+    EXPECT_GT(e, last) << k;  // more violations, a weaker bound
+    last = e;
+  }
+}
+
+class Verify : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    tp_ = new tune::TuneProblem(io::load_tune_problem(source_path("tests/data/tiny_tune.yaml")));
+    tp_->eval.uncertainty.disturbance_lo = 0.5;  // a box with a disturbance dimension too
+    tp_->eval.uncertainty.disturbance_hi = 3;
+    // Two sets: the problem's own gains, and a timid one (the reference, last).
+    eval::LabelledGains timid{"timid", {}};
+    for (const auto& c : tp_->sim.cases) {
+      control::Design<double> d = c.design;
+      d.k1d *= 0.5;
+      d.alpha_d *= 0.3;
+      timid.per_case.push_back(d);
+    }
+    sets_ = new std::vector<eval::LabelledGains>{eval::problem_gains(tp_->sim), timid};
+    options_.search_points = 32;
+    options_.polish_iterations = 12;
+    options_.epsilon = 0.1;
+    options_.beta = 0.01;
+    options_.threads = 2;
+    v_ = new eval::Verification(eval::verify(tp_->sim, tp_->eval, *sets_, options_));
+  }
+  static void TearDownTestSuite() {
+    delete v_;
+    delete sets_;
+    delete tp_;
+  }
+
+  static tune::TuneProblem* tp_;
+  static std::vector<eval::LabelledGains>* sets_;
+  static eval::VerifyOptions options_;
+  static eval::Verification* v_;
+};
+tune::TuneProblem* Verify::tp_ = nullptr;
+std::vector<eval::LabelledGains>* Verify::sets_ = nullptr;
+eval::VerifyOptions Verify::options_;
+eval::Verification* Verify::v_ = nullptr;
+
+TEST_F(Verify, EveryReportedWorstPlantReSimulatesToItsReportedValues) {
+  const eval::Verification& v = *v_;
+  ASSERT_EQ(v.parameters.size(), 6u);
+  EXPECT_EQ(v.parameters.back(), "disturbance");
+  const int n = tp_->sim.dof();
+  for (size_t s = 0; s < v.sets.size(); ++s)
+    for (size_t c = 0; c < v.cases.size(); ++c)
+      for (size_t m = 0; m < v.modes.size(); ++m) {
+        const auto& worst = v.at(static_cast<int>(s), c, m).worst;
+        ASSERT_EQ(worst.size(), static_cast<size_t>(n + 2));
+        for (const eval::WorstCase& w : worst) {
+          SCOPED_TRACE(v.sets[s] + " " + v.cases[c] + " " + v.modes[m] + " " + w.target);
+          // The plant from its reported parameter values, by name, in the reference rollout.
+          sim::Problem p = tp_->sim;
+          std::visit([&](auto& plant) {
+            for (size_t k = 0; k + 1 < v.parameters.size(); ++k)
+              for (size_t i = 0; i < plant.params().size(); ++i)
+                if (plant.params()[i].name == v.parameters[k]) plant.p[i] = w.plant.values[k];
+          }, p.truth);
+          for (size_t k = 0; k < v.parameters.size(); ++k) {
+            EXPECT_GE(w.plant.values[k], v.lower[k]);
+            EXPECT_LE(w.plant.values[k], v.upper[k]);
+          }
+          sim::Scenario sc = p.cases[c];
+          sc.disturbance.scale(w.plant.values.back());
+          const auto r = sim::simulate(p, sc, (*sets_)[s].per_case[c], tp_->eval.objective.modes[m]);
+          ASSERT_EQ(r.diverged, w.metrics.diverged);
+          if (r.diverged) {
+            EXPECT_EQ(w.value, INFINITY);
+            continue;
+          }
+          // The batched rollout and the reference one round differently; a worst plant is often
+          // near divergence (peaks of 1e5 on a converging run), where that grows to ~1e-9.
+          constexpr double kTol = 1e-7;
+          double ise = 0;
+          for (int i = 0; i < n; ++i) ise += tp_->eval.objective.error_weight[i] * r.whole.ise(i);
+          EXPECT_NEAR(w.metrics.ise, ise, kTol * ise);
+          for (int i = 0; i < n; ++i) EXPECT_NEAR(w.metrics.peak_u[i], r.peak_u(i), kTol * r.peak_u(i));
+          const double value = w.target == "ise" || w.target == "divergence"
+                                   ? ise
+                                   : r.peak_u(static_cast<int>(&w - worst.data()));
+          EXPECT_NEAR(w.value, value, kTol * value);
+        }
+      }
+}
+
+TEST_F(Verify, NoIndependentUniformPlantIsWorseThanTheWorstFound) {
+  const eval::Verification& v = *v_;
+  // 128 plants of the box from a stream the search never used.
+  const std::vector<double> u = eval::unit_points(eval::Sampling::kUniform, 128, 6, 987654321);
+  std::vector<eval::PlantSample> plants;
+  for (int i = 0; i < 128; ++i)
+    plants.push_back(eval::box_plant(tp_->sim, tp_->eval.uncertainty,
+                                     {u.begin() + i * 6, u.begin() + (i + 1) * 6}, "x"));
+  const eval::Comparison cmp = eval::compare(tp_->sim, tp_->eval, *sets_, plants, "x", 2);
+  const int n = tp_->sim.dof();
+  for (size_t s = 0; s < v.sets.size(); ++s)
+    for (size_t cm = 0; cm < v.cases.size() * v.modes.size(); ++cm) {
+      const auto& worst = v.cells[s][cm].worst;
+      const eval::CompareCell& cell = cmp.cells[s][cm];
+      for (int p = 0; p < 128; ++p) {
+        if (std::isnan(cell.ise_per_plant[p])) {  // diverged: the search must have found one too
+          EXPECT_EQ(worst[n + 1].value, INFINITY) << v.sets[s] << " " << cm;
+          continue;
+        }
+        for (int i = 0; i < n; ++i) EXPECT_LE(cell.peak_per_plant[p][i], worst[i].value);
+        EXPECT_LE(cell.ise_per_plant[p], worst[n].value);
+        EXPECT_LE(cell.ise_per_plant[p], worst[n + 1].value);
+      }
+    }
+}
+
+TEST_F(Verify, CertificateCountsWhatTheBudgetAndDivergenceSay) {
+  const eval::Verification& v = *v_;
+  EXPECT_EQ(v.certificate_plants, eval::certificate_size(0.1, 0.01));
+  EXPECT_EQ(v.budget, tp_->eval.constraints.peak_u_relative > 0 ? tp_->eval.constraints.peak_u_relative : 1.0);
+  for (const auto& per_set : v.cells)
+    for (const eval::VerifyCell& cell : per_set) {
+      EXPECT_EQ(cell.cert_violations, cell.cert_diverged + cell.cert_over_budget);
+      EXPECT_LE(cell.cert_violations, v.certificate_plants);
+      EXPECT_DOUBLE_EQ(cell.cert_bound,
+                       eval::clopper_pearson_upper(cell.cert_violations, v.certificate_plants, 0.01));
+    }
+  // A budget no plant can exceed leaves only the divergences; one every plant exceeds makes
+  // every converging plant a violation.
+  eval::VerifyOptions o = options_;
+  o.polish_iterations = 0;
+  o.budget = 1e9;
+  const eval::Verification loose = eval::verify(tp_->sim, tp_->eval, *sets_, o);
+  o.budget = 1e-9;
+  const eval::Verification tight = eval::verify(tp_->sim, tp_->eval, *sets_, o);
+  for (size_t s = 0; s < loose.cells.size(); ++s)
+    for (size_t cm = 0; cm < loose.cells[s].size(); ++cm) {
+      EXPECT_EQ(loose.cells[s][cm].cert_over_budget, 0);
+      EXPECT_EQ(tight.cells[s][cm].cert_violations, v.certificate_plants);
+      EXPECT_EQ(loose.cells[s][cm].cert_diverged, v.cells[s][cm].cert_diverged);
+    }
+}
+
+TEST_F(Verify, OneAndTwoThreadsGiveTheSameReport) {
+  eval::VerifyOptions o = options_;
+  o.threads = 1;
+  eval::Verification one = eval::verify(tp_->sim, tp_->eval, *sets_, o);
+  one.seconds = v_->seconds;
+  EXPECT_EQ(io::verification_json(one), io::verification_json(*v_));
+}
+
+TEST_F(Verify, RefusesNoSetsAndNoBox) {
+  EXPECT_THROW(eval::verify(tp_->sim, tp_->eval, {}, options_), ArgumentError);
+  eval::EvalSpec none = tp_->eval;
+  none.uncertainty = {};
+  EXPECT_THROW(eval::verify(tp_->sim, none, *sets_, options_), ArgumentError);
+}
+
+class VerifyCli : public CliTest {
+ protected:
+  VerifyCli() : CliTest("sltune_verify_cli_test_") {}
+};
+
+TEST_F(VerifyCli, WritesTheReportOfBothSets) {
+  const RunResult t = Run("tune tests/data/tiny_tune.yaml --max-evals 20 --threads 2 --out " +
+                          Quote((dir_ / "tuned").string()));
+  ASSERT_EQ(t.code, 0) << t.err;
+  const RunResult r = Run("verify tests/data/tiny_tune.yaml --gains " +
+                          Quote((dir_ / "tuned" / "gains.yaml").string()) +
+                          " --paper --points 16 --iterations 4 --epsilon 0.2 --beta 0.05 --out " +
+                          Quote((dir_ / "v").string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("Clopper"), std::string::npos);
+  EXPECT_EQ(ReadFile(dir_ / "v" / "verify.md"), r.out);
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir_ / "v" / "verify.json"));
+  EXPECT_EQ(j.at("sets"), nlohmann::json::array({"tuned", "problem gains"}));
+  EXPECT_EQ(j.at("certificate").at("plants").get<int>(), eval::certificate_size(0.2, 0.05));
+  EXPECT_EQ(j.at("rows").size(), 4u);  // 2 cases x 2 modes
+  for (const auto& row : j.at("rows"))
+    for (const char* set : {"tuned", "problem gains"})
+      for (const char* target : {"peak_u:x", "peak_u:y", "peak_u:theta", "ise", "divergence"})
+        EXPECT_TRUE(row.at("sets").at(set).at("worst").contains(target)) << set << " " << target;
+}
+
+TEST_F(VerifyCli, BadInputIsOneLineAndExit2) {
+  const RunResult box = Run("verify problems/ppr_paper.yaml --paper");
+  EXPECT_EQ(box.code, 2);
+  EXPECT_TRUE(OneErrorLine(box.err, "problems/ppr_paper.yaml: verify: the problem has no uncertainty box"));
+  const RunResult sets = Run("verify tests/data/tiny_tune.yaml");
+  EXPECT_EQ(sets.code, 2);
+  EXPECT_TRUE(OneErrorLine(sets.err, "tests/data/tiny_tune.yaml: verify needs a gain set"));
+  const RunResult eps = Run("verify tests/data/tiny_tune.yaml --paper --epsilon 2");
+  EXPECT_EQ(eps.code, 2);
+  EXPECT_NE(eps.err.find("--epsilon"), std::string::npos) << eps.err;
+}
+
+}  // namespace
+}  // namespace sltune::test
