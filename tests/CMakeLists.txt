@@ -20,6 +20,7 @@ add_executable(sltune_tests
   eval/evaluator_test.cpp
   eval/compare_test.cpp
   eval/verify_test.cpp
+  eval/settled_rms_test.cpp
   eval/joint_limits_test.cpp
   tune/tuner_test.cpp
   tune/stage_test.cpp

@@ -90,6 +90,22 @@ void add_worst_costs(const EvaluatorState& st, const Blocks& blocks, ConstraintL
   }
 }
 
+/// No worse once settled: per (case, mode), the settled RMS error summed over the scored plants
+/// where both converge, over the reference's sum, minus the allowance.
+void add_settled_rms(const EvaluatorState& st, const Blocks& blocks, ConstraintList& out) {
+  const double relative = st.spec.constraints.settled_rms_relative;
+  if (st.reference.empty() || !(relative > 0)) return;
+  for (int g = 0; g < st.groups(); ++g) {
+    Jet sum(0.0);
+    double reference = 0;
+    for (int b = blocks.first_block[g]; b < blocks.first_block[g + 1]; ++b) {
+      sum += blocks.summary[b].settled_rms;
+      reference += blocks.summary[b].reference_rms;
+    }
+    if (reference > 0) out.add("settled_rms:" + group_name(st, g), sum / reference - relative);
+  }
+}
+
 /// Each diverged run adds 2 - t_fail/T >= 1, so met exactly when none diverges; -0.5 rather
 /// than 0 then, because a constraint held at 0 with zero gradient looks active to an optimiser
 /// and stalls conservative ones (MMA, CCSAQ: any step would break it).
@@ -128,6 +144,7 @@ void add_constraints(const EvaluatorState& st, const Blocks& blocks,
   add_peak_limits(st, blocks, out);
   add_joint_limits(st, blocks, out);
   add_worst_costs(st, blocks, out);
+  add_settled_rms(st, blocks, out);
   add_no_divergence(st, blocks, out);
   if (!st.reference.empty()) e.peak_ratio = peak_ratios(st, blocks);
 }

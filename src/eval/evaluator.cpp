@@ -42,6 +42,12 @@ detail::JobResult job_result(const sim::RolloutResult<T>& r, const Objective& ob
     s.ise(i) = value_of(r.whole.ise(i));
   }
   s.margin_min = widen(r.margin_min);
+  T sq(0.0);
+  for (int i = 0; i < r.settled.sum_sq.size(); ++i) sq += r.settled.sum_sq(i);
+  using std::sqrt;
+  s.settled_rms = r.settled.samples > 0 && value_of(sq) > 0
+                      ? widen(sqrt(sq / static_cast<double>(r.settled.samples)))
+                      : Jet(0.0);
   s.diverged = r.diverged;
   s.t_fail = r.diverged ? r.t_fail : 0;
   return s;
@@ -460,8 +466,11 @@ void Evaluator::set_reference(const Designs& reference) {
   st.reference.cost.assign(st.jobs(), 0.0);
   st.reference.worst.assign(st.groups(), 0.0);
   st.reference.peak_u.clear();
-  for (const JobOutcome& j : e.jobs)
+  st.reference.settled_rms.clear();
+  for (const JobOutcome& j : e.jobs) {
     for (int i = 0; i < st.dof(); ++i) st.reference.peak_u.push_back(j.peak_u(i));
+    st.reference.settled_rms.push_back(j.settled_rms);
+  }
   for (int g = 0; g < st.groups(); ++g) learn_group(st, e, g);
   st.count_jobs();
 }

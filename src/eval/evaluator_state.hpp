@@ -26,6 +26,7 @@ struct ReferenceRuns {
   std::vector<double> peak_u;   ///< per job and coordinate
   std::vector<double> cost;     ///< per job, unnormalised
   std::vector<double> worst;    ///< per group: the costliest converged scored job
+  std::vector<double> settled_rms;  ///< per job (JobOutcome::settled_rms)
   bool empty() const { return cost.empty(); }
 };
 
@@ -76,6 +77,7 @@ struct JobResult {
   Jet cost;
   VecX<Jet> peak_u, q_min, q_max;
   Jet margin_min;
+  Jet settled_rms;  ///< RMS of the error vector over the settled window
   bool diverged = false;
   double t_fail = 0;
   VecX<double> ise;
@@ -92,13 +94,16 @@ struct BlockSummary {
   std::vector<char> limited;        ///< per coordinate: some job has a limit
   std::vector<Jet> excursion;       ///< per coordinate: largest joint-limit excursion / range
   std::vector<double> peak, reference_peak;  ///< per coordinate, where both converged
+  Jet settled_rms{0.0};        ///< sum over the scored jobs where both converged ...
+  double reference_rms = 0;    ///< ... and the reference's sum over the same jobs
   std::vector<double> t_fail;
 };
 
 template <FieldsOf<BlockSummary> S, class F>
 void fields(S& s, F&& f) {
   f(s.margin), f(s.worst_cost), f(s.diverged), f(s.converged_both), f(s.excess);
-  f(s.counted_excess), f(s.limited), f(s.excursion), f(s.peak), f(s.reference_peak), f(s.t_fail);
+  f(s.counted_excess), f(s.limited), f(s.excursion), f(s.peak), f(s.reference_peak);
+  f(s.settled_rms), f(s.reference_rms), f(s.t_fail);
 }
 template <FieldsOf<AggregationPart<Jet>> S, class F>
 void fields(S& s, F&& f) {
@@ -107,7 +112,7 @@ void fields(S& s, F&& f) {
 template <FieldsOf<JobOutcome> S, class F>
 void fields(S& s, F&& f) {
   f(s.case_index), f(s.mode_index), f(s.plant), f(s.cost), f(s.diverged), f(s.t_fail);
-  f(s.ise), f(s.peak_u), f(s.margin_min);
+  f(s.ise), f(s.peak_u), f(s.margin_min), f(s.settled_rms);
 }
 
 /// Every block of an evaluation, in block order, on every rank.

@@ -48,6 +48,8 @@ BlockSummary summarise(const EvaluatorState& st, int first, int last, const JobR
     q.worst_cost = std::max(q.worst_cost, s.cost);
     if (s.diverged) continue;
     ++q.converged_both;
+    q.settled_rms += s.settled_rms;
+    q.reference_rms += st.reference.settled_rms[j];
     for (int i = 0; i < dof; ++i) {
       q.peak[i] = std::max(q.peak[i], s.peak_u(i).a);
       q.reference_peak[i] =
@@ -71,6 +73,7 @@ JobOutcome outcome(const EvaluatorState& st, int j, const JobResult& s) {
   o.peak_u.resize(st.dof());
   for (int i = 0; i < st.dof(); ++i) o.peak_u(i) = s.peak_u(i).a;
   o.margin_min = s.margin_min.a;
+  o.settled_rms = s.settled_rms.a;
   return o;
 }
 

@@ -5,7 +5,8 @@ tune/report.json and tune/condition21_slice.csv. Every expected PNG must exist, 
 1600x1000 px; report.md and report.html must show each one and reference nothing else that is
 missing; the report's verdicts must agree with compare.json.
 
-Usage: check_report.py ROOT KIND... (KIND: sim, overlay, compare, tune: kinds that must occur)
+Usage: check_report.py ROOT KIND... (KIND: sim, overlay, compare, tune, verify: kinds that must
+occur)
 """
 
 import base64
@@ -57,7 +58,7 @@ def load(*parts):
 
 
 # The figures the inputs call for, by kind.
-expected = {"sim": [], "overlay": [], "compare": [], "tune": []}
+expected = {"sim": [], "overlay": [], "compare": [], "tune": [], "verify": []}
 sets = {}
 for name in sorted(os.listdir(root)):
     summary = load(name, "summary.json")
@@ -78,6 +79,9 @@ if load("tune", "report.json"):
     expected["tune"].append("figures/convergence.png")
 if os.path.isfile(os.path.join(root, "tune", "condition21_slice.csv")):
     expected["tune"].append("figures/condition21.png")
+verification = load("verify", "verify.json")
+if verification:
+    expected["verify"].append("figures/verify_worst_case.png")
 for kind in sorted(required):
     check(len(expected[kind]) > 0, "the inputs call for %s figures (%d)" % (kind, len(expected[kind])))
 figures = [f for kind in expected.values() for f in kind]
@@ -153,4 +157,13 @@ for c in comparisons:
             check(line.rstrip().endswith("| %s |" % ("yes" if row["dominates"] else "no")),
                   "report.md: %s on %s, %s is %s" % (v["set"], row["case"], row["mode"],
                                                     "dominant" if row["dominates"] else "not"))
+# The verification table states each worst case as verify.json has it.
+for row in (verification or {}).get("rows", []):
+    for target, w in row["sets"][verification["sets"][0]]["worst"].items():
+        start = "| %s | %s | %s |" % (row["case"], row["mode"], target)
+        line = next((l for l in md.splitlines() if l.startswith(start)), "")
+        text = "diverges" if w["diverged"] else "%.4g" % w["value"]
+        check(line.startswith(start + " " + text + " |"),
+              "report.md: %s of %s on %s, %s is %s" % (target, verification["sets"][0], row["case"],
+                                                        row["mode"], text))
 sys.exit(1 if failed else 0)

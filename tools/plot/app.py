@@ -3,7 +3,7 @@
 import os
 import sys
 
-from . import compare_figures, inputs, report, sim_figures, style, tune_figures
+from . import compare_figures, inputs, report, sim_figures, style, tune_figures, verify_figures
 
 
 def main(argv):
@@ -28,7 +28,8 @@ def main(argv):
         figs = {"sim": sim_figures.per_set(data.sim_sets, fig_dir, log),
                 "overlay": sim_figures.overlays(data.sim_sets, fig_dir, log),
                 "compare": compare_figures.draw(data.comparisons, fig_dir, log),
-                "tune": tune_figures.draw(data, fig_dir, log)}
+                "tune": tune_figures.draw(data, fig_dir, log),
+                "verify": verify_figures.draw(data.verify, fig_dir, log)}
     if child:
         style.SAVERS.finish_child()
     for failure in style.SAVERS.wait():

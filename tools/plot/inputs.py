@@ -228,13 +228,14 @@ def diverged_text(case):
 class Inputs:
     """What DIR holds: simulation sets, the tune report and its slice, the comparisons."""
 
-    def __init__(self, root, sim_sets, report, slice_path, comparisons, front=None):
+    def __init__(self, root, sim_sets, report, slice_path, comparisons, front=None, verify=None):
         self.root = root
         self.sim_sets = sim_sets
         self.report = report          # report.json as a dict, or None
         self.slice_path = slice_path  # condition21_slice.csv, or None
         self.comparisons = comparisons  # compare.json's plant sets (a list, maybe empty)
         self.front = front            # front.json as a dict (tune --front), or None
+        self.verify = verify          # verify/verify.json as a dict, or None
 
     @classmethod
     def load(cls, root, log):
@@ -252,13 +253,15 @@ class Inputs:
             if isinstance(f, dict) and isinstance(f.get("front"), list):
                 front = f
                 break
+        verify = log.load_json(os.path.join(root, "verify", "verify.json"))
         return cls(root, find_sim_sets(root, log, PALETTE),
                    report if isinstance(report, dict) else None,
-                   slice_path if os.path.isfile(slice_path) else None, comparisons, front)
+                   slice_path if os.path.isfile(slice_path) else None, comparisons, front,
+                   verify if isinstance(verify, dict) else None)
 
     def empty(self):
         return not (self.sim_sets or self.report or self.slice_path or self.comparisons
-                    or self.front)
+                    or self.front or self.verify)
 
     def paper_set(self):
         """The simulation folder labelled 'paper' (the problem's own gains), or None."""

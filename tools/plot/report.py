@@ -334,6 +334,61 @@ def comparison_section(comparisons, records, root):
     return blocks
 
 
+def worst_text(w):
+    """A worst case's value for a table: 'diverges' where the set diverges there."""
+    if not isinstance(w, dict):
+        return "–"
+    if w.get("diverged"):
+        return "diverges"
+    return fmt(num(w.get("value")), 4)
+
+
+def verify_section(ver, records, root):
+    """verify/verify.json: the worst case over the box per (case, mode) and the certificate."""
+    if not ver or not ver.get("rows"):
+        return []
+    sets = ver.get("sets", [])
+    ref = ver.get("reference")
+    blocks = [h(2, "Worst case over the uncertainty box (sltune verify)"),
+              para("The box: %s. Searched: %s plants (its corners and Sobol points), then a "
+                   "compass search per target; peaks and ISE over the plants where the set "
+                   "converges, `divergence` the costliest plant found (a diverging one above "
+                   "all). The ratio is each set's worst case over the reference's (%s)."
+                   % (", ".join("%s %s–%s" % (b.get("name"), fmt(num(b.get("min")), 4),
+                                              fmt(num(b.get("max")), 4))
+                                for b in ver.get("box", [])),
+                      ver.get("search", {}).get("plants", "?"), ref))]
+    blocks += figure_blocks(records, root)
+    rows = []
+    for r in ver["rows"]:
+        per = r.get("sets", {})
+        targets = list((per.get(sets[0], {}) or {}).get("worst", {}).keys()) if sets else []
+        for t in targets:
+            cells = [worst_text(per.get(x, {}).get("worst", {}).get(t)) for x in sets]
+            ratios = [fmt(num(per.get(x, {}).get("worst", {}).get(t, {}).get("ratio_to_reference")), 3)
+                      for x in sets[:-1]]
+            rows.append([r.get("case"), r.get("mode"), t] + cells + ratios)
+    blocks.append(table(["case", "mode", "target"] + sets + ["%s / %s" % (x, ref) for x in sets[:-1]],
+                        rows))
+    cert = ver.get("certificate", {})
+    blocks.append(para(
+        "Certificate: %s plants drawn i.i.d. uniform in the box (ε = %s, β = %s). A plant violates "
+        "when the set diverges on it or a peak |u_i| exceeds %s × the reference's worst case over "
+        "the box (or the actuator's limit). With k violations, P(violation) ≤ ε(k) at confidence "
+        "1 − β (one-sided Clopper–Pearson); the bound assumes plants drawn independently and "
+        "uniformly from the box, and is a statement about these gains, not about the tuner."
+        % (cert.get("plants"), fmt(num(cert.get("epsilon")), 3), fmt(num(cert.get("beta")), 3),
+           fmt(num(cert.get("budget")), 3))))
+    rows = []
+    for x in sets:
+        for r in ver["rows"]:
+            c = (r.get("sets", {}).get(x) or {}).get("certificate", {})
+            rows.append([x, r.get("case"), r.get("mode"), fmt(c.get("diverged")),
+                         fmt(c.get("over_budget")), fmt(num(c.get("bound")), 3)])
+    blocks.append(table(["set", "case", "mode", "diverged", "over budget", "ε(k)"], rows))
+    return blocks
+
+
 def verdict_section(report):
     """The tune report's verdict (report.json): adopt or not, why, and the summaries."""
     v = (report or {}).get("verdict")
@@ -399,6 +454,7 @@ def build(data, figs):
     if figs["tune"]:
         blocks += [h(2, "Tuning figures")] + figure_blocks(figs["tune"], root)
     blocks += comparison_section(data.comparisons, figs["compare"], root)
+    blocks += verify_section(data.verify, figs["verify"], root)
     if sim_sets:
         blocks += [h(2, "Simulations")] + simulation_table(sim_sets)
         if figs["overlay"]:

@@ -68,6 +68,9 @@ struct Constraints {
   /// > 0: per (case, mode), the costliest scored plant may cost at most this x the reference's
   /// costliest (over the plants where the reference converges): no worse in the tail.
   double worst_cost_relative = 0;
+  /// > 0: per (case, mode), the mean settled RMS error (the error vector's, over the scored
+  /// plants where both converge) at most this x the reference's: no worse once settled.
+  double settled_rms_relative = 0;
 };
 
 /// Everything beyond the simulation that defines how designs are scored.
@@ -86,6 +89,7 @@ struct JobOutcome {
   double t_fail = 0;
   VecX<double> ise, peak_u;
   double margin_min = 0;
+  double settled_rms = 0;  ///< RMS of the error vector (every coordinate) over the settled window
 };
 
 struct Evaluation {
