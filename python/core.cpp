@@ -408,13 +408,14 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
   return d;
 }
 
-std::string compare(const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs,
-                    bool paper, int threads) {
-  const sim::Problem& sp = p.tp.sim;
+/// The gain sets of compare and verify: `designs` (sets x cases x 7) labelled, then with
+/// `paper` the problem's own.
+std::vector<eval::LabelledGains> gain_sets(const sim::Problem& sp, const std::vector<std::string>& labels,
+                                           const Array& designs, bool paper, const char* what) {
   const auto nc = static_cast<py::ssize_t>(sp.cases.size());
   if (designs.ndim() != 3 || designs.shape(1) != nc || designs.shape(2) != kD ||
       designs.shape(0) != static_cast<py::ssize_t>(labels.size()))
-    throw py::value_error("compare: expected one design per case for every gain set");
+    throw py::value_error(std::string(what) + ": expected one design per case for every gain set");
   const std::vector<Design> all = designs_at(designs.data(), designs.shape(0) * nc);
   std::vector<eval::LabelledGains> sets;
   for (size_t i = 0; i < labels.size(); ++i)
@@ -423,6 +424,25 @@ std::string compare(const PyTuneProblem& p, std::vector<std::string> labels, con
   for (size_t i = 0; i < sets.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
+  return sets;
+}
+
+std::string verify(const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs,
+                   bool paper, const eval::VerifyOptions& options) {
+  const std::vector<eval::LabelledGains> sets = gain_sets(p.tp.sim, labels, designs, paper, "verify");
+  if (sets.empty())
+    throw ConfigError(p.tp.sim.source, "verify needs a gain set: gains=[A], paper=True, or both");
+  if (p.tp.eval.uncertainty.dims() == 0)
+    throw ConfigError(p.tp.sim.source,
+                      "verify: the problem has no uncertainty box (uncertainty.parameters)");
+  py::gil_scoped_release release;
+  return io::verification_json(eval::verify(p.tp.sim, p.tp.eval, sets, options));
+}
+
+std::string compare(const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs,
+                    bool paper, int threads) {
+  const sim::Problem& sp = p.tp.sim;
+  const std::vector<eval::LabelledGains> sets = gain_sets(sp, labels, designs, paper, "compare");
   if (sets.size() < 2)
     throw ConfigError(sp.source,
                       "compare needs two gain sets: gains=[A, B], or gains=[A] with "
@@ -567,6 +587,28 @@ PYBIND11_MODULE(_core, m) {
         py::arg("progress"));
   m.def("compare", &compare, py::arg("problem"), py::arg("labels"), py::arg("designs"),
         py::arg("paper"), py::arg("threads"));
+  m.def(
+      "verify",
+      [](const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs, bool paper,
+         int points, int iterations, double epsilon, double beta, double budget,
+         std::uint64_t seed, int threads) {
+        if (points < 0 || iterations < 0 || !(epsilon > 0 && epsilon < 1) ||
+            !(beta > 0 && beta < 1) || budget < 0 || threads < 0)
+          throw py::value_error(
+              "verify: expected points, iterations, budget, threads >= 0 and 0 < epsilon, beta < 1");
+        eval::VerifyOptions o;
+        o.search_points = points;
+        o.polish_iterations = iterations;
+        o.epsilon = epsilon;
+        o.beta = beta;
+        o.budget = budget;
+        o.seed = seed;
+        o.threads = threads;
+        return verify(p, std::move(labels), designs, paper, o);
+      },
+      py::arg("problem"), py::arg("labels"), py::arg("designs"), py::arg("paper"),
+      py::arg("points"), py::arg("iterations"), py::arg("epsilon"), py::arg("beta"),
+      py::arg("budget"), py::arg("seed"), py::arg("threads"));
   m.def(
       "read_gains",
       [](const std::string& path, const PyProblem* p) {

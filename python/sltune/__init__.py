@@ -25,7 +25,7 @@ import os
 import subprocess
 import sys
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -33,7 +33,8 @@ from . import _core
 
 __all__ = [
     "ConfigError", "OutputError", "Problem", "TuneProblem", "DesignSpace", "TuneResult",
-    "load_problem", "load_tune_problem", "tune", "compare", "read_gains", "write_gains", "plot",
+    "load_problem", "load_tune_problem", "tune", "compare", "verify", "read_gains", "write_gains",
+    "plot",
     "DESIGN_NAMES", "FEASIBILITY_TOLERANCE", "__version__",
 ]
 
@@ -439,6 +440,19 @@ def _label(gains: Any, i: int) -> str:
     return f"set {i + 1}"
 
 
+def _labelled(tp: TuneProblem, gains: Sequence[Any]) -> Tuple[List[str], np.ndarray]:
+    """The labels and the (sets, cases, 7) designs of compare's and verify's ``gains``."""
+    labels, designs = [], []
+    for i, g in enumerate(gains):
+        if isinstance(g, tuple) and len(g) == 2 and isinstance(g[0], str):
+            label, g = g
+        else:
+            label = _label(g, i)
+        labels.append(label)
+        designs.append(_per_case(tp.problem._core, g))
+    return labels, np.array(designs, dtype=float).reshape((len(designs), len(tp.cases), 7))
+
+
 def compare(problem: Union[TuneProblem, PathLike], gains: Sequence[Any], paper: bool = True,
             threads: int = 0, out: Optional[PathLike] = None) -> Dict[str, Any]:
     """Compares gain sets on the validation plants and the true plant, as ``sltune compare``.
@@ -449,20 +463,39 @@ def compare(problem: Union[TuneProblem, PathLike], gains: Sequence[Any], paper: 
     compare.json's content as Python objects; with ``out`` also writes compare.json there.
     """
     tp = _tune_problem(problem)
-    labels, designs = [], []
-    for i, g in enumerate(gains):
-        if isinstance(g, tuple) and len(g) == 2 and isinstance(g[0], str):
-            label, g = g
-        else:
-            label = _label(g, i)
-        labels.append(label)
-        designs.append(_per_case(tp.problem._core, g))
-    shape = (len(designs), len(tp.cases), 7)
-    text = _core.compare(tp._core, labels, np.array(designs, dtype=float).reshape(shape),
+    labels, designs = _labelled(tp, gains)
+    text = _core.compare(tp._core, labels, designs,
                          bool(paper), int(threads))
     if out is not None:
         os.makedirs(out, exist_ok=True)
         with open(os.path.join(out, "compare.json"), "w") as f:
+            f.write(text)
+    return json.loads(text)
+
+
+def verify(problem: Union[TuneProblem, PathLike], gains: Sequence[Any] = (), paper: bool = True,
+           points: int = 1024, iterations: int = 40, epsilon: float = 0.01, beta: float = 1e-3,
+           budget: float = 0.0, seed: int = 1, threads: int = 0,
+           out: Optional[PathLike] = None) -> Dict[str, Any]:
+    """The worst plant of the uncertainty box per gain set and (case, mode), and the scenario
+    certificate, as ``sltune verify`` (its README entry says what each number means and what the
+    bound assumes).
+
+    ``gains`` as for :func:`compare`; ``paper``: also the problem's own gains, the reference (the
+    last set). ``points``: Sobol points of the search after the box's corners; ``iterations``:
+    compass-search iterations per target; ``epsilon``, ``beta``: the certificate's level and
+    1 - confidence (N = ceil(ln beta / ln(1 - epsilon)) i.i.d. uniform plants); ``budget``: a
+    peak |u_i| above budget x the reference's worst case is a violation (0: the problem's
+    peak_u_relative). Returns verify.json's content; with ``out`` also writes verify.json there.
+    """
+    tp = _tune_problem(problem)
+    labels, designs = _labelled(tp, gains)
+    text = _core.verify(tp._core, labels, designs,
+                        bool(paper), int(points), int(iterations), float(epsilon), float(beta),
+                        float(budget), int(seed), int(threads))
+    if out is not None:
+        os.makedirs(out, exist_ok=True)
+        with open(os.path.join(out, "verify.json"), "w") as f:
             f.write(text)
     return json.loads(text)
 

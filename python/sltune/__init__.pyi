@@ -119,6 +119,11 @@ def tune(problem: Union[TuneProblem, PathLike], out: Optional[PathLike] = ..., *
 def compare(problem: Union[TuneProblem, PathLike],
             gains: Sequence[Union[GainsLike, Tuple[str, GainsLike]]], paper: bool = ...,
             threads: int = ..., out: Optional[PathLike] = ...) -> Dict[str, Any]: ...
+def verify(problem: Union[TuneProblem, PathLike],
+           gains: Sequence[Union[GainsLike, Tuple[str, GainsLike]]] = ..., paper: bool = ...,
+           points: int = ..., iterations: int = ..., epsilon: float = ..., beta: float = ...,
+           budget: float = ..., seed: int = ..., threads: int = ...,
+           out: Optional[PathLike] = ...) -> Dict[str, Any]: ...
 def read_gains(path: PathLike,
                problem: Union[Problem, TuneProblem, None] = ...) -> Dict[str, Any]: ...
 def write_gains(path: PathLike, gains: GainsLike, problem: Union[Problem, TuneProblem, None] = ...,

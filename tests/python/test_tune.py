@@ -1,5 +1,6 @@
 """sltune.tune against the CLI's tune: the same gains file byte for byte, with and without an
-output folder; resume; progress; compare against the CLI's compare.json."""
+output folder; resume; progress; compare and verify against the CLI's compare.json and
+verify.json."""
 import json
 import time
 
@@ -68,3 +69,20 @@ def test_compare_is_the_clis_compare_json(cli_tune, tmp_path):
     tp = sltune.load_tune_problem(TINY)
     got = sltune.compare(tp, gains=[(cli_tune.name, sltune.read_gains(gains))])
     assert got == expected
+
+
+def test_verify_is_the_clis_verify_json(cli_tune, tmp_path):
+    gains = cli_tune / "gains.yaml"
+    args = ["--points", "16", "--iterations", "4", "--epsilon", "0.2", "--beta", "0.05"]
+    run_cli("verify", TINY, "--gains", gains, "--paper", "--out", tmp_path, *args)
+    expected = json.loads((tmp_path / "verify.json").read_text())
+    got = sltune.verify(TINY, gains=[gains], paper=True, points=16, iterations=4, epsilon=0.2,
+                        beta=0.05, out=tmp_path / "py")
+    for j in (expected, got):
+        j.pop("seconds")
+    assert got == expected
+    assert json.loads((tmp_path / "py" / "verify.json").read_text())["rows"] == expected["rows"]
+    with pytest.raises(sltune.ConfigError, match="needs a gain set"):
+        sltune.verify(TINY, gains=[], paper=False)
+    with pytest.raises(ValueError):
+        sltune.verify(TINY, epsilon=1.5)
