@@ -410,7 +410,8 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
 
 /// The gain sets of compare and verify: `designs` (sets x cases x 7) labelled, then with
 /// `paper` the problem's own.
-std::vector<eval::LabelledGains> gain_sets(const sim::Problem& sp, const std::vector<std::string>& labels,
+std::vector<eval::LabelledGains> gain_sets(const sim::Problem& sp,
+                                           const std::vector<std::string>& labels,
                                            const Array& designs, bool paper, const char* what) {
   const auto nc = static_cast<py::ssize_t>(sp.cases.size());
   if (designs.ndim() != 3 || designs.shape(1) != nc || designs.shape(2) != kD ||
@@ -429,12 +430,10 @@ std::vector<eval::LabelledGains> gain_sets(const sim::Problem& sp, const std::ve
 
 std::string verify(const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs,
                    bool paper, const eval::VerifyOptions& options) {
-  const std::vector<eval::LabelledGains> sets = gain_sets(p.tp.sim, labels, designs, paper, "verify");
+  const std::vector<eval::LabelledGains> sets =
+      gain_sets(p.tp.sim, labels, designs, paper, "verify");
   if (sets.empty())
     throw ConfigError(p.tp.sim.source, "verify needs a gain set: gains=[A], paper=True, or both");
-  if (p.tp.eval.uncertainty.dims() == 0)
-    throw ConfigError(p.tp.sim.source,
-                      "verify: the problem has no uncertainty box (uncertainty.parameters)");
   py::gil_scoped_release release;
   return io::verification_json(eval::verify(p.tp.sim, p.tp.eval, sets, options));
 }
@@ -590,12 +589,12 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "verify",
       [](const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs, bool paper,
-         int points, int iterations, double epsilon, double beta, double budget,
-         std::uint64_t seed, int threads) {
+         int points, int iterations, double epsilon, double beta, double budget, std::uint64_t seed,
+         int threads) {
         if (points < 0 || iterations < 0 || !(epsilon > 0 && epsilon < 1) ||
             !(beta > 0 && beta < 1) || budget < 0 || threads < 0)
           throw py::value_error(
-              "verify: expected points, iterations, budget, threads >= 0 and 0 < epsilon, beta < 1");
+              "verify: expected points, iterations, budget, threads >= 0, epsilon, beta in (0, 1)");
         eval::VerifyOptions o;
         o.search_points = points;
         o.polish_iterations = iterations;

@@ -19,8 +19,8 @@ namespace sltune::eval {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kMaxCornerDims = 10;     // 2^10 corners at most
-constexpr double kFirstStep = 0.25;    // of the box, per dimension
+constexpr int kMaxCornerDims = 10;   // 2^10 corners at most
+constexpr double kFirstStep = 0.25;  // of the box, per dimension
 constexpr double kLastStep = 1.0 / 1024;
 
 /// Target t of a set on one (case, mode) at a plant: what the search maximises. Targets 0..n-1:
@@ -54,9 +54,11 @@ std::vector<PlantMetrics> metrics_of(const Comparison& c, int set, int cm) {
 
 BoxPoint point_of(const Uncertainty& u, const PlantSample& s, const std::vector<double>& unit) {
   BoxPoint b{unit, {}};
-  std::visit([&](const auto& plant) {
-    for (const ParamRange& r : u.params) b.values.push_back(plant.p[r.index]);
-  }, s.plant);
+  std::visit(
+      [&](const auto& plant) {
+        for (const ParamRange& r : u.params) b.values.push_back(plant.p[r.index]);
+      },
+      s.plant);
   if (u.disturbance_hi > u.disturbance_lo) b.values.push_back(s.disturbance_scale);
   return b;
 }
@@ -149,12 +151,14 @@ PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u,
     throw ArgumentError("box_plant: a point of " + std::to_string(unit.size()) +
                         " coordinates, the box has " + std::to_string(u.dims()));
   PlantSample s{problem.nominal, 1.0, label, true};
-  std::visit([&](auto& plant) {
-    for (size_t j = 0; j < u.params.size(); ++j) {
-      const ParamRange& r = u.params[j];
-      plant.p[r.index] = r.lo + (r.hi - r.lo) * unit[j];
-    }
-  }, s.plant);
+  std::visit(
+      [&](auto& plant) {
+        for (size_t j = 0; j < u.params.size(); ++j) {
+          const ParamRange& r = u.params[j];
+          plant.p[r.index] = r.lo + (r.hi - r.lo) * unit[j];
+        }
+      },
+      s.plant);
   if (u.disturbance_hi > u.disturbance_lo)
     s.disturbance_scale = u.disturbance_lo + (u.disturbance_hi - u.disturbance_lo) * unit.back();
   return s;
@@ -166,7 +170,9 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
   const Uncertainty& u = spec.uncertainty;
   const int dims = u.dims();
   if (sets.empty()) throw ArgumentError("verify: no gain set");
-  if (dims == 0) throw ArgumentError("verify: the problem has no uncertainty box");
+  if (dims == 0)
+    throw ConfigError(problem.source,
+                      "verify: the problem has no uncertainty box (uncertainty.parameters)");
   if (options.search_points < 0 || options.polish_iterations < 0)
     throw ArgumentError("verify: expected search_points >= 0 and polish_iterations >= 0");
   const int ns = static_cast<int>(sets.size()), nc = static_cast<int>(problem.cases.size());
@@ -181,21 +187,23 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
   }
   for (const auto& c : problem.cases) v.cases.push_back(c.name);
   for (sim::Mode m : spec.objective.modes) v.modes.emplace_back(sim::to_string(m));
-  std::visit([&](const auto& plant) {
-    for (const ParamRange& r : u.params) {
-      v.parameters.emplace_back(plant.params()[r.index].name);
-      v.lower.push_back(r.lo);
-      v.upper.push_back(r.hi);
-    }
-  }, problem.nominal);
+  std::visit(
+      [&](const auto& plant) {
+        for (const ParamRange& r : u.params) {
+          v.parameters.emplace_back(plant.params()[r.index].name);
+          v.lower.push_back(r.lo);
+          v.upper.push_back(r.hi);
+        }
+      },
+      problem.nominal);
   if (u.disturbance_hi > u.disturbance_lo) {
     v.parameters.emplace_back("disturbance");
     v.lower.push_back(u.disturbance_lo);
     v.upper.push_back(u.disturbance_hi);
   }
   const Constraints& con = spec.constraints;
-  v.budget = options.budget > 0 ? options.budget
-                                : (con.peak_u_relative > 0 ? con.peak_u_relative : 1.0);
+  v.budget =
+      options.budget > 0 ? options.budget : (con.peak_u_relative > 0 ? con.peak_u_relative : 1.0);
   v.peak_limit = con.peak_u_limit.empty() ? con.peak_u : con.peak_u_limit;
   v.peak_limit.resize(n, 0.0);
   v.cells.assign(ns, std::vector<VerifyCell>(nc * nm));
@@ -239,24 +247,25 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
         const OneGroup one(problem, spec, c, m);
         const std::vector<LabelledGains> set{{sets[s].label, {sets[s].per_case[c]}}};
         long long ran = 0;
-        polish(worst, dims, n, options.polish_iterations,
-               [&](const std::vector<std::vector<double>>& units) {
-                 const std::vector<PlantSample> plants = plants_at(units, "polish");
-                 const Comparison r = compare(one.p, one.s, set, plants, "polish", options.threads);
-                 std::vector<BoxPoint> points;
-                 for (size_t i = 0; i < units.size(); ++i)
-                   points.push_back(point_of(u, plants[i], units[i]));
-                 return std::pair{points, metrics_of(r, 0, 0)};
-               },
-               ran);
+        polish(
+            worst, dims, n, options.polish_iterations,
+            [&](const std::vector<std::vector<double>>& units) {
+              const std::vector<PlantSample> plants = plants_at(units, "polish");
+              const Comparison r = compare(one.p, one.s, set, plants, "polish", options.threads);
+              std::vector<BoxPoint> points;
+              for (size_t i = 0; i < units.size(); ++i)
+                points.push_back(point_of(u, plants[i], units[i]));
+              return std::pair{points, metrics_of(r, 0, 0)};
+            },
+            ran);
         v.rollouts += ran;
       }
   v.search_plants = static_cast<int>(global.size());
 
   // The certificate: N plants i.i.d. uniform in the box, a stream of its own.
   v.certificate_plants = certificate_size(options.epsilon, options.beta);
-  const std::vector<double> iid = unit_points(Sampling::kUniform, v.certificate_plants, dims,
-                                              stream_seed(options.seed, 2));
+  const std::vector<double> iid =
+      unit_points(Sampling::kUniform, v.certificate_plants, dims, stream_seed(options.seed, 2));
   std::vector<std::vector<double>> cert_units;
   for (int i = 0; i < v.certificate_plants; ++i) cert_units.push_back(unit_row(iid, i, dims));
   const Comparison cert = compare(problem, spec, sets, plants_at(cert_units, "certificate"),
@@ -277,8 +286,8 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
         cell.cert_over_budget += over;
       }
       cell.cert_violations = cell.cert_diverged + cell.cert_over_budget;
-      cell.cert_bound = clopper_pearson_upper(cell.cert_violations, v.certificate_plants,
-                                              options.beta);
+      cell.cert_bound =
+          clopper_pearson_upper(cell.cert_violations, v.certificate_plants, options.beta);
     }
   v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return v;

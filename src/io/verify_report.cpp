@@ -50,8 +50,10 @@ std::string verification_json(const eval::Verification& v) {
                  {"sobol_points", v.options.search_points},
                  {"polish_iterations", v.options.polish_iterations},
                  {"seed", v.options.seed}};
-  j["certificate"] = {{"plants", v.certificate_plants}, {"epsilon", v.options.epsilon},
-                      {"beta", v.options.beta},         {"budget", v.budget},
+  j["certificate"] = {{"plants", v.certificate_plants},
+                      {"epsilon", v.options.epsilon},
+                      {"beta", v.options.beta},
+                      {"budget", v.budget},
                       {"peak_u_limit", detail::per_coordinate(v.coordinates, v.peak_limit)}};
   j["rollouts"] = v.rollouts;
   j["seconds"] = v.seconds;
@@ -66,16 +68,16 @@ std::string verification_json(const eval::Verification& v) {
         for (size_t t = 0; t < cell.worst.size(); ++t) {
           const eval::WorstCase& w = cell.worst[t];
           ordered_json params = ordered_json::object();
-          for (size_t k = 0; k < v.parameters.size(); ++k) params[v.parameters[k]] = w.plant.values[k];
-          worst[w.target] = {
-              {"value", json_number(w.value)},
-              {"diverged", w.metrics.diverged},
-              {"ise", json_number(w.metrics.ise)},
-              {"peak_u", detail::per_coordinate(v.coordinates, w.metrics.peak_u)},
-              {"plant", params},
-              {"unit", w.plant.unit},
-              {"ratio_to_reference",
-               json_number(worst_ratio(w.value, v.at(ref, c, m).worst[t].value))}};
+          for (size_t k = 0; k < v.parameters.size(); ++k)
+            params[v.parameters[k]] = w.plant.values[k];
+          worst[w.target] = {{"value", json_number(w.value)},
+                             {"diverged", w.metrics.diverged},
+                             {"ise", json_number(w.metrics.ise)},
+                             {"peak_u", detail::per_coordinate(v.coordinates, w.metrics.peak_u)},
+                             {"plant", params},
+                             {"unit", w.plant.unit},
+                             {"ratio_to_reference",
+                              json_number(worst_ratio(w.value, v.at(ref, c, m).worst[t].value))}};
         }
         sets[v.sets[s]] = {{"worst", worst},
                            {"certificate",
@@ -95,8 +97,8 @@ std::string verification_markdown(const eval::Verification& v) {
   const int ref = static_cast<int>(v.sets.size()) - 1;
   const bool two = ref > 0;
   o << "# Verification\n\n"
-    << "Gain sets: " << detail::join(v.sets) << (two ? " (the reference: " + v.sets.back() + ")" : "")
-    << ". The box: ";
+    << "Gain sets: " << detail::join(v.sets)
+    << (two ? " (the reference: " + v.sets.back() + ")" : "") << ". The box: ";
   std::vector<std::string> box;
   for (size_t k = 0; k < v.parameters.size(); ++k)
     box.push_back(v.parameters[k] + " " + short_number(v.lower[k], 4) + "–" +
@@ -124,8 +126,9 @@ std::string verification_markdown(const eval::Verification& v) {
           o << " " << value_text(w.value) << " | " << plant_text(v, w.plant) << " |";
         }
         if (two)
-          o << " " << short_number(worst_ratio(v.at(0, c, m).worst[t].value,
-                                               v.at(ref, c, m).worst[t].value), 3)
+          o << " "
+            << short_number(
+                   worst_ratio(v.at(0, c, m).worst[t].value, v.at(ref, c, m).worst[t].value), 3)
             << " |";
         o << "\n";
       }

@@ -41,8 +41,10 @@ double TraceSettledRms(const sim::Problem& p, int c, const control::Design<doubl
   for (int k = 0; k < trace.used; ++k) {
     if (trace.rows(k, 0) < p.settings.settling_time - 1e-9) continue;
     for (int i = 0; i < n; ++i) {
-      const int q = static_cast<int>(std::find(cols.begin(), cols.end(), "q:" + p.coordinates()[i]) - cols.begin());
-      const int ref = static_cast<int>(std::find(cols.begin(), cols.end(), "ref:" + p.coordinates()[i]) - cols.begin());
+      const int q = static_cast<int>(
+          std::find(cols.begin(), cols.end(), "q:" + p.coordinates()[i]) - cols.begin());
+      const int ref = static_cast<int>(
+          std::find(cols.begin(), cols.end(), "ref:" + p.coordinates()[i]) - cols.begin());
       const double e = trace.rows(k, ref) - trace.rows(k, q);
       sum += e * e;
     }
@@ -82,9 +84,8 @@ TEST(SettledRms, ConstraintIsTheTracesSettledErrorOverTheReferences) {
     control::Design<double> up = d, down = d;
     up[k] += h;
     down[k] -= h;
-    const double fd = (ev.evaluate(up).constraints[row] -
-                       ev.evaluate(down).constraints[row]) /
-                      (2 * h);
+    const double fd =
+        (ev.evaluate(up).constraints[row] - ev.evaluate(down).constraints[row]) / (2 * h);
     EXPECT_NEAR(e.constraint_gradients[row][k], fd, 1e-5 * std::max(1.0, std::abs(fd))) << k;
   }
   // None without the key.
@@ -106,7 +107,8 @@ TEST(SettledRms, IsReadFromTheTuneFileAndMustBePositive) {
     t.insert(at + key.size(), "  " + line + "\n");
     return t;
   };
-  EXPECT_EQ(io::load_tune_problem_text(with("settled_rms_relative: 1.5"), source_path("tests/data/x.yaml"))
+  EXPECT_EQ(io::load_tune_problem_text(with("settled_rms_relative: 1.5"),
+                                       source_path("tests/data/x.yaml"))
                 .eval.constraints.settled_rms_relative,
             1.5);
   try {

@@ -108,18 +108,21 @@ TEST_F(Verify, EveryReportedWorstPlantReSimulatesToItsReportedValues) {
           SCOPED_TRACE(v.sets[s] + " " + v.cases[c] + " " + v.modes[m] + " " + w.target);
           // The plant from its reported parameter values, by name, in the reference rollout.
           sim::Problem p = tp_->sim;
-          std::visit([&](auto& plant) {
-            for (size_t k = 0; k + 1 < v.parameters.size(); ++k)
-              for (size_t i = 0; i < plant.params().size(); ++i)
-                if (plant.params()[i].name == v.parameters[k]) plant.p[i] = w.plant.values[k];
-          }, p.truth);
+          std::visit(
+              [&](auto& plant) {
+                for (size_t k = 0; k + 1 < v.parameters.size(); ++k)
+                  for (size_t i = 0; i < plant.params().size(); ++i)
+                    if (plant.params()[i].name == v.parameters[k]) plant.p[i] = w.plant.values[k];
+              },
+              p.truth);
           for (size_t k = 0; k < v.parameters.size(); ++k) {
             EXPECT_GE(w.plant.values[k], v.lower[k]);
             EXPECT_LE(w.plant.values[k], v.upper[k]);
           }
           sim::Scenario sc = p.cases[c];
           sc.disturbance.scale(w.plant.values.back());
-          const auto r = sim::simulate(p, sc, (*sets_)[s].per_case[c], tp_->eval.objective.modes[m]);
+          const auto r =
+              sim::simulate(p, sc, (*sets_)[s].per_case[c], tp_->eval.objective.modes[m]);
           ASSERT_EQ(r.diverged, w.metrics.diverged);
           if (r.diverged) {
             EXPECT_EQ(w.value, INFINITY);
@@ -131,7 +134,8 @@ TEST_F(Verify, EveryReportedWorstPlantReSimulatesToItsReportedValues) {
           double ise = 0;
           for (int i = 0; i < n; ++i) ise += tp_->eval.objective.error_weight[i] * r.whole.ise(i);
           EXPECT_NEAR(w.metrics.ise, ise, kTol * ise);
-          for (int i = 0; i < n; ++i) EXPECT_NEAR(w.metrics.peak_u[i], r.peak_u(i), kTol * r.peak_u(i));
+          for (int i = 0; i < n; ++i)
+            EXPECT_NEAR(w.metrics.peak_u[i], r.peak_u(i), kTol * r.peak_u(i));
           const double value = w.target == "ise" || w.target == "divergence"
                                    ? ise
                                    : r.peak_u(static_cast<int>(&w - worst.data()));
@@ -169,13 +173,15 @@ TEST_F(Verify, NoIndependentUniformPlantIsWorseThanTheWorstFound) {
 TEST_F(Verify, CertificateCountsWhatTheBudgetAndDivergenceSay) {
   const eval::Verification& v = *v_;
   EXPECT_EQ(v.certificate_plants, eval::certificate_size(0.1, 0.01));
-  EXPECT_EQ(v.budget, tp_->eval.constraints.peak_u_relative > 0 ? tp_->eval.constraints.peak_u_relative : 1.0);
+  EXPECT_EQ(v.budget, tp_->eval.constraints.peak_u_relative > 0
+                          ? tp_->eval.constraints.peak_u_relative
+                          : 1.0);
   for (const auto& per_set : v.cells)
     for (const eval::VerifyCell& cell : per_set) {
       EXPECT_EQ(cell.cert_violations, cell.cert_diverged + cell.cert_over_budget);
       EXPECT_LE(cell.cert_violations, v.certificate_plants);
-      EXPECT_DOUBLE_EQ(cell.cert_bound,
-                       eval::clopper_pearson_upper(cell.cert_violations, v.certificate_plants, 0.01));
+      EXPECT_DOUBLE_EQ(cell.cert_bound, eval::clopper_pearson_upper(cell.cert_violations,
+                                                                    v.certificate_plants, 0.01));
     }
   // A budget no plant can exceed leaves only the divergences; one every plant exceeds makes
   // every converging plant a violation.
@@ -205,7 +211,7 @@ TEST_F(Verify, RefusesNoSetsAndNoBox) {
   EXPECT_THROW(eval::verify(tp_->sim, tp_->eval, {}, options_), ArgumentError);
   eval::EvalSpec none = tp_->eval;
   none.uncertainty = {};
-  EXPECT_THROW(eval::verify(tp_->sim, none, *sets_, options_), ArgumentError);
+  EXPECT_THROW(eval::verify(tp_->sim, none, *sets_, options_), ConfigError);
 }
 
 class VerifyCli : public CliTest {
@@ -237,7 +243,8 @@ TEST_F(VerifyCli, WritesTheReportOfBothSets) {
 TEST_F(VerifyCli, BadInputIsOneLineAndExit2) {
   const RunResult box = Run("verify problems/ppr_paper.yaml --paper");
   EXPECT_EQ(box.code, 2);
-  EXPECT_TRUE(OneErrorLine(box.err, "problems/ppr_paper.yaml: verify: the problem has no uncertainty box"));
+  EXPECT_TRUE(
+      OneErrorLine(box.err, "problems/ppr_paper.yaml: verify: the problem has no uncertainty box"));
   const RunResult sets = Run("verify tests/data/tiny_tune.yaml");
   EXPECT_EQ(sets.code, 2);
   EXPECT_TRUE(OneErrorLine(sets.err, "tests/data/tiny_tune.yaml: verify needs a gain set"));

@@ -142,10 +142,9 @@ int run_compare(const Common& c, const std::vector<std::string>& gain_files, boo
   const std::vector<eval::Comparison> cmps = eval::compare_standard(tp.sim, tp.eval, sets, threads);
   io::on_all_ranks([&] {
     if (!leader()) return;
-    const std::string md =
-        io::comparison_markdown(cmps) + "\n" +
-        eval::adoption_markdown(eval::adoption(cmps, 0, tp.eval.constraints), sets.front().label,
-                                sets.back().label);
+    const std::string md = io::comparison_markdown(cmps) + "\n" +
+                           eval::adoption_markdown(eval::adoption(cmps, 0, tp.eval.constraints),
+                                                   sets.front().label, sets.back().label);
     if (!out.empty()) {
       io::make_output_dir(out);
       io::write_file_atomic(out + "/compare.md", md);
@@ -168,8 +167,6 @@ int run_verify(const Common& c, const VerifyArgs& a) {
   const std::vector<eval::LabelledGains> sets = load_sets(tp, a.gains, a.paper);
   if (sets.empty())
     throw ConfigError(c.problem, "verify needs a gain set: --gains A, --paper, or both");
-  if (tp.eval.uncertainty.dims() == 0)
-    throw ConfigError(c.problem, "verify: the problem has no uncertainty box (uncertainty.parameters)");
   if (!a.out.empty()) io::make_output_dir(a.out);
   const eval::Verification v = eval::verify(tp.sim, tp.eval, sets, a.options);
   const std::string md = io::verification_markdown(v);
@@ -293,21 +290,32 @@ int main(int argc, char** argv) {
       "verify", "Worst plant of the uncertainty box per gain set, and a scenario certificate");
   VerifyArgs vargs;
   ver_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
-  ver_cmd->add_option("--gains", vargs.gains, "gain file (repeatable; the last set is the reference)");
-  ver_cmd->add_flag("--paper", vargs.paper, "also the problem's own (the paper's) gains, the reference");
+  ver_cmd->add_option("--gains", vargs.gains,
+                      "gain file (repeatable; the last set is the reference)");
+  ver_cmd->add_flag("--paper", vargs.paper,
+                    "also the problem's own (the paper's) gains, the reference");
   ver_cmd->add_option("--out", vargs.out, "also write verify.md and verify.json here");
-  ver_cmd->add_option("--points", vargs.options.search_points, "Sobol points of the search (after the box's corners)")
+  ver_cmd
+      ->add_option("--points", vargs.options.search_points,
+                   "Sobol points of the search (after the box's corners)")
       ->check(CLI::NonNegativeNumber);
-  ver_cmd->add_option("--iterations", vargs.options.polish_iterations, "compass-search iterations per target")
+  ver_cmd
+      ->add_option("--iterations", vargs.options.polish_iterations,
+                   "compass-search iterations per target")
       ->check(CLI::NonNegativeNumber);
-  ver_cmd->add_option("--epsilon", vargs.options.epsilon, "certificate: violation level (default 0.01)")
+  ver_cmd
+      ->add_option("--epsilon", vargs.options.epsilon,
+                   "certificate: violation level (default 0.01)")
       ->check(CLI::Range(1e-9, 0.999999));
   ver_cmd->add_option("--beta", vargs.options.beta, "certificate: 1 - confidence (default 1e-3)")
       ->check(CLI::Range(1e-300, 0.999999));
-  ver_cmd->add_option("--budget", vargs.options.budget,
-                      "certificate: peak |u_i| allowed, x the reference's worst case (default: peak_u_relative)")
+  ver_cmd
+      ->add_option("--budget", vargs.options.budget,
+                   "certificate: peak |u_i| allowed, x the reference's worst case (default: "
+                   "peak_u_relative)")
       ->check(CLI::PositiveNumber);
-  ver_cmd->add_option("--seed", vargs.options.seed, "seed of the search and the certificate's plants");
+  ver_cmd->add_option("--seed", vargs.options.seed,
+                      "seed of the search and the certificate's plants");
   ver_cmd->add_option("--threads", vargs.options.threads, "parallel rollouts (default: all cores)")
       ->check(CLI::NonNegativeNumber);
 

@@ -13,10 +13,10 @@
 namespace sltune::eval {
 
 struct VerifyOptions {
-  int search_points = 1024;     ///< Sobol points of the box (after its corners, up to 2^10)
-  int polish_iterations = 40;   ///< pattern-search iterations from each target's best point
-  double epsilon = 0.01;        ///< the certificate's violation level ...
-  double beta = 1e-3;           ///< ... at confidence 1 - beta: N = ceil(ln beta / ln(1 - eps))
+  int search_points = 1024;    ///< Sobol points of the box (after its corners, up to 2^10)
+  int polish_iterations = 40;  ///< pattern-search iterations from each target's best point
+  double epsilon = 0.01;       ///< the certificate's violation level ...
+  double beta = 1e-3;          ///< ... at confidence 1 - beta: N = ceil(ln beta / ln(1 - eps))
   /// A certificate plant violates when a set's peak |u_i| exceeds budget x the reference set's
   /// (the last set's) worst case over the box, or the problem's absolute limit; 0: the problem's
   /// peak_u_relative (1 without).
@@ -61,10 +61,10 @@ struct Verification {
   std::vector<std::vector<control::Design<double>>> gains;  ///< [set][case]
   std::vector<std::vector<VerifyCell>> cells;               ///< [set][case * modes + mode]
   VerifyOptions options;
-  double budget = 1;             ///< the certificate's peak budget
+  double budget = 1;               ///< the certificate's peak budget
   std::vector<double> peak_limit;  ///< per coordinate, absolute (0: none)
-  int search_plants = 0;         ///< plants the worst-case search ran (per set and (case, mode))
-  int certificate_plants = 0;    ///< N
+  int search_plants = 0;           ///< plants the worst-case search ran (per set and (case, mode))
+  int certificate_plants = 0;      ///< N
   long long rollouts = 0;
   double seconds = 0;
 
@@ -77,11 +77,12 @@ int certificate_size(double epsilon, double beta);
 /// occur with probability beta (for k = 0, 1 - beta^(1/n); 1 for k = n).
 double clopper_pearson_upper(int k, int n, double beta);
 /// The plant at unit point `unit` of the box of `u` (the nominal model elsewhere).
-PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u, const std::vector<double>& unit,
-                      const std::string& label);
+PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u,
+                      const std::vector<double>& unit, const std::string& label);
 
 /// The worst-case search and the certificate of every set (the last one the reference of the
-/// certificate's budget). Throws ArgumentError without sets or without an uncertainty box.
+/// certificate's budget). Throws ArgumentError without sets, ConfigError (naming the problem
+/// file) when the problem has no uncertainty box.
 Verification verify(const sim::Problem& problem, const EvalSpec& spec,
                     const std::vector<LabelledGains>& sets, const VerifyOptions& options = {});
 
