@@ -24,6 +24,7 @@ add_executable(sltune_tests
   eval/joint_limits_test.cpp
   tune/tuner_test.cpp
   tune/stage_test.cpp
+  tune/adversarial_test.cpp
   io/tune_file_test.cpp
   cli/tune_cli_test.cpp
 )

@@ -161,6 +161,18 @@ inline std::string ReadFile(const std::filesystem::path& path) {
 }
 
 // Writes `content` to the file at `path`, replacing it.
+// The lines of `text` (each with its newline).
+inline std::vector<std::string> LinesWithNewline(const std::string& text) {
+  std::vector<std::string> out;
+  for (size_t pos = 0; pos < text.size();) {
+    const size_t nl = text.find('\n', pos);
+    const size_t end = nl == std::string::npos ? text.size() : nl + 1;
+    out.push_back(text.substr(pos, end - pos));
+    pos = end;
+  }
+  return out;
+}
+
 inline void WriteFile(const std::filesystem::path& path, const std::string& content) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << content;
 }

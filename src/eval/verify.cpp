@@ -262,6 +262,10 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
       }
   v.search_plants = static_cast<int>(global.size());
 
+  if (!options.certificate) {
+    v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return v;
+  }
   // The certificate: N plants i.i.d. uniform in the box, a stream of its own.
   v.certificate_plants = certificate_size(options.epsilon, options.beta);
   const std::vector<double> iid =
@@ -291,6 +295,50 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
     }
   v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return v;
+}
+
+std::vector<WorstPlant> worst_plants(const sim::Problem& problem, const EvalSpec& spec,
+                                     const LabelledGains& set,
+                                     const std::vector<PlantSample>& plants, int count,
+                                     const VerifyOptions& options, double tolerance) {
+  VerifyOptions o = options;
+  o.certificate = false;
+  const Verification v = verify(problem, spec, {set}, o);
+  std::vector<PlantSample> scored;
+  for (const PlantSample& p : plants)
+    if (p.scored) scored.push_back(p);
+  const Comparison known = compare(problem, spec, {set}, scored, "training", options.threads);
+  const int n = problem.dof(), nm = static_cast<int>(v.modes.size());
+  std::vector<WorstPlant> found;
+  for (int cm = 0; cm < static_cast<int>(v.cells[0].size()); ++cm) {
+    const std::vector<PlantMetrics> at = metrics_of(known, 0, cm);
+    const std::vector<WorstCase>& worst = v.cells[0][cm].worst;
+    for (int t = 0; t < static_cast<int>(worst.size()); ++t) {
+      double best = -kInf;
+      for (const PlantMetrics& m : at) best = std::max(best, target_value(m, t, n));
+      const double w = worst[t].value;
+      // Divergence stands for itself only where the set diverges (else it is the ISE's).
+      if (t == n + 1 && w != kInf) continue;
+      const double excess = w == kInf ? (best == kInf ? 1.0 : kInf) : w / best;
+      if (!(excess > 1 + tolerance)) continue;
+      PlantSample s = box_plant(problem, spec.uncertainty, worst[t].plant.unit,
+                                "worst:" + v.cases[cm / nm] + ":" + v.modes[cm % nm] + ":" +
+                                    worst[t].target);
+      s.scored = !worst[t].metrics.diverged;
+      found.push_back({s, worst[t].plant, worst[t].target, cm / nm, cm % nm, excess});
+    }
+  }
+  std::stable_sort(found.begin(), found.end(),
+                   [](const WorstPlant& a, const WorstPlant& b) { return a.excess > b.excess; });
+  std::vector<WorstPlant> out;
+  for (WorstPlant& f : found) {
+    if (static_cast<int>(out.size()) == count) break;
+    const bool seen = std::any_of(out.begin(), out.end(), [&](const WorstPlant& o) {
+      return o.point.unit == f.point.unit;
+    });
+    if (!seen) out.push_back(std::move(f));
+  }
+  return out;
 }
 
 }  // namespace sltune::eval

@@ -154,8 +154,8 @@ sim::Mode read_mode(const YamlNode& n) {
 bool read_flag(const YamlNode& n) { return n.choice({"true", "false"}) == "true"; }
 
 eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
-  un.expect_map(
-      {"parameters", "disturbance_scale", "include", "training", "validation", "holdout"});
+  un.expect_map({"parameters", "disturbance_scale", "include", "training", "validation", "holdout",
+                 "adversarial"});
   eval::Uncertainty u;
   if (auto ps = un.find("parameters"))
     std::visit([&](const auto& plant) { read_ranges<std::decay_t<decltype(plant)>>(*ps, p, u); },
@@ -183,6 +183,18 @@ eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
   if (auto t = un.find("training")) u.training = sets(*t);
   if (auto v = un.find("validation")) u.validation = sets(*v);
   if (auto h = un.find("holdout")) u.holdout = sets(*h);
+  if (auto a = un.find("adversarial")) {
+    a->expect_map({"rounds", "plants"});
+    auto count = [&](const char* key, const char* what, long most) {
+      const YamlNode n = a->at(key, what);
+      const long v = n.integer();
+      if (v < 1 || v > most) n.fail("expected an integer from 1 to " + std::to_string(most));
+      return static_cast<int>(v);
+    };
+    u.adversarial_rounds = count("rounds", "the rounds of the worst-case search", 20);
+    u.adversarial_plants = count("plants", "the plants each round adds", 64);
+    if (u.dims() == 0) a->fail("adversarial: needs uncertainty.parameters (a box to search)");
+  }
   return u;
 }
 

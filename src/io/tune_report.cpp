@@ -30,7 +30,7 @@ std::string sampling_text(const std::vector<eval::SampleSetSpec>& sets) {
 }
 
 /// Design `i` of `r`: its gains, (21) margin, objective, constraints and history.
-ordered_json result_json(const tune::TuneResult& r, size_t i) {
+ordered_json result_json(const tune::TuneProblem& tp, const tune::TuneResult& r, size_t i) {
   using detail::json_number;
   const D& d = r.designs[i];
   const eval::Evaluation& e = r.evaluations[i];
@@ -67,6 +67,22 @@ ordered_json result_json(const tune::TuneResult& r, size_t i) {
     for (size_t k = 0; k < h.evaluation.constraints.size(); ++k)
       hc[h.evaluation.constraint_names[k]] = json_number(h.evaluation.constraints[k]);
     x["holdout"]["constraints"] = hc;
+  }
+  if (i < r.adversarial.size() && !r.adversarial[i].empty()) {
+    ordered_json rounds = ordered_json::array();
+    for (const tune::AdversarialRound& a : r.adversarial[i]) {
+      ordered_json added = ordered_json::array();
+      for (const eval::WorstPlant& w : a.added)
+        added.push_back({{"case", tp.sim.cases[w.case_index].name},
+                         {"mode", sim::to_string(tp.eval.objective.modes[w.mode_index])},
+                         {"target", w.target},
+                         {"excess", json_number(w.excess)},
+                         {"diverged", !w.plant.scored},
+                         {"plant", w.point.values},
+                         {"unit", w.point.unit}});
+      rounds.push_back({{"added", added}, {"met", a.added.empty()}});
+    }
+    x["adversarial"] = rounds;
   }
   ordered_json hist = ordered_json::array();
   for (const auto& h : r.history[i])
@@ -188,7 +204,7 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
   j["constraint_tolerance"] = tune::kFeasibilityTolerance;
   j["terminations"] = r.terminations;
   ordered_json results = ordered_json::array();
-  for (size_t i = 0; i < r.designs.size(); ++i) results.push_back(result_json(r, i));
+  for (size_t i = 0; i < r.designs.size(); ++i) results.push_back(result_json(problem, r, i));
   j["results"] = results;
   j["condition21_slice"] = {{"file", "condition21_slice.csv"},
                             {"axes", {"alpha_d", "k1d"}},

@@ -114,6 +114,8 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
   for (const auto& s : stages) check("optimizer", stage_error(s, spec));
   check("optimizer.stages", pipeline_error(stages, spec));
   check("objective.combine", combine_error(spec.objective));
+  if (per_case && spec.uncertainty.adversarial_rounds > 0)
+    check("uncertainty.adversarial", "searches for one design for all cases; drop --per-case");
   if (std::all_of(space.p.begin(), space.p.end(),
                   [](const ParamSpace& p) { return !p.fixed && p.lo == 0 && p.hi == 0; }))
     check("design",

@@ -46,13 +46,14 @@ std::vector<std::vector<double>> starts(const DesignSpace& space, const std::vec
 }
 
 /// Runs `stages` on `search` in order, each from the best point so far; returns how each ended.
+/// Stage s is the options' stage `first + s` (in the history and the journal).
 std::vector<std::string> run_stages(detail::Search& search, const std::vector<Stage>& stages,
-                                    const std::string& prefix) {
+                                    const std::string& prefix, int first = 0) {
   const TuneOptions& options = search.options;
   std::vector<std::string> ends;
   for (size_t s = 0; s < stages.size() && !search.stopped(); ++s) {
     const Stage& stage = stages[s];
-    search.stage = static_cast<int>(s);
+    search.stage = first + static_cast<int>(s);
     search.stage_name = prefix + stage.text;
     const int n_starts = stage.local() ? options.multistart : 1;
     const int per_start = std::max(1, options.max_evals / n_starts);
@@ -89,6 +90,19 @@ std::vector<double> restart_start(const DesignSpace& space, const control::Desig
   for (size_t j = 0; j < x.size(); ++j)
     x[j] = std::clamp(x[j] + kRestartSpread * (2 * u[j] - 1), lo[j], hi[j]);
   return x;
+}
+
+/// The polish of a converged design: the index of the last local stage of `stages` (of the last
+/// stage if none is local). From a converged design one constraint-handling local method is what a step needs;
+/// the global or simplex stages before it spend their evaluations away from that start
+/// (measured on ppr_robust's front, from the design at 1.1, COBYLA alone against SBPLX then
+/// COBYLA: 1.05 0.935 after 614 evaluations against 0.937 after 3,383; 1.2 0.805 after 198
+/// against 0.805 after 632; 1.0 infeasible after 833 against 3,325).
+int polish_stage(const std::vector<std::string>& stages) {
+  int polish = static_cast<int>(stages.size()) - 1;
+  for (int k = 0; k < static_cast<int>(stages.size()); ++k)
+    if (const auto stage = Stage::parse(stages[k]); stage && stage->local()) polish = k;
+  return polish;
 }
 
 /// Whether a run (its training feasibility, its held-out evaluation) beats another: feasible on
@@ -146,8 +160,9 @@ Context::Context(const TuneProblem& p, const TuneOptions& o, const ProgressFn& p
   const auto& con = p.eval.constraints;
   unseen_peak = con.peak_u_unseen > 0 ? con.peak_u_unseen : con.peak_u_relative;
   calibrate = !held_out.empty() && con.peak_u_relative > 0;
-  budget = static_cast<int>(groups.size()) * o.max_evals * static_cast<int>(stages.size()) *
-           (o.restarts + (calibrate ? kCalibrationRounds : 0));
+  budget = static_cast<int>(groups.size()) * o.max_evals *
+           (static_cast<int>(stages.size()) * (o.restarts + (calibrate ? kCalibrationRounds : 0)) +
+            p.eval.uncertainty.adversarial_rounds);
 }
 
 /// The tune of one design for the cases of `group`: runs of the whole pipeline from the start,
@@ -171,11 +186,21 @@ class DesignTuner {
   bool tighten_peak_limits();
   /// Keeps `search` (restart `r`) when the held-out plants prefer it to the best so far.
   void choose(std::unique_ptr<detail::Search> search, int r);
+  /// Adversarial round `round`: the worst-case search's plants added to the training set (a new
+  /// evaluator); false when it finds none worse than the training set's.
+  bool add_worst_plants(int round);
+  /// The pipeline's polish from the best design so far, on the current training set.
+  std::unique_ptr<detail::Search> run_polish(int round);
+  /// An evaluator of `plants` with the reference and the peak calibration so far.
+  std::unique_ptr<eval::Evaluator> make_training(std::vector<eval::PlantSample> plants) const;
   int first_case() const { return group_.empty() ? 0 : group_[0]; }
 
   Context& c_;
   const std::vector<int>& group_;
-  eval::Evaluator training_;
+  std::vector<eval::PlantSample> plants_;  ///< the training set (grown by adversarial rounds)
+  std::unique_ptr<eval::Evaluator> training_;
+  std::vector<std::unique_ptr<eval::Evaluator>> retired_;  ///< earlier sets' (searches refer)
+  std::vector<AdversarialRound> rounds_;
   /// The held-out plants, judged with the peak ratio allowed on unseen plants.
   std::optional<eval::Evaluator> held_out_;
   DesignSpace space_;
@@ -187,12 +212,8 @@ class DesignTuner {
 };
 
 DesignTuner::DesignTuner(Context& c, const std::vector<int>& group)
-    : c_(c),
-      group_(group),
-      training_(c.problem.sim, c.problem.eval, c.training, group, c.options.threads),
-      space_(c.problem.space) {
-  training_.set_gradient_parameters(c.problem.space.free());
-  training_.set_reference(c.problem_gains);
+    : c_(c), group_(group), plants_(c.training), space_(c.problem.space) {
+  training_ = make_training(plants_);
   if (!c.held_out.empty()) {
     eval::EvalSpec spec = c.problem.eval;
     spec.constraints.peak_u_relative = c.unseen_peak;
@@ -202,8 +223,8 @@ DesignTuner::DesignTuner(Context& c, const std::vector<int>& group)
   space_.start =
       space_.project(space_.start_given ? space_.start : c.problem.sim.cases[first_case()].design);
   const int n = c.problem.sim.dof();
-  peak_scale_.assign(c.calibrate ? training_.jobs() / static_cast<int>(c.training.size()) * n : 0,
-                     1.0);
+  peak_scale_.assign(
+      c.calibrate ? training_->jobs() / static_cast<int>(c.training.size()) * n : 0, 1.0);
   holdout_.peak_scale = peak_scale_;
 }
 
@@ -217,7 +238,59 @@ void DesignTuner::run_restarts() {
     else
       best_ = std::move(search);
   }
+  for (int round = 0; round < c_.problem.eval.uncertainty.adversarial_rounds &&
+                      !best_->stopped() && add_worst_plants(round);
+       ++round) {
+    std::unique_ptr<detail::Search> search = run_polish(round);
+    history_.insert(history_.end(), search->history.begin(), search->history.end());
+    if (held_out_) holdout_.evaluation = held_out_->evaluate(space_.from_x(search->best_x.data()));
+    best_ = std::move(search);  // the continuation: it knows the plants the last one failed on
+  }
   if (held_out_) holdout_.peak_ratio = held_out_->peak_ratios(holdout_.evaluation);
+}
+
+std::unique_ptr<eval::Evaluator> DesignTuner::make_training(
+    std::vector<eval::PlantSample> plants) const {
+  auto e = std::make_unique<eval::Evaluator>(c_.problem.sim, c_.problem.eval, std::move(plants),
+                                             group_, c_.options.threads);
+  e->set_gradient_parameters(c_.problem.space.free());
+  e->set_reference(c_.problem_gains);
+  if (std::any_of(peak_scale_.begin(), peak_scale_.end(), [](double f) { return f != 1.0; }))
+    e->scale_peak_limits(peak_scale_);
+  return e;
+}
+
+bool DesignTuner::add_worst_plants(int round) {
+  const control::Design<double> d = space_.from_x(best_->best_x.data());
+  const eval::LabelledGains set{"tuned", std::vector(c_.problem.sim.cases.size(), d)};
+  eval::VerifyOptions vo;
+  vo.seed = eval::stream_seed(c_.options.seed, 7000 + round);
+  vo.threads = c_.options.threads;
+  AdversarialRound r;
+  r.added = eval::worst_plants(c_.problem.sim, c_.problem.eval, set, plants_,
+                               c_.problem.eval.uncertainty.adversarial_plants, vo);
+  rounds_.push_back(r);
+  if (r.added.empty()) return false;
+  for (const eval::WorstPlant& w : r.added) plants_.push_back(w.plant);
+  retired_.push_back(std::move(training_));
+  training_ = make_training(plants_);
+  return true;
+}
+
+std::unique_ptr<detail::Search> DesignTuner::run_polish(int round) {
+  const int k = polish_stage(c_.options.stages);
+  const std::string prefix = "adversarial " + std::to_string(round + 1) + ": ";
+  auto search = std::make_unique<detail::Search>(*training_, space_, c_.options, c_.progress,
+                                                 c_.stop, &c_.evals, c_.budget, c_.t0, c_.log);
+  search->condition21_margin = c_.problem.eval.constraints.condition21_margin;
+  search->seed = eval::stream_seed(c_.options.seed, 9000 + round);
+  search->stage = k;
+  search->stage_name = prefix + "start";
+  search->evaluate(best_->best_x.data(), false);
+  for (auto& t : run_stages(*search, {c_.stages[k]}, prefix, k)) terminations_.push_back(t);
+  if (search->log_failure) std::rethrow_exception(search->log_failure);
+  search->complete_best();
+  return search;
 }
 
 std::unique_ptr<detail::Search> DesignTuner::run_pipeline(int r) {
@@ -226,7 +299,7 @@ std::unique_ptr<detail::Search> DesignTuner::run_pipeline(int r) {
   const std::uint64_t seed = r == 0 ? o.seed : eval::stream_seed(o.seed, r);
   const std::vector<double> x0 =
       r == 0 ? space_.to_x(space_.start) : restart_start(space_, space_.start, seed);
-  auto search = std::make_unique<detail::Search>(training_, space_, o, c_.progress, c_.stop,
+  auto search = std::make_unique<detail::Search>(*training_, space_, o, c_.progress, c_.stop,
                                                  &c_.evals, c_.budget, c_.t0, c_.log);
   search->condition21_margin = c_.problem.eval.constraints.condition21_margin;
   search->seed = seed;
@@ -250,7 +323,7 @@ bool DesignTuner::tighten_peak_limits() {
   for (size_t k = 0; k < ratio.size(); ++k)
     if (ratio[k] > c_.unseen_peak) factor[k] = c_.unseen_peak / ratio[k] * 0.995;
   if (std::all_of(factor.begin(), factor.end(), [](double f) { return f == 1.0; })) return false;
-  training_.scale_peak_limits(factor);
+  training_->scale_peak_limits(factor);
   for (size_t k = 0; k < factor.size(); ++k) peak_scale_[k] *= factor[k];
   ++holdout_.calibration_rounds;
   return true;
@@ -275,11 +348,13 @@ void DesignTuner::add_to(TuneResult& result) const {
   result.designs.push_back(space_.from_x(best_->best_x.data()));
   result.objectives.push_back(best_->best_value);
   result.evaluations.push_back(best_->best_eval);
-  result.training_peak_ratio.push_back(training_.peak_ratios(best_->best_eval));
+  result.training_peak_ratio.push_back(training_->peak_ratios(best_->best_eval));
   result.history.push_back(history_);
   if (held_out_) result.holdout.push_back(holdout_);
   result.interrupted = result.interrupted || best_->stopped();
-  result.rollouts += training_.rollouts() + (held_out_ ? held_out_->rollouts() : 0);
+  result.rollouts += training_->rollouts() + (held_out_ ? held_out_->rollouts() : 0);
+  for (const auto& e : retired_) result.rollouts += e->rollouts();
+  result.adversarial.push_back(rounds_);
 }
 
 }  // namespace
@@ -313,15 +388,7 @@ std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions
   budgets.erase(std::unique(budgets.begin(), budgets.end()), budgets.end());
   const auto& con = problem.eval.constraints;
   const double excess = con.peak_u_unseen > 0 ? con.peak_u_unseen - con.peak_u_relative : 0;
-  // The polish of a point from its neighbour: the pipeline's last local stage (its last stage
-  // if none is local). From a converged design one constraint-handling local method is what a
-  // budget step needs; the global or simplex stages before it spend their evaluations away from
-  // that start (measured on ppr_robust, from the design at 1.1, COBYLA alone against SBPLX then
-  // COBYLA: 1.05 0.935 after 614 evaluations against 0.937 after 3,383; 1.2 0.805 after 198
-  // against 0.805 after 632; 1.0 infeasible after 833 against 3,325).
-  std::string polish = options.stages.back();
-  for (const auto& s : options.stages)
-    if (const auto stage = Stage::parse(s); stage && stage->local()) polish = s;
+  const std::string polish = options.stages[polish_stage(options.stages)];
   // The anchor: the budget nearest the problem's own, by the whole pipeline (at the problem's
   // own budget that is the problem's default tune, which anchor_log may replay); then outward,
   // each budget from its inner neighbour's design with the polish, one run.

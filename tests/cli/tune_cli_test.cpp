@@ -250,17 +250,6 @@ TEST_F(TuneCli, FullDiskWhileWritingResultsExitsWith3AndLeavesNoHalfFile) {
   EXPECT_TRUE(TemporaryFiles(dir_).empty());
 }
 
-// The lines of `text` (each with its newline).
-std::vector<std::string> LinesWithNewline(const std::string& text) {
-  std::vector<std::string> out;
-  for (size_t pos = 0; pos < text.size();) {
-    const size_t nl = text.find('\n', pos);
-    const size_t end = nl == std::string::npos ? text.size() : nl + 1;
-    out.push_back(text.substr(pos, end - pos));
-    pos = end;
-  }
-  return out;
-}
 
 // A journal cut short by a crash in the middle of a record: --resume drops the partial record
 // with a warning, replays the rest and ends with the gains (and the journal) of the

@@ -36,6 +36,10 @@ struct Uncertainty {
   /// Held out from the optimiser: picks among restarts and calibrates the peak limits (a part of
   /// the training data the cost never sees; never the validation set).
   std::vector<SampleSetSpec> holdout;
+  /// Adversarial training (uncertainty.adversarial): after the runs of the pipeline, up to
+  /// `adversarial_rounds` times, the worst-case search of the box adds up to `adversarial_plants`
+  /// plants worse for the design than every training plant, and the tune goes on from it.
+  int adversarial_rounds = 0, adversarial_plants = 0;
 
   int dims() const;
 };

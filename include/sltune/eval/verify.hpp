@@ -23,6 +23,7 @@ struct VerifyOptions {
   double budget = 0;
   std::uint64_t seed = 1;
   int threads = 0;
+  bool certificate = true;  ///< false: the worst-case search alone
 };
 
 /// One point of the uncertainty box: its unit coordinates and what they make of the nominal model.
@@ -79,6 +80,26 @@ double clopper_pearson_upper(int k, int n, double beta);
 /// The plant at unit point `unit` of the box of `u` (the nominal model elsewhere).
 PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u,
                       const std::vector<double>& unit, const std::string& label);
+
+/// A plant of the box worse for a design than any of a set of plants (adversarial training):
+/// where target `target` of (case, mode) reaches `excess` x its worst over the set (inf: the
+/// design diverges there and nowhere in the set).
+struct WorstPlant {
+  PlantSample plant;
+  BoxPoint point;
+  std::string target;
+  int case_index = 0, mode_index = 0;
+  double excess = 0;
+};
+
+/// Up to `count` plants of the box on which `set` does worse than on every scored plant of
+/// `plants`, the largest excess first (one per (case, mode, target), distinct plants); a
+/// diverging plant is added for stability (not scored). Empty when the search finds none worse
+/// by more than `tolerance`.
+std::vector<WorstPlant> worst_plants(const sim::Problem& problem, const EvalSpec& spec,
+                                     const LabelledGains& set,
+                                     const std::vector<PlantSample>& plants, int count,
+                                     const VerifyOptions& options, double tolerance = 1e-3);
 
 /// The worst-case search and the certificate of every set (the last one the reference of the
 /// certificate's budget). Throws ArgumentError without sets, ConfigError (naming the problem

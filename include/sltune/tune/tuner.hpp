@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sltune/eval/evaluator.hpp"
+#include "sltune/eval/verify.hpp"
 #include "sltune/sim/problem.hpp"
 #include "sltune/tune/design_space.hpp"
 #include "sltune/tune/stage.hpp"
@@ -97,6 +98,12 @@ struct Holdout {
   eval::Evaluation evaluation;  ///< at the final design
 };
 
+/// One round of adversarial training: the plants the worst-case search added (none: the worst
+/// case it found was within the training set's, and the rounds stopped).
+struct AdversarialRound {
+  std::vector<eval::WorstPlant> added;
+};
+
 struct TuneResult {
   std::vector<std::string> case_names;           ///< one per design when per_case
   std::vector<control::Design<double>> designs;  ///< one, or one per case
@@ -106,6 +113,7 @@ struct TuneResult {
   std::vector<std::vector<HistoryPoint>> history;  ///< per design
   std::vector<std::string> terminations;           ///< per stage and design
   std::vector<Holdout> holdout;                    ///< per design, when there are held-out plants
+  std::vector<std::vector<AdversarialRound>> adversarial;  ///< per design, its rounds
   /// Per design and (case, mode, coordinate), case-major: the training peak ratio (as
   /// Evaluator::peak_ratios) at the final design.
   std::vector<std::vector<double>> training_peak_ratio;
