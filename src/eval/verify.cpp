@@ -321,9 +321,9 @@ std::vector<WorstPlant> worst_plants(const sim::Problem& problem, const EvalSpec
       if (t == n + 1 && w != kInf) continue;
       const double excess = w == kInf ? (best == kInf ? 1.0 : kInf) : w / best;
       if (!(excess > 1 + tolerance)) continue;
-      PlantSample s = box_plant(problem, spec.uncertainty, worst[t].plant.unit,
-                                "worst:" + v.cases[cm / nm] + ":" + v.modes[cm % nm] + ":" +
-                                    worst[t].target);
+      PlantSample s =
+          box_plant(problem, spec.uncertainty, worst[t].plant.unit,
+                    "worst:" + v.cases[cm / nm] + ":" + v.modes[cm % nm] + ":" + worst[t].target);
       s.scored = !worst[t].metrics.diverged;
       found.push_back({s, worst[t].plant, worst[t].target, cm / nm, cm % nm, excess});
     }
@@ -333,9 +333,8 @@ std::vector<WorstPlant> worst_plants(const sim::Problem& problem, const EvalSpec
   std::vector<WorstPlant> out;
   for (WorstPlant& f : found) {
     if (static_cast<int>(out.size()) == count) break;
-    const bool seen = std::any_of(out.begin(), out.end(), [&](const WorstPlant& o) {
-      return o.point.unit == f.point.unit;
-    });
+    const bool seen = std::any_of(
+        out.begin(), out.end(), [&](const WorstPlant& o) { return o.point.unit == f.point.unit; });
     if (!seen) out.push_back(std::move(f));
   }
   return out;

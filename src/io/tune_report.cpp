@@ -150,8 +150,9 @@ std::string verdict_line(const Verdict& v) {
   for (const auto& c : v.comparisons) {
     const auto sum = eval::summarise(eval::dominance(c, 0, 1, 0));
     s << "; " << c.plant_set << ": mean ISE ratio <= " << detail::short_number(sum.ise_ratio_max, 3)
-      << ", worst plant <= " << detail::short_number(sum.worst_ratio_max, 3) << ", peak |u| <= "
-      << detail::short_number(sum.peak_ratio_max, 3) << "x, " << sum.diverged << " diverged";
+      << ", worst plant <= " << detail::short_number(sum.worst_ratio_max, 3)
+      << ", peak |u| <= " << detail::short_number(sum.peak_ratio_max, 3) << "x, " << sum.diverged
+      << " diverged";
   }
   s << ")";
   return s.str();
@@ -187,7 +188,7 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
   j["optimizer"] = {
       {"stages", o.stages},     {"max_evals", o.max_evals}, {"multistart", o.multistart},
       {"xtol_rel", o.xtol_rel}, {"ftol_rel", o.ftol_rel},   {"time_limit", o.time_limit},
-      {"seed", o.seed},         {"per_case", o.per_case}, {"restarts", o.restarts}};
+      {"seed", o.seed},         {"per_case", o.per_case},   {"restarts", o.restarts}};
   const auto& u = problem.eval.uncertainty;
   j["training"] = sampling_text(u.training);
   j["validation"] = sampling_text(u.validation);
@@ -244,8 +245,8 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
     s << "### " << c.plant_set << " (" << c.plants << (set ? " plants" : " plant") << ")\n\n"
       << "| case, mode | diverged (tuned / own) | mean ISE ratio | worst-plant ISE ratio | "
          "settled RMS ratio | peak \\|u\\| ratio |"
-      << (set && one ? " training peak ratio | held-out peak ratio |" : "") << "\n|---|---|---|---|---|---|"
-      << (set && one ? "---|---|" : "") << "\n";
+      << (set && one ? " training peak ratio | held-out peak ratio |" : "")
+      << "\n|---|---|---|---|---|---|" << (set && one ? "---|---|" : "") << "\n";
     const auto d = eval::dominance(c, 0, 1);
     for (size_t k = 0; k < d.size(); ++k) {
       double peak = std::numeric_limits<double>::quiet_NaN();
@@ -259,12 +260,14 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
         return t;
       };
       s << "| " << c.cases[d[k].case_index] << ", " << c.modes[d[k].mode_index] << " | "
-        << d[k].diverged << " / " << d[k].diverged_reference << " | " << with_ci(d[k].ise_ratio, d[k].ise_ci)
-        << " | " << with_ci(d[k].worst_ratio, d[k].worst_ci) << " | " << with_ci(d[k].rms_ratio, d[k].rms_ci)
-        << " | " << detail::short_number(peak, 4) << " |";
+        << d[k].diverged << " / " << d[k].diverged_reference << " | "
+        << with_ci(d[k].ise_ratio, d[k].ise_ci) << " | " << with_ci(d[k].worst_ratio, d[k].worst_ci)
+        << " | " << with_ci(d[k].rms_ratio, d[k].rms_ci) << " | " << detail::short_number(peak, 4)
+        << " |";
       if (set && one)
         s << " " << detail::short_number(largest(r.training_peak_ratio[0], k, n), 4) << " | "
-          << (r.holdout.empty() ? "–" : detail::short_number(largest(r.holdout[0].peak_ratio, k, n), 4))
+          << (r.holdout.empty() ? "–"
+                                : detail::short_number(largest(r.holdout[0].peak_ratio, k, n), 4))
           << " |";
       s << "\n";
     }
@@ -273,10 +276,13 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
   s << "Ratios are the tuned gains' over the problem's own, on the plants where both converge; "
        "in brackets 95 % intervals (paired bootstrap over the plants). Peak ratios are the "
        "largest over the coordinates of the largest peak |u| over the plants. Budget: "
-    << detail::short_number(problem.eval.constraints.peak_u_relative, 3) << " (training and true "
+    << detail::short_number(problem.eval.constraints.peak_u_relative, 3)
+    << " (training and true "
        "plant), allowed on unseen plants: "
-    << detail::short_number(problem.eval.constraints.peak_u_unseen > 0 ? problem.eval.constraints.peak_u_unseen
-                                                                       : problem.eval.constraints.peak_u_relative, 3)
+    << detail::short_number(problem.eval.constraints.peak_u_unseen > 0
+                                ? problem.eval.constraints.peak_u_unseen
+                                : problem.eval.constraints.peak_u_relative,
+                            3)
     << ".\n\n";
   s << "- problem file: `" << problem.sim.source << "`\n";
   s << "- optimiser: " << detail::join(o.stages, " -> ") << ", " << o.max_evals

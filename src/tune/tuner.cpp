@@ -93,8 +93,9 @@ std::vector<double> restart_start(const DesignSpace& space, const control::Desig
 }
 
 /// The polish of a converged design: the index of the last local stage of `stages` (of the last
-/// stage if none is local). From a converged design one constraint-handling local method is what a step needs;
-/// the global or simplex stages before it spend their evaluations away from that start
+/// stage if none is local). From a converged design one constraint-handling local method is
+/// what a step needs; the global or simplex stages before it spend their evaluations away from
+/// that start
 /// (measured on ppr_robust's front, from the design at 1.1, COBYLA alone against SBPLX then
 /// COBYLA: 1.05 0.935 after 614 evaluations against 0.937 after 3,383; 1.2 0.805 after 198
 /// against 0.805 after 632; 1.0 infeasible after 833 against 3,325).
@@ -223,8 +224,8 @@ DesignTuner::DesignTuner(Context& c, const std::vector<int>& group)
   space_.start =
       space_.project(space_.start_given ? space_.start : c.problem.sim.cases[first_case()].design);
   const int n = c.problem.sim.dof();
-  peak_scale_.assign(
-      c.calibrate ? training_->jobs() / static_cast<int>(c.training.size()) * n : 0, 1.0);
+  peak_scale_.assign(c.calibrate ? training_->jobs() / static_cast<int>(c.training.size()) * n : 0,
+                     1.0);
   holdout_.peak_scale = peak_scale_;
 }
 
@@ -238,9 +239,8 @@ void DesignTuner::run_restarts() {
     else
       best_ = std::move(search);
   }
-  for (int round = 0; round < c_.problem.eval.uncertainty.adversarial_rounds &&
-                      !best_->stopped() && add_worst_plants(round);
-       ++round) {
+  for (int round = 0; round < c_.problem.eval.uncertainty.adversarial_rounds; ++round) {
+    if (best_->stopped() || !add_worst_plants(round)) break;
     std::unique_ptr<detail::Search> search = run_polish(round);
     history_.insert(history_.end(), search->history.begin(), search->history.end());
     if (held_out_) holdout_.evaluation = held_out_->evaluate(space_.from_x(search->best_x.data()));

@@ -49,7 +49,8 @@ double Target(const tune::TuneProblem& tp, const eval::PlantSample& plant, int c
 
 TEST(Adversarial, AddedPlantsAreWorseThanEveryTrainingPlantByTheReferenceRollout) {
   const tune::TuneProblem tp = io::load_tune_problem(source_path("tests/data/tiny_tune.yaml"));
-  const std::vector<eval::PlantSample> training = eval::training_plants(tp.sim, tp.eval.uncertainty);
+  const std::vector<eval::PlantSample> training =
+      eval::training_plants(tp.sim, tp.eval.uncertainty);
   const control::Design<double> d = tp.sim.cases[1].design;
   eval::VerifyOptions o;
   o.search_points = 32;
@@ -78,9 +79,8 @@ TEST(Adversarial, AddedPlantsAreWorseThanEveryTrainingPlantByTheReferenceRollout
 }
 
 TEST(Adversarial, SettingsAreReadAndBadOnesRefused) {
-  const tune::TuneProblem tp =
-      io::load_tune_problem_text(WithUncertainty("adversarial: {rounds: 2, plants: 3}"),
-                                 source_path("tests/data/x.yaml"));
+  const tune::TuneProblem tp = io::load_tune_problem_text(
+      WithUncertainty("adversarial: {rounds: 2, plants: 3}"), source_path("tests/data/x.yaml"));
   EXPECT_EQ(tp.eval.uncertainty.adversarial_rounds, 2);
   EXPECT_EQ(tp.eval.uncertainty.adversarial_plants, 3);
   for (const char* bad : {"adversarial: {rounds: 0, plants: 3}", "adversarial: {rounds: 2}",
