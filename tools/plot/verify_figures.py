@@ -57,5 +57,6 @@ def draw(ver, fig_dir, log):
         return []
     return [{"path": path, "group": "verify", "caption":
              "Per case and mode, the worst peak |u_i| and ISE of each gain set over the "
-             "uncertainty box (%d plants searched, then a compass search per target); the "
-             "verification tables below give the plants." % ver.get("search", {}).get("plants", 0)}]
+             "uncertainty box (%d plants searched, then a compass search per target); "
+             "verify/verify.md gives each worst plant's parameters."
+             % ver.get("search", {}).get("plants", 0)}]
