@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <exception>
@@ -161,6 +163,21 @@ inline std::string ReadFile(const std::filesystem::path& path) {
 }
 
 // Writes `content` to the file at `path`, replacing it.
+// Each entry k of `gradient` (d value / d design[k] at `d`) against the central difference
+// quotient of `value` with a relative step of 1e-6.
+template <class Value>
+void ExpectGradientIsTheDifferenceQuotient(const control::Design<double>& d,
+                                           const std::vector<double>& gradient, Value&& value) {
+  for (int k = 0; k < control::Design<double>::kSize; ++k) {
+    const double h = 1e-6 * d[k];
+    control::Design<double> up = d, down = d;
+    up[k] += h;
+    down[k] -= h;
+    const double fd = (value(up) - value(down)) / (2 * h);
+    EXPECT_NEAR(gradient[k], fd, 1e-5 * std::max(1.0, std::abs(fd))) << k;
+  }
+}
+
 // The lines of `text` (each with its newline).
 inline std::vector<std::string> LinesWithNewline(const std::string& text) {
   std::vector<std::string> out;

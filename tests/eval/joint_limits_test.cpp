@@ -134,15 +134,9 @@ TEST_F(JointLimits, ConstraintIsTheTrajectorysExcursionOverTheRange) {
   const auto row = std::find(e.constraint_names.begin(), e.constraint_names.end(),
                              "joint_limit:hold:sampled:x") -
                    e.constraint_names.begin();
-  for (int k = 0; k < control::Design<double>::kSize; ++k) {
-    const double h = 1e-6 * d[k];
-    control::Design<double> up = d, down = d;
-    up[k] += h;
-    down[k] -= h;
-    const double fd =
-        (ev.evaluate(up).constraints[row] - ev.evaluate(down).constraints[row]) / (2 * h);
-    EXPECT_NEAR(e.constraint_gradients[row][k], fd, 1e-5 * std::max(1.0, std::abs(fd))) << k;
-  }
+  ExpectGradientIsTheDifferenceQuotient(d, e.constraint_gradients[row], [&](const auto& x) {
+    return ev.evaluate(x).constraints[row];
+  });
 }
 
 // A tune with the constraint ends inside the limits on every training plant, as its own trace

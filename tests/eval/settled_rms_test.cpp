@@ -79,15 +79,9 @@ TEST(SettledRms, ConstraintIsTheTracesSettledErrorOverTheReferences) {
   const std::string name = "settled_rms:" + p.sim.cases[0].name + ":sampled";
   const auto row = std::find(e.constraint_names.begin(), e.constraint_names.end(), name) -
                    e.constraint_names.begin();
-  for (int k = 0; k < control::Design<double>::kSize; ++k) {
-    const double h = 1e-6 * d[k];
-    control::Design<double> up = d, down = d;
-    up[k] += h;
-    down[k] -= h;
-    const double fd =
-        (ev.evaluate(up).constraints[row] - ev.evaluate(down).constraints[row]) / (2 * h);
-    EXPECT_NEAR(e.constraint_gradients[row][k], fd, 1e-5 * std::max(1.0, std::abs(fd))) << k;
-  }
+  ExpectGradientIsTheDifferenceQuotient(d, e.constraint_gradients[row], [&](const auto& x) {
+    return ev.evaluate(x).constraints[row];
+  });
   // None without the key.
   eval::Evaluator plain(p.sim, Tiny(0).eval, {{p.sim.truth, 1.0, "true"}});
   plain.set_reference(reference);
