@@ -9,10 +9,11 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 option(SLTUNE_WERROR "Treat warnings as errors" OFF)
 option(SLTUNE_BUILD_TESTS "Build the tests" ON)
-# The batched rollout uses the widest SIMD vectors the compiler may target: with this on, those
-# of the building machine (results are then bitwise reproducible per machine); off for portable
-# packages (SSE2 on x86-64).
-option(SLTUNE_NATIVE "Build for this machine's instruction set (-march=native)" ON)
+# The instruction set (-march=): `native`, the building machine's (the batched rollout then uses
+# its widest SIMD vectors), or a fixed level every machine of a kind has, e.g. x86-64-v3 (AVX2 +
+# FMA) for a package; empty for the compiler's default. Every x86-64 level with FMA gives the
+# same bits as native (tools/test checks x86-64-v3 against tests/golden/).
+set(SLTUNE_ARCH native CACHE STRING "-march= of the build: native, x86-64-v3, ... or empty")
 # An AddressSanitizer + UndefinedBehaviorSanitizer build of everything (tools/test runs the whole
 # suite in one, in build-asan/); with clang it also builds the libFuzzer target over the readers.
 option(SLTUNE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
@@ -71,7 +72,7 @@ set(SLTUNE_WARNINGS -Wall -Wextra -Wpedantic)
 if(SLTUNE_WERROR)
   list(APPEND SLTUNE_WARNINGS -Werror)
 endif()
-if(SLTUNE_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+if(SLTUNE_ARCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 with AVX-512 reports Eigen's partial-packet loads as out of bounds (GCC bug 106247,
   # Eigen issue 2506) and its own _mm512_undefined_pd() as uninitialised: false positives.
   list(APPEND SLTUNE_WARNINGS -Wno-array-bounds -Wno-maybe-uninitialized -Wno-uninitialized)
@@ -119,7 +120,7 @@ if(sltune_python)
 endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type_upper)
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS
-  "SLTUNE_VERSION=\"${PROJECT_VERSION}\";SLTUNE_BUILD_INFO=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper}}, SLTUNE_NATIVE=${SLTUNE_NATIVE}\"")
+  "SLTUNE_VERSION=\"${PROJECT_VERSION}\";SLTUNE_BUILD_INFO=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper}}, SLTUNE_ARCH=${SLTUNE_ARCH}\"")
 target_include_directories(sltune PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
@@ -140,11 +141,17 @@ if(SLTUNE_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   file(GLOB io_sources CONFIGURE_DEPENDS src/io/*.cpp)
   set_source_files_properties(${io_sources} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 endif()
-if(SLTUNE_NATIVE)
+if(SLTUNE_ARCH)
   # Public: Eigen's alignment of fixed-size types (a Jet's derivatives, say) depends on the
   # instruction set, so every user of the library's types must be built with the same one.
-  target_compile_options(sltune PUBLIC -march=native)
+  target_compile_options(sltune PUBLIC -march=${SLTUNE_ARCH})
 endif()
+# The same contraction of a*b + c into an FMA for every tuning: GCC tuned for AMD Zen (what
+# -march=native means there) declines to contract inside chains of operations up to 256 bits wide
+# (--param avoid-fma-max-bits: 256 for -mtune=znver4, 0 for generic tuning as x86-64-v3 has), so
+# the last bits of the two builds' Jet gradients differed here; an AVX2 Zen machine's 256-bit
+# batches fall under it too. Per the consumer's compiler (clang has no such parameter).
+target_compile_options(sltune PUBLIC $<$<CXX_COMPILER_ID:GNU>:--param=avoid-fma-max-bits=0>)
 
 add_executable(sltune_cli tools/sltune/main.cpp tools/sltune/bench.cpp)
 set_target_properties(sltune_cli PROPERTIES OUTPUT_NAME sltune RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -70,6 +70,16 @@ add_test(NAME plot_report
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/plot_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_report PROPERTIES TIMEOUT 300)
 
+# The committed bits (tests/golden/): a short tune must reproduce them evaluation by evaluation.
+# tools/test runs it again with an x86-64-v3 build, which also resumes this build's journal.
+# Bits are promised per compiler: the golden files are GCC 12's.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_test(NAME golden_bits
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.sh ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE:sltune_cli>)
+  set_tests_properties(golden_bits PROPERTIES TIMEOUT 300)
+endif()
+
 # Over MPI (-DSLTUNE_WITH_MPI=ON, tools/test's build-mpi/): mpiexec -np 2 against one process,
 # byte for byte, and a failing rank.
 if(SLTUNE_WITH_MPI)

@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -79,7 +80,7 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 std::string header_json(const std::string& fingerprint) {
-  return json{{"sltune_journal", 1}, {"fingerprint", fingerprint}}.dump();
+  return json{{"sltune_journal", 1}, {"fingerprint", fingerprint}, {"build", build_info()}}.dump();
 }
 
 /// The JSON of a journal line, or "" when its checksum does not match.
@@ -147,6 +148,7 @@ std::unique_ptr<Journal> Journal::open(const std::string& path, const std::strin
   ss << in.rdbuf();
   const std::string text = ss.str();
   std::vector<Record> records;
+  std::string build;
   size_t pos = 0, good = 0;
   for (int line = 1; pos < text.size(); ++line) {
     const size_t nl = text.find('\n', pos);
@@ -167,6 +169,7 @@ std::unique_ptr<Journal> Journal::open(const std::string& path, const std::strin
       j = json::parse(body);
       if (line == 1) {
         if (!j.contains("sltune_journal")) throw refuse("not an sltune journal");
+        build = j.value("build", std::string("an unnamed build"));
         if (j.at("fingerprint").get<std::string>() != fingerprint)
           throw ConfigError(
               path, line, 1,
@@ -199,15 +202,21 @@ std::unique_ptr<Journal> Journal::open(const std::string& path, const std::strin
     pos = good = nl + 1;
   }
   if (good == 0) throw ConfigError(path, "the journal has no header; " + instead);
-  if (!append) return std::unique_ptr<Journal>(new Journal(path, -1, std::move(records)));
-  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd < 0) throw IoError(path, "cannot reopen the journal", errno);
-  if (good < text.size() && ::ftruncate(fd, static_cast<off_t>(good)) != 0) {
-    const int err = errno;
-    ::close(fd);
-    throw IoError(path, "cannot drop the truncated record", err);
+  std::unique_ptr<Journal> journal;
+  if (!append) {
+    journal.reset(new Journal(path, -1, std::move(records)));
+  } else {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+    if (fd < 0) throw IoError(path, "cannot reopen the journal", errno);
+    if (good < text.size() && ::ftruncate(fd, static_cast<off_t>(good)) != 0) {
+      const int err = errno;
+      ::close(fd);
+      throw IoError(path, "cannot drop the truncated record", err);
+    }
+    journal.reset(new Journal(path, fd, std::move(records)));
   }
-  return std::unique_ptr<Journal>(new Journal(path, fd, std::move(records)));
+  if (build != build_info()) journal->other_build_ = build;
+  return journal;
 }
 
 const eval::Evaluation* Journal::replay(int index, const std::vector<double>& x, bool gradient) {
@@ -221,6 +230,33 @@ const eval::Evaluation* Journal::replay(int index, const std::vector<double>& x,
             "the journal cannot be trusted: " +
             (fd_ < 0 ? std::string("tune into its folder again") : "start without --resume"));
   return &r.evaluation;
+}
+
+bool Journal::unconfirmed(int index) const {
+  return index == 1 && !other_build_.empty() && !records_.empty();
+}
+
+void Journal::confirm(int index, const eval::Evaluation& fresh) {
+  const eval::Evaluation& r = records_.at(index - 1).evaluation;
+  const auto same_rows = [](const std::vector<std::vector<double>>& a,
+                            const std::vector<std::vector<double>>& b) {
+    return std::equal(a.begin(), a.end(), b.begin(), b.end(), same_bits);
+  };
+  if (same_bits({r.objective}, {fresh.objective}) && same_bits(r.gradient, fresh.gradient) &&
+      same_bits(r.constraints, fresh.constraints) &&
+      same_rows(r.constraint_gradients, fresh.constraint_gradients) &&
+      same_bits(r.case_mode_cost, fresh.case_mode_cost) && same_bits(r.terms, fresh.terms) &&
+      same_rows(r.term_gradients, fresh.term_gradients) && r.diverged == fresh.diverged)
+    return;
+  throw ConfigError(path_, index + 1, 1,
+                    "written by another build (" + other_build_ + "), whose evaluation " +
+                        std::to_string(index) +
+                        " differs from this "
+                        "build's (objective " +
+                        hexfloat(r.objective) + " against " + hexfloat(fresh.objective) +
+                        "): its records cannot be trusted here; " +
+                        (fd_ < 0 ? std::string("tune into its folder again with this build")
+                                 : "start without --resume"));
 }
 
 void Journal::record(int index, int stage, const std::vector<double>& x, bool gradient,
@@ -252,7 +288,7 @@ std::string journal_fingerprint(const std::string& problem_file, const tune::Tun
   s << "; max_evals " << o.max_evals << "; multistart " << o.multistart << "; restarts "
     << o.restarts << "; seed " << o.seed << "; xtol_rel " << hexfloat(o.xtol_rel) << "; ftol_rel "
     << hexfloat(o.ftol_rel) << "; time_limit " << hexfloat(o.time_limit) << "; per_case "
-    << o.per_case << "; sltune " << version() << " (" << build_info() << ")";
+    << o.per_case << "; sltune " << version();
   return s.str();
 }
 

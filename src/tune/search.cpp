@@ -35,6 +35,13 @@ const eval::Evaluation& Search::evaluate(const double* x, bool gradient) {
       log_failure = std::current_exception();
     }
   }
+  if (replayed != nullptr && log_->unconfirmed(*evals_total_ + 1)) {
+    try {
+      log_->confirm(*evals_total_ + 1, evaluator.evaluate(space.from_x(x), gradient, false));
+    } catch (...) {  // written by a build whose results differ
+      log_failure = std::current_exception();
+    }
+  }
   if (replayed != nullptr) {
     cached_ = *replayed;
   } else {

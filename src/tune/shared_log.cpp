@@ -51,6 +51,24 @@ void put_failure(cluster::Buffer& b, const std::exception_ptr& error) {
   }
 }
 
+/// f() on rank 0; its failure (or none) on every rank, as share_failure.
+template <class F>
+void on_rank0(F&& f) {
+  cluster::Buffer b;
+  std::exception_ptr error;
+  if (cluster::rank() == 0) {
+    try {
+      f();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    b.put<char>(error ? kFailed : kNone);
+    if (error) put_failure(b, error);
+  }
+  cluster::broadcast(b);
+  share_failure(b, error);
+}
+
 }  // namespace
 
 const eval::Evaluation* SharedLog::replay(int index, const std::vector<double>& x, bool gradient) {
@@ -65,31 +83,27 @@ const eval::Evaluation* SharedLog::replay(int index, const std::vector<double>& 
     }
     b.put<char>(error ? kFailed : e != nullptr ? kFound : kNone);
     if (error) put_failure(b, error);
-    if (e != nullptr) eval::detail::pack(b, *e);
+    if (e != nullptr) {
+      b.put<char>(log_->unconfirmed(index));
+      eval::detail::pack(b, *e);
+    }
   }
   cluster::broadcast(b);
   share_failure(b, error);
   b.pos = 0;
   if (b.get<char>() != kFound) return nullptr;
+  unconfirmed_ = b.get<char>() != 0 ? index : 0;
   replayed_ = eval::detail::unpack<eval::Evaluation>(b);
   return &replayed_;
 }
 
 void SharedLog::record(int index, int stage, const std::vector<double>& x, bool gradient,
                        const eval::Evaluation& e) {
-  cluster::Buffer b;
-  std::exception_ptr error;
-  if (cluster::rank() == 0) {
-    try {
-      log_->record(index, stage, x, gradient, e);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    b.put<char>(error ? kFailed : kNone);
-    if (error) put_failure(b, error);
-  }
-  cluster::broadcast(b);
-  share_failure(b, error);
+  on_rank0([&] { log_->record(index, stage, x, gradient, e); });
+}
+
+void SharedLog::confirm(int index, const eval::Evaluation& fresh) {
+  on_rank0([&] { log_->confirm(index, fresh); });
 }
 
 }  // namespace sltune::tune

@@ -11,8 +11,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <regex>
@@ -298,6 +300,52 @@ TEST_F(TuneCli, ResumeRefusesAJournalItCannotTrust) {
   r = Tune(dir_ / "empty", " --resume");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(OneErrorLine(r.err, (dir_ / "empty" / "journal.jsonl").string() + ": --resume: no journal")) << r.err;
+}
+
+// A journal line with `edit` applied to its JSON, sealed again with its checksum (the format's
+// FNV-1a 64 of the JSON text, in hex, after a space).
+std::string Resealed(const std::string& line, const std::function<void(nlohmann::json&)>& edit) {
+  nlohmann::json j = nlohmann::json::parse(line.substr(0, line.rfind(' ')));
+  edit(j);
+  const std::string body = j.dump();
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : body) h = (h ^ c) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return body + " " + hex + "\n";
+}
+
+// A journal written by another build (its header names it) resumes once this build reproduces
+// its first record bit for bit, to the uninterrupted run's gains and records; one whose first
+// record this build does not reproduce is refused in one line naming the record, exit 2.
+TEST_F(TuneCli, ResumeOfAnotherBuildsJournalIsConfirmedByItsFirstRecord) {
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  ASSERT_EQ(Tune(a).code, 0);
+  const std::vector<std::string> lines = LinesWithNewline(ReadFile(a / "journal.jsonl"));
+  ASSERT_GT(lines.size(), 15u);
+  const std::string header =
+      Resealed(lines[0], [](nlohmann::json& j) { j["build"] = "GNU 99, another build"; });
+  fs::create_directories(b);
+  std::string cut = header;
+  for (size_t i = 1; i < 10; ++i) cut += lines[i];
+  WriteFile(b / "journal.jsonl", cut);
+  RunResult r = Tune(b, " --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(ReadFile(b / "gains.yaml"), ReadFile(a / "gains.yaml"));
+  std::string rest;
+  for (size_t i = 1; i < lines.size(); ++i) rest += lines[i];
+  EXPECT_EQ(ReadFile(b / "journal.jsonl"), header + rest);
+
+  cut = header + Resealed(lines[1], [](nlohmann::json& j) { j["f"] = "0x1p+0"; });
+  for (size_t i = 2; i < 10; ++i) cut += lines[i];
+  WriteFile(b / "journal.jsonl", cut);
+  r = Tune(b, " --resume");
+  EXPECT_EQ(r.code, 2);
+  ASSERT_EQ(r.err.rfind("resuming: replaying 9 recorded evaluation(s)\n", 0), 0u) << r.err;
+  EXPECT_TRUE(OneErrorLine(r.err.substr(r.err.find('\n') + 1), (b / "journal.jsonl").string() +
+                                      ":2:1: written by another build (GNU 99, another build), "
+                                      "whose evaluation 1 differs from this build's"))
+      << r.err;
 }
 
 // The front from a finished tune (--from): its point at the problem's own budget is that tune's,

@@ -35,6 +35,11 @@ class Journal : public tune::EvaluationLog {
   const eval::Evaluation* replay(int index, const std::vector<double>& x, bool gradient) override;
   void record(int index, int stage, const std::vector<double>& x, bool gradient,
               const eval::Evaluation& e) override;
+  /// Written by another build (the header's build string differs): its first record is
+  /// recomputed and compared bit for bit before any is replayed; the same bits on every x86-64
+  /// build with FMA of one compiler are what tools/test checks.
+  bool unconfirmed(int index) const override;
+  void confirm(int index, const eval::Evaluation& fresh) override;
   /// How many evaluations the journal held when it was opened.
   int recorded() const { return static_cast<int>(records_.size()); }
 
@@ -52,12 +57,13 @@ class Journal : public tune::EvaluationLog {
   std::string path_;
   int fd_;  ///< -1 for a journal only read
   std::vector<Record> records_;
+  std::string other_build_;  ///< the build that wrote it when not this one
   std::chrono::steady_clock::time_point last_sync_;
 };
 
 /// What makes a journal's records valid for a run: the problem file's bytes, the options that
 /// change the result (stages, budgets, restarts, seed, tolerances, per-case; not the threads),
-/// the program's version and build.
+/// the program's version (not its build: a journal of another build is confirmed instead).
 std::string journal_fingerprint(const std::string& problem_file, const tune::TuneOptions& options);
 
 /// DIR/.sltune.lock held (flock) while the object lives: a second tune into DIR is refused with

@@ -16,10 +16,15 @@ class SharedLog : public EvaluationLog {
   /// Recorded on rank 0; its error rethrown there, a RankFailure elsewhere.
   void record(int index, int stage, const std::vector<double>& x, bool gradient,
               const eval::Evaluation& e) override;
+  /// Rank 0's answer, sent with the replayed record.
+  bool unconfirmed(int index) const override { return index == unconfirmed_; }
+  /// Confirmed on rank 0; its error rethrown there, a RankFailure elsewhere.
+  void confirm(int index, const eval::Evaluation& fresh) override;
 
  private:
   EvaluationLog* log_;
   eval::Evaluation replayed_;
+  int unconfirmed_ = 0;
 };
 
 }  // namespace sltune::tune

@@ -171,6 +171,12 @@ class EvaluationLog {
                                          bool gradient) = 0;
   virtual void record(int index, int stage, const std::vector<double>& x, bool gradient,
                       const eval::Evaluation& e) = 0;
+  /// Whether the replayed record at `index` must first be recomputed and confirmed: a record
+  /// written by another build is trusted once this build reproduces it.
+  virtual bool unconfirmed(int /*index*/) const { return false; }
+  /// Throws ConfigError unless `fresh`, this build's evaluation at `index`, has the record's
+  /// bits.
+  virtual void confirm(int /*index*/, const eval::Evaluation& /*fresh*/) {}
 };
 
 /// Runs the optimisation. `stop` (e.g. set by SIGINT) ends it early with the best point so far.
