@@ -80,6 +80,16 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_tests_properties(golden_bits PROPERTIES TIMEOUT 300)
 endif()
 
+# An evaluation of 10^6 plants (horizon cut to 1 s) within 2 GB and within evaluation_bytes'
+# estimate. Not in the sanitizer build, whose shadow memory is not the program's.
+add_executable(sltune_many_plants memory/many_plants.cpp)
+target_link_libraries(sltune_many_plants PRIVATE sltune)
+if(NOT SLTUNE_SANITIZE)
+  add_test(NAME memory_million_plants
+           COMMAND sltune_many_plants ${PROJECT_SOURCE_DIR}/problems/ppr_robust.yaml 1000000 2048)
+  set_tests_properties(memory_million_plants PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
+
 # Over MPI (-DSLTUNE_WITH_MPI=ON, tools/test's build-mpi/): mpiexec -np 2 against one process,
 # byte for byte, and a failing rank.
 if(SLTUNE_WITH_MPI)

@@ -1,5 +1,5 @@
 // The constraints of an evaluation, each as g <= 0 when met and scaled to be O(1), from the
-// designs and the blocks' summaries; and the peak ratios against the reference.
+// designs and the groups' summaries; and the peak ratios against the reference.
 #include <cmath>
 #include <limits>
 
@@ -25,7 +25,7 @@ std::string group_name(const EvaluatorState& st, int g) {
   return st.problem().cases[p.c].name + ":" + std::string(sim::to_string(p.mode));
 }
 
-void add_condition21(const EvaluatorState& st, const Blocks& blocks,
+void add_condition21(const EvaluatorState& st, const std::vector<Summary>& groups,
                      const std::vector<control::Design<Jet>>& designs, ConstraintList& out) {
   const Constraints& con = st.spec.constraints;
   const double mscale = std::max(1.0, con.condition21_margin);
@@ -38,115 +38,99 @@ void add_condition21(const EvaluatorState& st, const Blocks& blocks,
   out.add("condition21", g21);
   if (!con.condition21_along_run) return;
   Jet g(-INFINITY);
-  for (const BlockSummary& q : blocks.summary) g = std::max(g, q.margin);
+  for (const Summary& q : groups) g = std::max(g, q.margin);
   out.add("condition21_along_run", g);
 }
 
 /// Per (case, mode, coordinate) with a limit: the largest peak over its limit, minus 1 (none
 /// with dominance: it scores the peaks instead).
-void add_peak_limits(const EvaluatorState& st, const Blocks& blocks, ConstraintList& out) {
+void add_peak_limits(const EvaluatorState& st, const std::vector<Summary>& groups,
+                     ConstraintList& out) {
   if (st.spec.objective.dominance) return;
   const auto names = st.problem().coordinates();
   for (int g = 0; g < st.groups(); ++g)
-    for (int i = 0; i < st.dof(); ++i) {
-      bool limited = false;
-      Jet worst(-INFINITY);
-      for (int b = blocks.first_block[g]; b < blocks.first_block[g + 1]; ++b) {
-        limited = limited || blocks.summary[b].limited[i];
-        worst = std::max(worst, blocks.summary[b].excess[i]);
-      }
-      if (limited) out.add("peak_u:" + group_name(st, g) + ":" + names[i], worst);
-    }
+    for (int i = 0; i < st.dof(); ++i)
+      if (groups[g].limited[i])
+        out.add("peak_u:" + group_name(st, g) + ":" + names[i], groups[g].excess[i]);
 }
 
 /// Per (case, mode, coordinate) with joint limits: the largest excursion past them over the
 /// joint's range.
-void add_joint_limits(const EvaluatorState& st, const Blocks& blocks, ConstraintList& out) {
+void add_joint_limits(const EvaluatorState& st, const std::vector<Summary>& groups,
+                      ConstraintList& out) {
   const Constraints& con = st.spec.constraints;
   if (con.joint_lower.empty()) return;
   const auto names = st.problem().coordinates();
   for (int g = 0; g < st.groups(); ++g)
     for (int i = 0; i < st.dof(); ++i) {
       if (!std::isfinite(con.joint_lower[i]) && !std::isfinite(con.joint_upper[i])) continue;
-      Jet worst(-INFINITY);
-      for (int b = blocks.first_block[g]; b < blocks.first_block[g + 1]; ++b)
-        worst = std::max(worst, blocks.summary[b].excursion[i]);
-      out.add("joint_limit:" + group_name(st, g) + ":" + names[i], worst);
+      out.add("joint_limit:" + group_name(st, g) + ":" + names[i], groups[g].excursion[i]);
     }
 }
 
 /// Do no harm against the reference in the tail (costs compared unnormalised: the reference's
 /// were taken before set_reference rescaled the cases).
-void add_worst_costs(const EvaluatorState& st, const Blocks& blocks, ConstraintList& out) {
+void add_worst_costs(const EvaluatorState& st, const std::vector<Summary>& groups,
+                     ConstraintList& out) {
   const double relative = st.spec.constraints.worst_cost_relative;
   if (st.reference.empty() || !(relative > 0)) return;
   for (int g = 0; g < st.groups(); ++g) {
     if (!(st.reference.worst[g] > 0)) continue;
-    Jet worst(-INFINITY);
-    for (int b = blocks.first_block[g]; b < blocks.first_block[g + 1]; ++b)
-      worst = std::max(worst, blocks.summary[b].worst_cost);
     out.add("worst_cost:" + group_name(st, g),
-            worst * (st.scale_of(g * st.in.size()) / st.reference.worst[g]) - relative);
+            groups[g].worst_cost * (st.scale_of(g * st.in.size()) / st.reference.worst[g]) - relative);
   }
 }
 
 /// No worse once settled: per (case, mode), the settled RMS error summed over the scored plants
 /// where both converge, over the reference's sum, minus the allowance.
-void add_settled_rms(const EvaluatorState& st, const Blocks& blocks, ConstraintList& out) {
+void add_settled_rms(const EvaluatorState& st, const std::vector<Summary>& groups,
+                     ConstraintList& out) {
   const double relative = st.spec.constraints.settled_rms_relative;
   if (st.reference.empty() || !(relative > 0)) return;
   for (int g = 0; g < st.groups(); ++g) {
-    Jet sum(0.0);
-    double reference = 0;
-    for (int b = blocks.first_block[g]; b < blocks.first_block[g + 1]; ++b) {
-      sum += blocks.summary[b].settled_rms;
-      reference += blocks.summary[b].reference_rms;
-    }
-    if (reference > 0) out.add("settled_rms:" + group_name(st, g), sum / reference - relative);
+    const Summary& q = groups[g];
+    if (q.reference_rms > 0)
+      out.add("settled_rms:" + group_name(st, g), q.settled_rms / q.reference_rms - relative);
   }
 }
 
 /// Each diverged run adds 2 - t_fail/T >= 1, so met exactly when none diverges; -0.5 rather
 /// than 0 then, because a constraint held at 0 with zero gradient looks active to an optimiser
 /// and stalls conservative ones (MMA, CCSAQ: any step would break it).
-void add_no_divergence(const EvaluatorState& st, const Blocks& blocks, ConstraintList& out) {
+void add_no_divergence(const EvaluatorState& st, const std::vector<Summary>& groups,
+                       ConstraintList& out) {
   if (!st.spec.constraints.no_divergence) return;
   const double horizon = st.problem().settings.horizon();
   double g = 0;
-  for (const BlockSummary& q : blocks.summary)
+  for (const Summary& q : groups)
     for (double t : q.t_fail) g += 2.0 - t / horizon;
   out.add("no_divergence", Jet(g - 0.5));
 }
 
-std::vector<double> peak_ratios(const EvaluatorState& st, const Blocks& blocks) {
+std::vector<double> peak_ratios(const EvaluatorState& st, const std::vector<Summary>& groups) {
   std::vector<double> out;
   for (int g = 0; g < st.groups(); ++g)
     for (int i = 0; i < st.dof(); ++i) {
-      double peak = 0, reference = 0;
-      int both = 0;
-      for (int b = blocks.first_block[g]; b < blocks.first_block[g + 1]; ++b) {
-        peak = std::max(peak, blocks.summary[b].peak[i]);
-        reference = std::max(reference, blocks.summary[b].reference_peak[i]);
-        both += blocks.summary[b].converged_both;
-      }
-      out.push_back(both > 0 && reference > 0 ? peak / reference
-                                              : std::numeric_limits<double>::quiet_NaN());
+      const Summary& q = groups[g];
+      out.push_back(q.converged_both > 0 && q.reference_peak[i] > 0
+                        ? q.peak[i] / q.reference_peak[i]
+                        : std::numeric_limits<double>::quiet_NaN());
     }
   return out;
 }
 
 }  // namespace
 
-void add_constraints(const EvaluatorState& st, const Blocks& blocks,
+void add_constraints(const EvaluatorState& st, const std::vector<Summary>& groups,
                      const std::vector<control::Design<Jet>>& designs, Evaluation& e) {
   ConstraintList out{e, st.free};
-  add_condition21(st, blocks, designs, out);
-  add_peak_limits(st, blocks, out);
-  add_joint_limits(st, blocks, out);
-  add_worst_costs(st, blocks, out);
-  add_settled_rms(st, blocks, out);
-  add_no_divergence(st, blocks, out);
-  if (!st.reference.empty()) e.peak_ratio = peak_ratios(st, blocks);
+  add_condition21(st, groups, designs, out);
+  add_peak_limits(st, groups, out);
+  add_joint_limits(st, groups, out);
+  add_worst_costs(st, groups, out);
+  add_settled_rms(st, groups, out);
+  add_no_divergence(st, groups, out);
+  if (!st.reference.empty()) e.peak_ratio = peak_ratios(st, groups);
 }
 
 }  // namespace sltune::eval::detail

@@ -103,11 +103,11 @@ std::string share_designs(Designs& designs) {
   return failed;
 }
 
-/// Runs this rank's jobs of `plan` into `results` (indexed from share.first_job).
-void simulate(const EvaluatorState& st, const detail::Plan& plan, const detail::Share& share,
-              const Designs& designs, const SeededDesigns& seeds,
-              std::vector<detail::JobResult>& results) {
-  const double horizon = st.problem().settings.horizon();
+/// Runs the jobs of blocks [share.first, share.last) of `plan` into `results` (indexed from
+/// share.first_job).
+void simulate_chunk(const EvaluatorState& st, const detail::Plan& plan, const detail::Share& share,
+                    const Designs& designs, const SeededDesigns& seeds, double horizon,
+                    std::vector<detail::JobResult>& results) {
   auto store = [&](int j, const auto& r) {
     results[j - share.first_job] = job_result(r, st.spec.objective, st.scale_of(j), horizon);
   };
@@ -128,6 +128,24 @@ void simulate(const EvaluatorState& st, const detail::Plan& plan, const detail::
                        designs[b.c], false, out);
     for (int l = 0; l < b.count; ++l) store(b.jobs[l], out[l]);
   });
+}
+
+/// Blocks per chunk of a rank's share: its results are reduced, then dropped, before the next
+/// chunk runs, so an evaluation's memory does not grow with the plants (~4 MB of results).
+constexpr int kChunkBlocks = 512;
+
+/// Runs this rank's jobs of `plan` chunk by chunk into `reduction`.
+void simulate(const EvaluatorState& st, const detail::Plan& plan, const detail::Share& share,
+              const Designs& designs, const SeededDesigns& seeds, detail::Reduction& reduction) {
+  const double horizon = st.problem().settings.horizon();
+  std::vector<detail::JobResult> results;
+  for (int b = share.first; b < share.last; b += kChunkBlocks) {
+    const int e = std::min(share.last, b + kChunkBlocks);
+    const detail::Share chunk{b, e, plan.block_job[b], plan.block_job[e]};
+    results.resize(chunk.last_job - chunk.first_job);
+    simulate_chunk(st, plan, chunk, designs, seeds, horizon, results);
+    reduction.add(chunk, results);
+  }
 }
 
 /// Where a job's residuals go: rows [j x per, (j + 1) x per) of r and, with a Jacobian, of it
@@ -327,6 +345,7 @@ EvaluatorState::EvaluatorState(const sim::Problem& problem, const EvalSpec& spec
   for (int c : cases)
     for (sim::Mode m : spec.objective.modes) places.push_back({c, m});
   const auto& lim = spec.constraints.peak_u;
+  peak_limit.reserve(static_cast<size_t>(jobs()) * dof());
   for (int j = 0; j < jobs(); ++j)
     for (int i = 0; i < dof(); ++i) peak_limit.push_back(lim.empty() ? 0.0 : lim[i]);
   std::vector<char> scored_plants;
@@ -356,6 +375,27 @@ void EvaluatorState::count_jobs() {
 }
 
 }  // namespace detail
+
+double evaluation_bytes(const sim::Problem& problem, long plants) {
+  // A heap block costs its size rounded up to 16 bytes, plus 16, at least 32.
+  auto block = [](double bytes) { return std::max(32.0, 16.0 * std::ceil(bytes / 16.0) + 16.0); };
+  const double n = problem.dof();
+  const double plant =
+      sizeof(PlantSample) + block(24) +  // the sample and its label ("validation:123456")
+      std::visit(
+          [&](const auto& p) {
+            if constexpr (requires { p.p.size(); })
+              return block(static_cast<double>(p.p.size() * sizeof(p.p[0])));
+            else
+              return 0.0;
+          },
+          problem.truth);
+  const double job = 8 * n + 1 + 8 * n + 8 + 8 + 1 +  // peak limits; reference runs; counted
+                     4 + 12 + 4 + 12 + 8 +              // the two plans: order, items, blocks
+                     sizeof(Jet) +                      // mean_std: the cost, for its second round
+                     sizeof(JobOutcome);                // an outcome (its vectors inline)
+  return static_cast<double>(plants) * (plant + 2.0 * static_cast<double>(problem.cases.size()) * job);
+}
 
 bool Evaluation::feasible(double tol) const {
   return std::all_of(constraints.begin(), constraints.end(), [&](double g) { return g <= tol; });
@@ -403,14 +443,13 @@ Evaluation Evaluator::run(Designs designs, bool gradient, bool outcomes) const {
   const detail::Plan& plan = gradient ? st.gradients : st.values;
   const detail::Share mine = plan.share(cluster::rank());
   const SeededDesigns seeds(designs, st.free);
-  std::vector<detail::JobResult> results(mine.last_job - mine.first_job);
-  if (failed.empty()) simulate(st, plan, mine, designs, seeds, results);
-  st.rollouts += st.jobs();
   Evaluation e;
-  const detail::Blocks blocks =
-      reduce_blocks(st, plan, mine, results, gradient, failed, outcomes ? &e.jobs : nullptr);
-  fold_objective(st, blocks, gradient, e);
-  add_constraints(st, blocks, seeds.jet8, e);
+  detail::Reduction reduction(st, plan, mine, gradient, outcomes ? &e.jobs : nullptr);
+  if (failed.empty()) simulate(st, plan, mine, designs, seeds, reduction);
+  st.rollouts += st.jobs();
+  const std::vector<detail::Summary> groups = reduction.finish(failed);
+  fold_objective(st, groups, gradient, e);
+  add_constraints(st, groups, seeds.jet8, e);
   if (!gradient) e.constraint_gradients.clear();
   return e;
 }
@@ -467,6 +506,8 @@ void Evaluator::set_reference(const Designs& reference) {
   st.reference.worst.assign(st.groups(), 0.0);
   st.reference.peak_u.clear();
   st.reference.settled_rms.clear();
+  st.reference.peak_u.reserve(static_cast<size_t>(st.jobs()) * st.dof());
+  st.reference.settled_rms.reserve(st.jobs());
   for (const JobOutcome& j : e.jobs) {
     for (int i = 0; i < st.dof(); ++i) st.reference.peak_u.push_back(j.peak_u(i));
     st.reference.settled_rms.push_back(j.settled_rms);

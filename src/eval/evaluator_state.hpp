@@ -6,7 +6,6 @@
 
 #include <atomic>
 #include <limits>
-#include <span>
 #include <string>
 #include <vector>
 
@@ -83,10 +82,11 @@ struct JobResult {
   VecX<double> ise;
 };
 
-/// What the constraints and diagnostics need of one block's jobs (its cost's part is an
-/// AggregationPart beside it): first largest values, counts, and the times the diverged runs
-/// failed, in job order.
-struct BlockSummary {
+/// What the objective, the constraints and the diagnostics need of a run of consecutive jobs of
+/// one group (a block, or blocks merged): the cost's aggregation part, first largest values,
+/// counts, and the times the diverged runs failed, in job order.
+struct Summary {
+  AggregationPart<Jet> cost;
   Jet margin{-kInf}, worst_cost{-kInf};
   int diverged = 0, converged_both = 0;
   std::vector<Jet> excess;          ///< per coordinate: largest peak over its limit, minus 1
@@ -99,15 +99,15 @@ struct BlockSummary {
   std::vector<double> t_fail;
 };
 
-template <FieldsOf<BlockSummary> S, class F>
-void fields(S& s, F&& f) {
-  f(s.margin), f(s.worst_cost), f(s.diverged), f(s.converged_both), f(s.excess);
-  f(s.counted_excess), f(s.limited), f(s.excursion), f(s.peak), f(s.reference_peak);
-  f(s.settled_rms), f(s.reference_rms), f(s.t_fail);
-}
 template <FieldsOf<AggregationPart<Jet>> S, class F>
 void fields(S& s, F&& f) {
   f(s.sum), f(s.worst), f(s.spread), f(s.tail);
+}
+template <FieldsOf<Summary> S, class F>
+void fields(S& s, F&& f) {
+  f(s.cost), f(s.margin), f(s.worst_cost), f(s.diverged), f(s.converged_both), f(s.excess);
+  f(s.counted_excess), f(s.limited), f(s.excursion), f(s.peak), f(s.reference_peak);
+  f(s.settled_rms), f(s.reference_rms), f(s.t_fail);
 }
 template <FieldsOf<JobOutcome> S, class F>
 void fields(S& s, F&& f) {
@@ -115,31 +115,58 @@ void fields(S& s, F&& f) {
   f(s.ise), f(s.peak_u), f(s.margin_min), f(s.settled_rms);
 }
 
-/// Every block of an evaluation, in block order, on every rank.
-struct Blocks {
-  std::span<const AggregationPart<Jet>> cost_of(int group) const {
-    return std::span(cost).subspan(first_block[group], first_block[group + 1] - first_block[group]);
-  }
+/// A node of a group's fixed reduction tree: its blocks [index << level, (index + 1) << level)
+/// (those that exist), merged pairwise. The tree's shape follows the group's block count alone.
+template <class T>
+struct Node {
+  int group = 0, level = 0, index = 0;
+  T value;
+};
+template <class T, class F>
+void fields(const Node<T>& s, F&& f) {
+  f(s.group), f(s.level), f(s.index), f(s.value);
+}
+template <class T, class F>
+void fields(Node<T>& s, F&& f) {
+  f(s.group), f(s.level), f(s.index), f(s.value);
+}
 
-  std::vector<AggregationPart<Jet>> cost;
-  std::vector<BlockSummary> summary;
-  std::vector<int> first_block;  ///< per group, then the number of blocks
+/// An evaluation reduced as this rank's rollouts come in: each block is summarised at once and
+/// merged into its group's tree (a node with its sibling as soon as both are there), so the
+/// results of a chunk can be dropped and a rank holds at most ~log2(blocks) nodes per group;
+/// at the end every rank's nodes go round and every rank completes the trees in the same shape.
+/// Sums therefore follow one pairwise order for any rank or thread count, and largest values
+/// are the first largest in job order.
+class Reduction {
+ public:
+  /// With `outcomes`, every job's outcome is appended to it, in job order, by finish.
+  Reduction(const EvaluatorState& st, const Plan& plan, const Share& share, bool gradient,
+            std::vector<JobOutcome>* outcomes);
+  /// The results of blocks [chunk.first, chunk.last) of the share, indexed from chunk.first_job.
+  void add(const Share& chunk, const std::vector<JobResult>& results);
+  /// Every group's summary on every rank, with mean_std its second round. Throws RankFailure on
+  /// every rank when a rank reports `failed`.
+  std::vector<Summary> finish(const std::string& failed);
+
+ private:
+  const EvaluatorState& st;
+  const Plan& plan;
+  Share share;
+  bool gradient;
+  std::vector<JobOutcome>* outcomes;
+  std::vector<JobOutcome> mine;    ///< this rank's outcomes (over MPI)
+  std::vector<Node<Summary>> nodes;
+  std::vector<Jet> costs;          ///< mean_std: this rank's job costs, for the second round
 };
 
-/// This rank's results (jobs [share.first_job, share.last_job)) summarised per block and every
-/// rank's blocks gathered, with mean_std the second round; with `outcomes`, every job's outcome
-/// appended to it. Throws RankFailure on every rank when a rank reports `failed`.
-Blocks reduce_blocks(const EvaluatorState& st, const Plan& plan, const Share& share,
-                     const std::vector<JobResult>& results, bool gradient,
-                     const std::string& failed, std::vector<JobOutcome>* outcomes);
-
-/// The objective from the blocks: per group the aggregation, then the (case, mode) costs
-/// combined; fills case_mode_cost, terms, objective and (with `gradient`) their gradients.
-void fold_objective(const EvaluatorState& st, const Blocks& blocks, bool gradient, Evaluation& e);
+/// The objective from the groups' summaries: per group the aggregation, then the (case, mode)
+/// costs combined; fills case_mode_cost, terms, objective and (with `gradient`) their gradients.
+void fold_objective(const EvaluatorState& st, const std::vector<Summary>& groups, bool gradient,
+                    Evaluation& e);
 
 /// The constraints (each g <= 0 when met, O(1)) and the peak ratios of an evaluation of
 /// `designs` (per problem case, seeded as in the evaluation).
-void add_constraints(const EvaluatorState& st, const Blocks& blocks,
+void add_constraints(const EvaluatorState& st, const std::vector<Summary>& groups,
                      const std::vector<control::Design<Jet>>& designs, Evaluation& e);
 
 }  // namespace sltune::eval::detail

@@ -32,7 +32,10 @@ Plan::Plan(int groups, int plants, const std::vector<char>& jet_plants) {
       block_job.push_back(g * plants + p1);
       block_item.push_back(static_cast<int>(items.size()));
     }
+    first_block.push_back(blocks());
   }
+  for (auto* v : {&order, &block_job, &block_item}) v->shrink_to_fit();
+  items.shrink_to_fit();
 }
 
 Share Plan::share(int rank) const {
@@ -48,16 +51,8 @@ Share Plan::share(int rank) const {
 RolloutInputs::RolloutInputs(const sim::Problem& problem_in, std::vector<PlantSample> plants_in)
     : problem(problem_in), plants(std::move(plants_in)) {
   for (const auto& c : problem.cases) grids.push_back(sim::make_grid(c, problem.settings));
-  const bool varies = std::any_of(plants.begin(), plants.end(),
-                                  [](const PlantSample& p) { return p.disturbance_scale != 1.0; });
-  if (!varies) return;
-  scaled.resize(problem.cases.size());
-  for (size_t c = 0; c < problem.cases.size(); ++c)
-    for (const PlantSample& p : plants) {
-      sim::Scenario s = problem.cases[c];
-      s.disturbance.scale(p.disturbance_scale);
-      scaled[c].push_back(std::move(s));
-    }
+  scaled = std::any_of(plants.begin(), plants.end(),
+                       [](const PlantSample& p) { return p.disturbance_scale != 1.0; });
 }
 
 }  // namespace sltune::eval::detail

@@ -1,8 +1,9 @@
 // The work of an evaluation laid out before it runs, for the Evaluator and compare alike: jobs
 // (group-major: job = group x plants + plant, a group one (case, mode) or (set, case, mode)) in
 // items a thread runs at once (a SIMD batch of plants by job index, or one plant with Jets),
-// items in blocks of at most Evaluator::kBlockPlants plants of one group, and blocks in
-// consecutive shares per MPI rank. Every choice follows job indices alone, so a plant's lane
+// items in blocks of at most Evaluator::kBlockPlants plants of one group (one logical batch:
+// the unit of the reduction and of a rank's share), and blocks in consecutive shares per MPI
+// rank. Every choice follows job indices alone, so a plant's lane
 // and its result are the same for any thread or rank count. Internal to src/eval.
 #pragma once
 
@@ -35,28 +36,37 @@ struct Plan {
   Plan(int groups, int plants, const std::vector<char>& jet_plants = {});
   Plan() = default;
   int blocks() const { return static_cast<int>(block_job.size()) - 1; }
+  int group_blocks(int g) const { return first_block[g + 1] - first_block[g]; }
   /// The blocks of rank `rank` of cluster::size().
   Share share(int rank) const;
 
   std::vector<int> order;
   std::vector<Item> items;
   std::vector<int> block_job{0}, block_item{0};
+  std::vector<int> first_block{0};  ///< per group, its first block; then blocks()
 };
 
-/// What every rollout of a plan reads: the problem, the true plants, a time grid per problem
-/// case and, when a plant scales the disturbance, a scenario per (problem case, plant).
+/// What every rollout of a plan reads: the problem, the true plants and a time grid per problem
+/// case. A plant's disturbance scale is applied as its batch is formed (no scenario is held per
+/// plant: at 10^6 plants they would outweigh everything else).
 struct RolloutInputs {
   RolloutInputs(const sim::Problem& problem, std::vector<PlantSample> plants);
-  const sim::Scenario& scenario(int c, int plant) const {
-    return scaled.empty() ? problem.cases[c] : scaled[c][plant];
-  }
   int size() const { return static_cast<int>(plants.size()); }
 
   const sim::Problem& problem;
   std::vector<PlantSample> plants;
   std::vector<sim::CaseGrid> grids;
-  std::vector<std::vector<sim::Scenario>> scaled;
+  bool scaled = false;  ///< some plant scales the disturbance
 };
+
+/// `into` (a copy of `base`) with base's disturbance times `factor`, without allocating; the
+/// same bits as Disturbance::scale on a copy.
+inline void scale_disturbance(const sim::Scenario& base, double factor, sim::Scenario& into) {
+  for (size_t i = 0; i < base.disturbance.constant.size(); ++i)
+    into.disturbance.constant[i] = base.disturbance.constant[i] * factor;
+  for (size_t k = 0; k < base.disturbance.pulses.size(); ++k)
+    into.disturbance.pulses[k].magnitude = base.disturbance.pulses[k].magnitude * factor;
+}
 
 /// Where a group runs: its problem case and mode.
 struct Place {
@@ -82,9 +92,16 @@ struct Batch {
 template <class Run>
 void run_items(const RolloutInputs& in, const Plan& plan, const Share& share, int threads,
                const std::vector<Place>& places, Run&& run) {
-  const int np = in.size();
+  const int np = in.size(), nc = static_cast<int>(in.problem.cases.size());
   const int first = plan.block_item[share.first], last = plan.block_item[share.last];
-#pragma omp parallel for schedule(dynamic) num_threads(threads)
+#pragma omp parallel num_threads(threads)
+  {
+    // With scaled disturbances, per lane a copy of every case's scenario to scale in place.
+    std::vector<sim::Scenario> lanes;
+    if (in.scaled)
+      for (int l = 0; l < sim::kMaxBatchWidth; ++l)
+        lanes.insert(lanes.end(), in.problem.cases.begin(), in.problem.cases.end());
+#pragma omp for schedule(dynamic)
   for (int it = first; it < last; ++it) {
     const Item& item = plan.items[it];
     const Place& place = places[plan.order[item.first] / np];
@@ -97,8 +114,13 @@ void run_items(const RolloutInputs& in, const Plan& plan, const Share& share, in
           b.c = place.c;
           b.jet = item.jet;
           for (int l = 0; l < item.count; ++l) {
-            b.truths[l] = &std::get<P>(in.plants[b.jobs[l] % np].plant);
-            b.scenarios[l] = &in.scenario(place.c, b.jobs[l] % np);
+            const PlantSample& plant = in.plants[b.jobs[l] % np];
+            b.truths[l] = &std::get<P>(plant.plant);
+            b.scenarios[l] = &in.problem.cases[place.c];
+            if (!in.scaled) continue;
+            sim::Scenario& mine = lanes[l * nc + place.c];
+            scale_disturbance(in.problem.cases[place.c], plant.disturbance_scale, mine);
+            b.scenarios[l] = &mine;
           }
           b.nominal = &nominal;
           b.grid = &in.grids[place.c];
@@ -107,6 +129,7 @@ void run_items(const RolloutInputs& in, const Plan& plan, const Share& share, in
           run(b);
         },
         in.problem.nominal);
+  }
   }
 }
 

@@ -1,7 +1,12 @@
-// The fixed-order reduction of an evaluation: this rank's jobs summarised block by block, every
-// rank's blocks gathered in block order, and the blocks folded into the objective by the
-// aggregation rule of objective.hpp.
+// The fixed-shape reduction of an evaluation: this rank's jobs summarised block by block as
+// they are run, the blocks of each group merged pairwise in a tree whose shape follows the
+// group's block count alone, every rank's partial trees gathered and completed in that shape,
+// and the groups' summaries folded into the objective by the aggregation rule of objective.hpp.
 #include <algorithm>
+#include <map>
+#include <optional>
+#include <span>
+#include <tuple>
 
 #include "evaluator_state.hpp"
 #include "sltune/error.hpp"
@@ -9,13 +14,101 @@
 namespace sltune::eval::detail {
 namespace {
 
+/// `next` (the jobs right after those of `into`) merged into `into`: sums added, first largest
+/// values kept (a later one only when strictly larger), failure times and, for cvar, the tail
+/// concatenated (the tail then cut to what the group's tail holds).
+void merge(Summary& into, const Summary& next, const EvaluatorState& st, int group) {
+  AggregationPart<Jet>& c = into.cost;
+  c.sum += next.cost.sum;
+  c.spread += next.cost.spread;
+  if (next.cost.worst.a > c.worst.a) c.worst = next.cost.worst;
+  if (!next.cost.tail.empty()) {
+    c.tail.insert(c.tail.end(), next.cost.tail.begin(), next.cost.tail.end());
+    close_block(st.spec.objective.aggregation, c, static_cast<size_t>(st.cost_jobs[group]));
+  }
+  into.margin = std::max(into.margin, next.margin);
+  into.worst_cost = std::max(into.worst_cost, next.worst_cost);
+  into.diverged += next.diverged;
+  into.converged_both += next.converged_both;
+  for (int i = 0; i < st.dof(); ++i) {
+    into.excess[i] = std::max(into.excess[i], next.excess[i]);
+    into.counted_excess[i] = std::max(into.counted_excess[i], next.counted_excess[i]);
+    into.limited[i] = into.limited[i] || next.limited[i];
+    into.excursion[i] = std::max(into.excursion[i], next.excursion[i]);
+    into.peak[i] = std::max(into.peak[i], next.peak[i]);
+    into.reference_peak[i] = std::max(into.reference_peak[i], next.reference_peak[i]);
+  }
+  into.settled_rms += next.settled_rms;
+  into.reference_rms += next.reference_rms;
+  into.t_fail.insert(into.t_fail.end(), next.t_fail.begin(), next.t_fail.end());
+}
+
+void merge(Jet& into, const Jet& next, const EvaluatorState&, int) { into += next; }
+
+/// Appends block `index` of group `group` to a rank's nodes, in block order, merging the last
+/// two while they are siblings: what is left are the largest whole subtrees of its blocks.
+template <class T>
+void push(std::vector<Node<T>>& nodes, int group, int index, T value, const EvaluatorState& st) {
+  nodes.push_back({group, 0, index, std::move(value)});
+  while (nodes.size() >= 2) {
+    Node<T>& a = nodes[nodes.size() - 2];
+    const Node<T>& b = nodes.back();
+    if (a.group != b.group || a.level != b.level || a.index % 2 != 0 || b.index != a.index + 1)
+      break;
+    merge(a.value, b.value, st, a.group);
+    ++a.level;
+    a.index /= 2;
+    nodes.pop_back();
+  }
+}
+
+/// Every group's root from the nodes of every rank (which cover each group's blocks once):
+/// a node that came in is taken as it is, any other merged from its children in the same shape.
+template <class T>
+std::vector<T> roots(const std::vector<Node<T>>& nodes, const Plan& plan, const EvaluatorState& st) {
+  std::map<std::tuple<int, int, int>, const T*> have;
+  for (const Node<T>& n : nodes) have[{n.group, n.level, n.index}] = &n.value;
+  std::vector<T> out;
+  for (int g = 0; g < st.groups(); ++g) {
+    const int count = plan.group_blocks(g);
+    auto value = [&](auto&& self, int level, int index) -> std::optional<T> {
+      if ((static_cast<long>(index) << level) >= count) return std::nullopt;
+      if (auto it = have.find({g, level, index}); it != have.end()) return *it->second;
+      SLTUNE_DEMAND(level > 0);  // every block came in
+      std::optional<T> left = self(self, level - 1, 2 * index);
+      if (std::optional<T> right = self(self, level - 1, 2 * index + 1))
+        merge(*left, *right, st, g);
+      return left;
+    };
+    int top = 0;
+    while ((1 << top) < count) ++top;
+    out.push_back(*value(value, top, 0));
+  }
+  return out;
+}
+
+/// Every rank's nodes on every rank, in rank order (this rank's alone without MPI).
+template <class T>
+std::vector<Node<T>> gather_nodes(std::vector<Node<T>> mine, bool gradient,
+                                  const std::string& failed) {
+  cluster::Buffer out;
+  if (cluster::distributed())
+    for (const Node<T>& n : mine) pack(out, n, gradient);
+  std::vector<cluster::Buffer> from = cluster::allgather(out, failed);  // throws if one failed
+  if (!cluster::distributed()) return mine;
+  std::vector<Node<T>> all;
+  for (cluster::Buffer& b : from)
+    while (!b.done()) all.push_back(unpack<Node<T>>(b, gradient));
+  return all;
+}
+
 /// The summary of jobs [first, last) (one block), `results` indexed from job `offset`.
-BlockSummary summarise(const EvaluatorState& st, int first, int last, const JobResult* results,
-                       int offset, AggregationPart<Jet>& cost) {
+Summary summarise(const EvaluatorState& st, int first, int last, const JobResult* results,
+                  int offset) {
   const Constraints& con = st.spec.constraints;
   const double mscale = std::max(1.0, con.condition21_margin);
   const int dof = st.dof();
-  BlockSummary q;
+  Summary q;
   q.excess.assign(dof, Jet(-kInf));
   q.counted_excess.assign(dof, Jet(-kInf));
   q.limited.assign(dof, 0);
@@ -24,7 +117,7 @@ BlockSummary summarise(const EvaluatorState& st, int first, int last, const JobR
   q.reference_peak.assign(dof, 0.0);
   for (int j = first; j < last; ++j) {
     const JobResult& s = results[j - offset];
-    if (st.in_cost(j)) add_value(st.spec.objective.aggregation, cost, s.cost);
+    if (st.in_cost(j)) add_value(st.spec.objective.aggregation, q.cost, s.cost);
     if (s.diverged) {
       ++q.diverged;
       q.t_fail.push_back(s.t_fail);
@@ -56,7 +149,7 @@ BlockSummary summarise(const EvaluatorState& st, int first, int last, const JobR
           std::max(q.reference_peak[i], st.reference.peak_u[static_cast<size_t>(j) * dof + i]);
     }
   }
-  close_block(st.spec.objective.aggregation, cost, st.cost_jobs[first / st.in.size()]);
+  close_block(st.spec.objective.aggregation, q.cost, st.cost_jobs[first / st.in.size()]);
   return q;
 }
 
@@ -77,68 +170,59 @@ JobOutcome outcome(const EvaluatorState& st, int j, const JobResult& s) {
   return o;
 }
 
-/// Every rank's blocks (and with `outcomes`, job outcomes) in block order on every rank.
-Blocks gather(const EvaluatorState& st, const Plan& plan, const Share& share,
-              const std::vector<JobResult>& results, bool gradient, const std::string& failed,
-              std::vector<JobOutcome>* outcomes) {
-  Blocks all;
-  if (!cluster::distributed()) {
-    cluster::allgather({}, failed);  // throws if it failed
-    for (int b = share.first; b < share.last; ++b) {
-      all.cost.emplace_back();
-      all.summary.push_back(summarise(st, plan.block_job[b], plan.block_job[b + 1], results.data(),
-                                      share.first_job, all.cost.back()));
-    }
-    for (int j = share.first_job; outcomes != nullptr && j < share.last_job; ++j)
-      outcomes->push_back(outcome(st, j, results[j - share.first_job]));
-    return all;
-  }
-  cluster::Buffer mine;
-  for (int b = share.first; b < share.last; ++b) {
-    AggregationPart<Jet> cost;
-    const BlockSummary q = summarise(st, plan.block_job[b], plan.block_job[b + 1], results.data(),
-                                     share.first_job, cost);
-    pack(mine, cost, gradient);
-    pack(mine, q, gradient);
-  }
-  for (int j = share.first_job; outcomes != nullptr && j < share.last_job; ++j)
-    pack(mine, outcome(st, j, results[j - share.first_job]));
-  std::vector<cluster::Buffer> from = cluster::allgather(mine, failed);
-  for (int r = 0; r < cluster::size(); ++r) {
-    const Share theirs = plan.share(r);
-    for (int b = theirs.first; b < theirs.last; ++b) {
-      all.cost.push_back(unpack<AggregationPart<Jet>>(from[r], gradient));
-      all.summary.push_back(unpack<BlockSummary>(from[r], gradient));
-    }
-    for (int j = theirs.first_job; outcomes != nullptr && j < theirs.last_job; ++j)
-      outcomes->push_back(unpack<JobOutcome>(from[r]));
-    SLTUNE_DEMAND(from[r].done());
-  }
-  return all;
+}  // namespace
+
+Reduction::Reduction(const EvaluatorState& st_in, const Plan& plan_in, const Share& share_in,
+                     bool gradient_in, std::vector<JobOutcome>* outcomes_in)
+    : st(st_in), plan(plan_in), share(share_in), gradient(gradient_in), outcomes(outcomes_in) {
+  // Reserved: at 10^6 plants a doubling vector of outcomes would hold ~1 GB it does not use.
+  if (outcomes != nullptr) mine.reserve(share.last_job - share.first_job);
+  if (st.spec.objective.aggregation.kind == AggKind::kMeanStd)
+    costs.reserve(share.last_job - share.first_job);
 }
 
-/// mean_std's second round: the spread of each block about its group's mean, block by block.
-void add_spreads(const EvaluatorState& st, const Plan& plan, const Share& share,
-                 const std::vector<JobResult>& results, bool gradient, Blocks& blocks) {
+void Reduction::add(const Share& chunk, const std::vector<JobResult>& results) {
   const int np = st.in.size();
-  std::vector<Jet> mu;
-  for (int g = 0; g < st.groups(); ++g)
-    mu.push_back(mean_over(blocks.cost_of(g), &AggregationPart<Jet>::sum,
-                           static_cast<size_t>(st.cost_jobs[g])));
-  cluster::Buffer mine;
+  for (int b = chunk.first; b < chunk.last; ++b) {
+    const int first = plan.block_job[b], g = first / np;
+    push(nodes, g, b - plan.first_block[g],
+         summarise(st, first, plan.block_job[b + 1], results.data(), chunk.first_job), st);
+  }
+  const bool mean_std = st.spec.objective.aggregation.kind == AggKind::kMeanStd;
+  for (int j = chunk.first_job; j < chunk.last_job; ++j) {
+    const JobResult& r = results[j - chunk.first_job];
+    if (mean_std) costs.push_back(r.cost);
+    if (outcomes != nullptr) mine.push_back(outcome(st, j, r));
+  }
+}
+
+std::vector<Summary> Reduction::finish(const std::string& failed) {
+  std::vector<Summary> groups = roots(gather_nodes(std::move(nodes), gradient, failed), plan, st);
+  if (outcomes != nullptr && !cluster::distributed()) {
+    *outcomes = std::move(mine);
+  } else if (outcomes != nullptr) {
+    cluster::Buffer out;
+    for (const JobOutcome& o : mine) pack(out, o);
+    outcomes->reserve(st.jobs());
+    for (cluster::Buffer& b : cluster::allgather(out))
+      while (!b.done()) outcomes->push_back(unpack<JobOutcome>(b));
+  }
+  if (st.spec.objective.aggregation.kind != AggKind::kMeanStd) return groups;
+  // mean_std's second round: each block's spread about its group's mean, in the same trees.
+  const int np = st.in.size();
+  std::vector<Node<Jet>> spread;
   for (int b = share.first; b < share.last; ++b) {
     const int g = plan.block_job[b] / np;
+    const Jet mu = groups[g].cost.sum / static_cast<double>(st.cost_jobs[g]);
+    Jet s(0.0);
     for (int j = plan.block_job[b]; j < plan.block_job[b + 1]; ++j)
-      if (st.in_cost(j)) add_spread(blocks.cost[b], results[j - share.first_job].cost, mu[g]);
-    if (cluster::distributed()) pack(mine, blocks.cost[b].spread, gradient);
+      if (st.in_cost(j)) s += (costs[j - share.first_job] - mu) * (costs[j - share.first_job] - mu);
+    push(spread, g, b - plan.first_block[g], s, st);
   }
-  if (!cluster::distributed()) return;
-  int b = 0;
-  for (cluster::Buffer& from : cluster::allgather(mine))
-    while (!from.done()) blocks.cost[b++].spread = unpack<Jet>(from, gradient);
+  const std::vector<Jet> total = roots(gather_nodes(std::move(spread), gradient, ""), plan, st);
+  for (int g = 0; g < st.groups(); ++g) groups[g].cost.spread = total[g];
+  return groups;
 }
-
-}  // namespace
 
 std::vector<double> derivative(const Jet& x, const std::vector<int>& free) {
   std::vector<double> g(kDesignSize, 0.0);
@@ -146,25 +230,15 @@ std::vector<double> derivative(const Jet& x, const std::vector<int>& free) {
   return g;
 }
 
-Blocks reduce_blocks(const EvaluatorState& st, const Plan& plan, const Share& share,
-                     const std::vector<JobResult>& results, bool gradient,
-                     const std::string& failed, std::vector<JobOutcome>* outcomes) {
-  Blocks blocks = gather(st, plan, share, results, gradient, failed, outcomes);
-  for (int b = 0; b < plan.blocks(); ++b)
-    if (plan.block_job[b] % st.in.size() == 0) blocks.first_block.push_back(b);
-  blocks.first_block.push_back(plan.blocks());
-  if (st.spec.objective.aggregation.kind == AggKind::kMeanStd)
-    add_spreads(st, plan, share, results, gradient, blocks);
-  return blocks;
-}
-
-void fold_objective(const EvaluatorState& st, const Blocks& blocks, bool gradient, Evaluation& e) {
+void fold_objective(const EvaluatorState& st, const std::vector<Summary>& groups, bool gradient,
+                    Evaluation& e) {
   const Objective& obj = st.spec.objective;
   Jet total(0.0);
   double weight = 0;
   for (int g = 0; g < st.groups(); ++g) {
     const double w = obj.case_weight.empty() ? 1.0 : obj.case_weight[st.places[g].c];
-    const Jet a = fold(obj.aggregation, blocks.cost_of(g), static_cast<size_t>(st.cost_jobs[g]));
+    const Jet a = fold(obj.aggregation, std::span(&groups[g].cost, 1),
+                       static_cast<size_t>(st.cost_jobs[g]));
     e.case_mode_cost.push_back(a.a);
     if (obj.worst_case && !obj.dominance) {
       e.terms.push_back(w * a.a);
@@ -183,11 +257,9 @@ void fold_objective(const EvaluatorState& st, const Blocks& blocks, bool gradien
   if (obj.dominance) {
     total -= 1.0;
     for (int g = 0; g < st.groups(); ++g)
-      for (int i = 0; i < st.dof(); ++i)
-        for (int b = blocks.first_block[g]; b < blocks.first_block[g + 1]; ++b)
-          total = std::max(total, blocks.summary[b].counted_excess[i]);
+      for (int i = 0; i < st.dof(); ++i) total = std::max(total, groups[g].counted_excess[i]);
   }
-  for (const BlockSummary& q : blocks.summary) e.diverged += q.diverged;
+  for (const Summary& q : groups) e.diverged += q.diverged;
   e.objective = total.a;
   if (gradient) e.gradient = derivative(total, st.free);
 }

@@ -3,9 +3,13 @@
 // field and adds the field's position.
 #include "sltune/io/tune_file.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cstdint>
+#include <cstdio>
+#include <fstream>
 #include <limits>
 #include <optional>
 #include <utility>
@@ -89,7 +93,36 @@ std::uint64_t read_seed(const YamlNode& n) {
   return static_cast<std::uint64_t>(v);
 }
 
-eval::SampleSetSpec read_sample_set(const YamlNode& n) {
+/// This machine's memory in bytes: its RAM, or a control group's lower limit on it.
+double machine_memory() {
+  double bytes = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * sysconf(_SC_PAGESIZE);
+  std::ifstream limit("/sys/fs/cgroup/memory.max");
+  double cap = 0;
+  if (limit >> cap && cap > 0) bytes = std::min(bytes, cap);  // "max" reads as no limit
+  return bytes;
+}
+
+std::string gigabytes(double bytes) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.1f GB", bytes / 1e9);
+  return s;
+}
+
+/// A sample set's count: at least 1, few enough for job indices (int) and for the memory an
+/// evaluation of the set needs here (eval::evaluation_bytes).
+int read_count(const YamlNode& c, const sim::Problem& p) {
+  const long count = c.integer();
+  const long most = std::numeric_limits<int>::max() / (2 * static_cast<long>(p.cases.size()));
+  if (count < 1 || count > most)
+    c.fail("expected a count from 1 to " + std::to_string(most));
+  const double need = eval::evaluation_bytes(p, count), have = machine_memory();
+  if (need > have)
+    c.fail("expected a count whose evaluation fits in memory: " + std::to_string(count) +
+           " plants need about " + gigabytes(need) + ", this machine has " + gigabytes(have));
+  return static_cast<int>(count);
+}
+
+eval::SampleSetSpec read_sample_set(const YamlNode& n, const sim::Problem& p) {
   n.expect_map({"method", "count", "seed", "role"});
   eval::SampleSetSpec s;
   if (auto r = n.find("role")) s.scored = r->choice({"cost", "stability"}) == "cost";
@@ -100,10 +133,7 @@ eval::SampleSetSpec read_sample_set(const YamlNode& n) {
              : m == "uniform"         ? eval::Sampling::kUniform
                                       : eval::Sampling::kCorners;
   if (s.method != eval::Sampling::kCorners) {
-    const YamlNode c = n.at("count", "the number of plants");
-    const long count = c.integer();
-    if (count < 1 || count > 100000) c.fail("expected a count from 1 to 100000");
-    s.count = static_cast<int>(count);
+    s.count = read_count(n.at("count", "the number of plants"), p);
   }
   if (auto seed = n.find("seed")) s.seed = read_seed(*seed);
   return s;
@@ -173,11 +203,11 @@ eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
       u.include.push_back(which == "true" ? p.truth : p.nominal);
       u.include_names.push_back(which);
     }
-  auto sets = [](const YamlNode& n) {
-    if (!n.is_sequence()) return std::vector<eval::SampleSetSpec>{read_sample_set(n)};
+  auto sets = [&](const YamlNode& n) {
+    if (!n.is_sequence()) return std::vector<eval::SampleSetSpec>{read_sample_set(n, p)};
     std::vector<eval::SampleSetSpec> out;
     for (const YamlNode& i : n.items("sample sets {method, count, seed}"))
-      out.push_back(read_sample_set(i));
+      out.push_back(read_sample_set(i, p));
     return out;
   };
   if (auto t = un.find("training")) u.training = sets(*t);

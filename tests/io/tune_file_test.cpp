@@ -191,6 +191,20 @@ TEST(TuneFile, ZeroCount) {
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "count: 0", 7), {"expected a count from 1"}));
 }
 
+// No fixed cap on the plants: a count is refused when its job indices would overflow, or when an
+// evaluation of the set would not fit in this machine's memory (5e8 plants of 2 cases x 2 modes:
+// over 500 GB by eval::evaluation_bytes), saying what it would need.
+TEST(TuneFile, CountBeyondMemoryOrIndices) {
+  std::string t = Replace(kBase, "count: 4", "count: 600000000");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "count: 6", 7), {"expected a count from 1 to 536870911"}));
+  t = Replace(kBase, "count: 4", "count: 500000000");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "count: 5", 7),
+                      {"expected a count whose evaluation fits in memory: 500000000 plants need "
+                       "about ",
+                       " GB, this machine has "}));
+  EXPECT_GT(sltune::eval::evaluation_bytes(sltune::io::load_tune_problem_text(kBase, "base.yaml").sim, 500000000), 5e11);
+}
+
 TEST(TuneFile, RelativeRangeReachingOutOfTheDomain) {
   // m1 = 4 kg nominal: relative 1 reaches 0 kg, 1.2 a negative mass.
   for (const char* v : {"1", "1.2"}) {

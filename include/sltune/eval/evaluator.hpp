@@ -1,10 +1,10 @@
 // The Evaluator scores SL designs: it runs every (case, mode, plant) rollout of a set on the fast
 // path (plants of a (case, mode) in SIMD batches formed by job index; one plant at a time with
 // Jets for gradients), in parallel (OpenMP; each job writes its own result, no locks, no
-// allocation in the time loops), and reduces them in fixed blocks of plants, block by block in
-// index order, so the result is bitwise the same for any thread count and, over MPI ranks
-// (cluster.hpp), for any rank count: each rank runs whole blocks and only the blocks' summaries
-// go round. The plan, the reduction and the constraints live in src/eval (plan.hpp,
+// allocation in the time loops), and reduces them in fixed blocks of plants merged in a fixed
+// pairwise tree, so the result is bitwise the same for any thread count and, over MPI ranks
+// (cluster.hpp), for any rank count: each rank runs whole blocks, reduces them as they come and
+// only its partial trees go round. The plan, the reduction and the constraints live in src/eval (plan.hpp,
 // evaluator_state.hpp).
 #pragma once
 
@@ -116,6 +116,13 @@ namespace detail {
 struct EvaluatorState;
 }
 
+/// What an Evaluator of `plants` plants of `problem` holds at most, in bytes, for every case in
+/// both modes: the plants, per rollout the peak limits, the reference's values and the plans,
+/// and while set_reference (or an evaluation asked for its outcomes) runs, every rollout's
+/// outcome. Results are reduced as they come and do not count: an evaluation's memory grows
+/// with the plants, not with their rollouts' results. The loader checks sample sets against it.
+double evaluation_bytes(const sim::Problem& problem, long plants);
+
 class Evaluator {
  public:
   /// Scores designs over `cases` (indices into problem.cases; empty = all) on `plants`.
@@ -150,9 +157,10 @@ class Evaluator {
   void residuals(const control::Design<double>& design, double* r, double* jacobian) const;
   int num_residuals() const;
   static constexpr int kWindows = 16;
-  /// Plants per block of the reduction: the sums over a (case, mode) are taken block by block,
-  /// and a rank runs whole blocks.
-  static constexpr int kBlockPlants = 1024;
+  /// Plants per block of the reduction, one logical batch (one AVX-512 register of plants, two
+  /// AVX2 ones): a (case, mode)'s sums are taken block by block and the blocks merged pairwise in
+  /// a fixed tree, and a rank runs whole blocks.
+  static constexpr int kBlockPlants = 8;
 
   /// The design parameters (indices into Design) gradients are taken in: all by default. Fewer
   /// make gradients cheaper (a Jet with 4 lanes instead of 8 for up to 4). Throws
