@@ -107,11 +107,11 @@ std::string share_designs(Designs& designs) {
 /// share.first_job).
 void simulate_chunk(const EvaluatorState& st, const detail::Plan& plan, const detail::Share& share,
                     const Designs& designs, const SeededDesigns& seeds, double horizon,
-                    std::vector<detail::JobResult>& results) {
+                    std::vector<detail::JobResult>& results, double* seconds) {
   auto store = [&](int j, const auto& r) {
     results[j - share.first_job] = job_result(r, st.spec.objective, st.scale_of(j), horizon);
   };
-  detail::run_items(st.in, plan, share, st.threads, st.places, [&](const auto& b) {
+  auto run = [&](const auto& b) {
     if (b.jet) {
       auto with = [&](const auto& d) {
         store(b.jobs[0],
@@ -127,24 +127,29 @@ void simulate_chunk(const EvaluatorState& st, const detail::Plan& plan, const de
     sim::rollout_batch(b.truths, b.scenarios, b.count, *b.nominal, *b.grid, b.settings,
                        designs[b.c], false, out);
     for (int l = 0; l < b.count; ++l) store(b.jobs[l], out[l]);
-  });
+  };
+  detail::run_items(st.in, plan, share, st.threads, st.places, run, seconds);
 }
 
 /// Blocks per chunk of a rank's share: its results are reduced, then dropped, before the next
 /// chunk runs, so an evaluation's memory does not grow with the plants (~4 MB of results).
 constexpr int kChunkBlocks = 512;
 
-/// Runs this rank's jobs of `plan` chunk by chunk into `reduction`.
+/// Runs this rank's jobs of `plan` chunk by chunk into `reduction`; over MPI, with the time
+/// each of its blocks took.
 void simulate(const EvaluatorState& st, const detail::Plan& plan, const detail::Share& share,
               const Designs& designs, const SeededDesigns& seeds, detail::Reduction& reduction) {
   const double horizon = st.problem().settings.horizon();
   std::vector<detail::JobResult> results;
+  std::vector<double> seconds;
   for (int b = share.first; b < share.last; b += kChunkBlocks) {
     const int e = std::min(share.last, b + kChunkBlocks);
     const detail::Share chunk{b, e, plan.block_job[b], plan.block_job[e]};
     results.resize(chunk.last_job - chunk.first_job);
-    simulate_chunk(st, plan, chunk, designs, seeds, horizon, results);
-    reduction.add(chunk, results);
+    seconds.assign(plan.block_item[e] - plan.block_item[b], 0.0);
+    simulate_chunk(st, plan, chunk, designs, seeds, horizon, results,
+                   cluster::distributed() ? seconds.data() : nullptr);
+    reduction.add(chunk, results, seconds);
   }
 }
 
@@ -380,21 +385,22 @@ double evaluation_bytes(const sim::Problem& problem, long plants) {
   // A heap block costs its size rounded up to 16 bytes, plus 16, at least 32.
   auto block = [](double bytes) { return std::max(32.0, 16.0 * std::ceil(bytes / 16.0) + 16.0); };
   const double n = problem.dof();
-  const double plant =
-      sizeof(PlantSample) + block(24) +  // the sample and its label ("validation:123456")
-      std::visit(
-          [&](const auto& p) {
-            if constexpr (requires { p.p.size(); })
-              return block(static_cast<double>(p.p.size() * sizeof(p.p[0])));
-            else
-              return 0.0;
-          },
-          problem.truth);
+  const double parameters = std::visit(  // a URDF plant's, on the heap
+      [&](const auto& p) {
+        if constexpr (requires { p.p.size(); })
+          return block(static_cast<double>(p.p.size() * sizeof(p.p[0])));
+        else
+          return 0.0;
+      },
+      problem.truth);
+  // The sample, its label ("validation:123456") and its parameters.
+  const double plant = sizeof(PlantSample) + block(24) + parameters;
   const double job = 8 * n + 1 + 8 * n + 8 + 8 + 1 +  // peak limits; reference runs; counted
-                     4 + 12 + 4 + 12 + 8 +              // the two plans: order, items, blocks
-                     sizeof(Jet) +                      // mean_std: the cost, for its second round
-                     sizeof(JobOutcome);                // an outcome (its vectors inline)
-  return static_cast<double>(plants) * (plant + 2.0 * static_cast<double>(problem.cases.size()) * job);
+                     4 + 12 + 4 + 12 + 8 +            // the two plans: order, items, blocks
+                     sizeof(Jet) +                    // mean_std: the cost, for its second round
+                     sizeof(JobOutcome);              // an outcome (its vectors inline)
+  return static_cast<double>(plants) *
+         (plant + 2.0 * static_cast<double>(problem.cases.size()) * job);
 }
 
 bool Evaluation::feasible(double tol) const {

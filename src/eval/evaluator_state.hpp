@@ -21,10 +21,10 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// What set_reference learnt of the reference design (empty before it ran).
 struct ReferenceRuns {
-  std::vector<char> converged;  ///< per job
-  std::vector<double> peak_u;   ///< per job and coordinate
-  std::vector<double> cost;     ///< per job, unnormalised
-  std::vector<double> worst;    ///< per group: the costliest converged scored job
+  std::vector<char> converged;      ///< per job
+  std::vector<double> peak_u;       ///< per job and coordinate
+  std::vector<double> cost;         ///< per job, unnormalised
+  std::vector<double> worst;        ///< per group: the costliest converged scored job
   std::vector<double> settled_rms;  ///< per job (JobOutcome::settled_rms)
   bool empty() const { return cost.empty(); }
 };
@@ -94,8 +94,8 @@ struct Summary {
   std::vector<char> limited;        ///< per coordinate: some job has a limit
   std::vector<Jet> excursion;       ///< per coordinate: largest joint-limit excursion / range
   std::vector<double> peak, reference_peak;  ///< per coordinate, where both converged
-  Jet settled_rms{0.0};        ///< sum over the scored jobs where both converged ...
-  double reference_rms = 0;    ///< ... and the reference's sum over the same jobs
+  Jet settled_rms{0.0};                      ///< sum over the scored jobs where both converged ...
+  double reference_rms = 0;                  ///< ... and the reference's sum over the same jobs
   std::vector<double> t_fail;
 };
 
@@ -142,10 +142,13 @@ class Reduction {
   /// With `outcomes`, every job's outcome is appended to it, in job order, by finish.
   Reduction(const EvaluatorState& st, const Plan& plan, const Share& share, bool gradient,
             std::vector<JobOutcome>* outcomes);
-  /// The results of blocks [chunk.first, chunk.last) of the share, indexed from chunk.first_job.
-  void add(const Share& chunk, const std::vector<JobResult>& results);
-  /// Every group's summary on every rank, with mean_std its second round. Throws RankFailure on
-  /// every rank when a rank reports `failed`.
+  /// The results of blocks [chunk.first, chunk.last) of the share, indexed from chunk.first_job,
+  /// and the seconds each of their items took (indexed from the chunk's first item).
+  void add(const Share& chunk, const std::vector<JobResult>& results,
+           const std::vector<double>& seconds);
+  /// Every group's summary on every rank, with mean_std its second round; over MPI the plan
+  /// balanced by the time every block took. Throws RankFailure on every rank when a rank
+  /// reports `failed`.
   std::vector<Summary> finish(const std::string& failed);
 
  private:
@@ -154,9 +157,10 @@ class Reduction {
   Share share;
   bool gradient;
   std::vector<JobOutcome>* outcomes;
-  std::vector<JobOutcome> mine;    ///< this rank's outcomes (over MPI)
+  std::vector<JobOutcome> mine;  ///< this rank's outcomes (over MPI)
   std::vector<Node<Summary>> nodes;
-  std::vector<Jet> costs;          ///< mean_std: this rank's job costs, for the second round
+  std::vector<Jet> costs;       ///< mean_std: this rank's job costs, for the second round
+  std::vector<double> seconds;  ///< per block of the share: the time its items took
 };
 
 /// The objective from the groups' summaries: per group the aggregation, then the (case, mode)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "sltune/error.hpp"
 #include "sltune/eval/cluster.hpp"
 
 namespace sltune::eval::detail {
@@ -41,11 +42,30 @@ Plan::Plan(int groups, int plants, const std::vector<char>& jet_plants) {
 Share Plan::share(int rank) const {
   const long nb = blocks(), nr = cluster::size();
   Share s;
-  s.first = static_cast<int>(nb * rank / nr);
-  s.last = static_cast<int>(nb * (rank + 1) / nr);
+  s.first = rank_first.empty() ? static_cast<int>(nb * rank / nr) : rank_first[rank];
+  s.last = rank_first.empty() ? static_cast<int>(nb * (rank + 1) / nr) : rank_first[rank + 1];
   s.first_job = block_job[s.first];
   s.last_job = block_job[s.last];
   return s;
+}
+
+void Plan::balance(const std::vector<double>& seconds) const {
+  const int nr = cluster::size();
+  SLTUNE_DEMAND(static_cast<int>(seconds.size()) == blocks());
+  double total = 0;
+  for (double t : seconds) total += t;
+  rank_first.clear();
+  if (!(total > 0)) return;
+  rank_first.push_back(0);
+  double before = 0;  // the weight of the blocks before b
+  for (int b = 0; b < blocks() && static_cast<int>(rank_first.size()) < nr; ++b) {
+    // Rank r starts at the first block whose centre lies past r / nr of the weight.
+    while (static_cast<int>(rank_first.size()) < nr &&
+           before + 0.5 * seconds[b] >= total * static_cast<double>(rank_first.size()) / nr)
+      rank_first.push_back(b);
+    before += seconds[b];
+  }
+  while (static_cast<int>(rank_first.size()) <= nr) rank_first.push_back(blocks());
 }
 
 RolloutInputs::RolloutInputs(const sim::Problem& problem_in, std::vector<PlantSample> plants_in)

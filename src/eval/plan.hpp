@@ -7,6 +7,7 @@
 // and its result are the same for any thread or rank count. Internal to src/eval.
 #pragma once
 
+#include <chrono>
 #include <variant>
 #include <vector>
 
@@ -37,13 +38,19 @@ struct Plan {
   Plan() = default;
   int blocks() const { return static_cast<int>(block_job.size()) - 1; }
   int group_blocks(int g) const { return first_block[g + 1] - first_block[g]; }
-  /// The blocks of rank `rank` of cluster::size().
+  /// The blocks of rank `rank` of cluster::size(): consecutive runs of about equal weight.
   Share share(int rank) const;
+  /// Weighs the blocks by `seconds` (per block: what running it took), for the next shares;
+  /// called with the same numbers on every rank. Which rank runs a block changes no result
+  /// (the reduction's tree has one shape), only how evenly the ranks are loaded.
+  void balance(const std::vector<double>& seconds) const;
 
   std::vector<int> order;
   std::vector<Item> items;
   std::vector<int> block_job{0}, block_item{0};
   std::vector<int> first_block{0};  ///< per group, its first block; then blocks()
+  /// Per rank, its first block, then blocks() (empty: by count, until balance is called).
+  mutable std::vector<int> rank_first;
 };
 
 /// What every rollout of a plan reads: the problem, the true plants and a time grid per problem
@@ -88,10 +95,11 @@ struct Batch {
 };
 
 /// Runs the items of `share` in parallel (OpenMP, `threads`), run(Batch<P>) each, where
-/// places[g] says where group g runs.
+/// places[g] says where group g runs; with `seconds`, the wall time of each item (indexed from
+/// the share's first item).
 template <class Run>
 void run_items(const RolloutInputs& in, const Plan& plan, const Share& share, int threads,
-               const std::vector<Place>& places, Run&& run) {
+               const std::vector<Place>& places, Run&& run, double* seconds = nullptr) {
   const int np = in.size(), nc = static_cast<int>(in.problem.cases.size());
   const int first = plan.block_item[share.first], last = plan.block_item[share.last];
 #pragma omp parallel num_threads(threads)
@@ -102,34 +110,38 @@ void run_items(const RolloutInputs& in, const Plan& plan, const Share& share, in
       for (int l = 0; l < sim::kMaxBatchWidth; ++l)
         lanes.insert(lanes.end(), in.problem.cases.begin(), in.problem.cases.end());
 #pragma omp for schedule(dynamic)
-  for (int it = first; it < last; ++it) {
-    const Item& item = plan.items[it];
-    const Place& place = places[plan.order[item.first] / np];
-    std::visit(
-        [&](const auto& nominal) {
-          using P = std::decay_t<decltype(nominal)>;
-          Batch<P> b;
-          b.jobs = plan.order.data() + item.first;
-          b.count = item.count;
-          b.c = place.c;
-          b.jet = item.jet;
-          for (int l = 0; l < item.count; ++l) {
-            const PlantSample& plant = in.plants[b.jobs[l] % np];
-            b.truths[l] = &std::get<P>(plant.plant);
-            b.scenarios[l] = &in.problem.cases[place.c];
-            if (!in.scaled) continue;
-            sim::Scenario& mine = lanes[l * nc + place.c];
-            scale_disturbance(in.problem.cases[place.c], plant.disturbance_scale, mine);
-            b.scenarios[l] = &mine;
-          }
-          b.nominal = &nominal;
-          b.grid = &in.grids[place.c];
-          b.settings = in.problem.settings;
-          b.settings.mode = place.mode;
-          run(b);
-        },
-        in.problem.nominal);
-  }
+    for (int it = first; it < last; ++it) {
+      const Item& item = plan.items[it];
+      const Place& place = places[plan.order[item.first] / np];
+      std::visit(
+          [&](const auto& nominal) {
+            using P = std::decay_t<decltype(nominal)>;
+            Batch<P> b;
+            b.jobs = plan.order.data() + item.first;
+            b.count = item.count;
+            b.c = place.c;
+            b.jet = item.jet;
+            for (int l = 0; l < item.count; ++l) {
+              const PlantSample& plant = in.plants[b.jobs[l] % np];
+              b.truths[l] = &std::get<P>(plant.plant);
+              b.scenarios[l] = &in.problem.cases[place.c];
+              if (!in.scaled) continue;
+              sim::Scenario& mine = lanes[l * nc + place.c];
+              scale_disturbance(in.problem.cases[place.c], plant.disturbance_scale, mine);
+              b.scenarios[l] = &mine;
+            }
+            b.nominal = &nominal;
+            b.grid = &in.grids[place.c];
+            b.settings = in.problem.settings;
+            b.settings.mode = place.mode;
+            const auto t0 = std::chrono::steady_clock::now();
+            run(b);
+            if (seconds != nullptr)
+              seconds[it - first] =
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          },
+          in.problem.nominal);
+    }
   }
 }
 

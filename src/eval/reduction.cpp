@@ -14,18 +14,12 @@
 namespace sltune::eval::detail {
 namespace {
 
-/// `next` (the jobs right after those of `into`) merged into `into`: sums added, first largest
-/// values kept (a later one only when strictly larger), failure times and, for cvar, the tail
-/// concatenated (the tail then cut to what the group's tail holds).
+/// `next` (the jobs right after those of `into`) merged into `into`: the cost's part by its
+/// aggregation's rule, sums added, first largest values kept (std::max keeps the first of
+/// equals), failure times concatenated.
 void merge(Summary& into, const Summary& next, const EvaluatorState& st, int group) {
-  AggregationPart<Jet>& c = into.cost;
-  c.sum += next.cost.sum;
-  c.spread += next.cost.spread;
-  if (next.cost.worst.a > c.worst.a) c.worst = next.cost.worst;
-  if (!next.cost.tail.empty()) {
-    c.tail.insert(c.tail.end(), next.cost.tail.begin(), next.cost.tail.end());
-    close_block(st.spec.objective.aggregation, c, static_cast<size_t>(st.cost_jobs[group]));
-  }
+  merge(st.spec.objective.aggregation, into.cost, next.cost,
+        static_cast<size_t>(st.cost_jobs[group]));
   into.margin = std::max(into.margin, next.margin);
   into.worst_cost = std::max(into.worst_cost, next.worst_cost);
   into.diverged += next.diverged;
@@ -65,7 +59,8 @@ void push(std::vector<Node<T>>& nodes, int group, int index, T value, const Eval
 /// Every group's root from the nodes of every rank (which cover each group's blocks once):
 /// a node that came in is taken as it is, any other merged from its children in the same shape.
 template <class T>
-std::vector<T> roots(const std::vector<Node<T>>& nodes, const Plan& plan, const EvaluatorState& st) {
+std::vector<T> roots(const std::vector<Node<T>>& nodes, const Plan& plan,
+                     const EvaluatorState& st) {
   std::map<std::tuple<int, int, int>, const T*> have;
   for (const Node<T>& n : nodes) have[{n.group, n.level, n.index}] = &n.value;
   std::vector<T> out;
@@ -87,18 +82,26 @@ std::vector<T> roots(const std::vector<Node<T>>& nodes, const Plan& plan, const 
   return out;
 }
 
-/// Every rank's nodes on every rank, in rank order (this rank's alone without MPI).
+/// Every rank's nodes on every rank, in rank order (this rank's alone without MPI); with
+/// `seconds` (this rank's blocks' times), every block's time in block order into it.
 template <class T>
 std::vector<Node<T>> gather_nodes(std::vector<Node<T>> mine, bool gradient,
-                                  const std::string& failed) {
+                                  const std::string& failed,
+                                  std::vector<double>* seconds = nullptr) {
   cluster::Buffer out;
-  if (cluster::distributed())
-    for (const Node<T>& n : mine) pack(out, n, gradient);
+  if (cluster::distributed()) {
+    pack(out, mine, gradient);
+    if (seconds != nullptr) pack(out, *seconds);
+  }
   std::vector<cluster::Buffer> from = cluster::allgather(out, failed);  // throws if one failed
   if (!cluster::distributed()) return mine;
   std::vector<Node<T>> all;
-  for (cluster::Buffer& b : from)
-    while (!b.done()) all.push_back(unpack<Node<T>>(b, gradient));
+  if (seconds != nullptr) seconds->clear();
+  for (cluster::Buffer& b : from) {
+    for (Node<T>& n : unpack<std::vector<Node<T>>>(b, gradient)) all.push_back(std::move(n));
+    if (seconds == nullptr) continue;
+    for (double t : unpack<std::vector<double>>(b)) seconds->push_back(t);
+  }
   return all;
 }
 
@@ -181,9 +184,14 @@ Reduction::Reduction(const EvaluatorState& st_in, const Plan& plan_in, const Sha
     costs.reserve(share.last_job - share.first_job);
 }
 
-void Reduction::add(const Share& chunk, const std::vector<JobResult>& results) {
+void Reduction::add(const Share& chunk, const std::vector<JobResult>& results,
+                    const std::vector<double>& item_seconds) {
   const int np = st.in.size();
   for (int b = chunk.first; b < chunk.last; ++b) {
+    double t = 0;
+    for (int it = plan.block_item[b]; it < plan.block_item[b + 1]; ++it)
+      t += item_seconds[it - plan.block_item[chunk.first]];
+    seconds.push_back(t);
     const int first = plan.block_job[b], g = first / np;
     push(nodes, g, b - plan.first_block[g],
          summarise(st, first, plan.block_job[b + 1], results.data(), chunk.first_job), st);
@@ -197,7 +205,9 @@ void Reduction::add(const Share& chunk, const std::vector<JobResult>& results) {
 }
 
 std::vector<Summary> Reduction::finish(const std::string& failed) {
-  std::vector<Summary> groups = roots(gather_nodes(std::move(nodes), gradient, failed), plan, st);
+  std::vector<Summary> groups =
+      roots(gather_nodes(std::move(nodes), gradient, failed, &seconds), plan, st);
+  if (cluster::distributed()) plan.balance(seconds);
   if (outcomes != nullptr && !cluster::distributed()) {
     *outcomes = std::move(mine);
   } else if (outcomes != nullptr) {
@@ -237,8 +247,8 @@ void fold_objective(const EvaluatorState& st, const std::vector<Summary>& groups
   double weight = 0;
   for (int g = 0; g < st.groups(); ++g) {
     const double w = obj.case_weight.empty() ? 1.0 : obj.case_weight[st.places[g].c];
-    const Jet a = fold(obj.aggregation, std::span(&groups[g].cost, 1),
-                       static_cast<size_t>(st.cost_jobs[g]));
+    const Jet a =
+        fold(obj.aggregation, std::span(&groups[g].cost, 1), static_cast<size_t>(st.cost_jobs[g]));
     e.case_mode_cost.push_back(a.a);
     if (obj.worst_case && !obj.dominance) {
       e.terms.push_back(w * a.a);

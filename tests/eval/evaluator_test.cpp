@@ -518,14 +518,15 @@ TEST(Evaluator, RefusesBadArgumentsToItsFunctions) {
 
 namespace {
 
-// More plants than one block of the reduction: each (case, mode) is reduced in three blocks
-// (1024, 1024, 452 plants), and the result must still be the aggregation over all of them.
+// Many blocks of the reduction: each (case, mode)'s 2500 plants are 313 blocks merged in a tree
+// nine levels deep (the last block and subtrees partial), and the result must still be the
+// aggregation over all of them.
 TEST(Evaluator, BlockwiseReductionIsTheAggregationOverEveryPlant) {
   const auto& p = Tiny();
   sltune::eval::Uncertainty u = p.eval.uncertainty;
   u.validation = {{sltune::eval::Sampling::kUniform, 2500, 11, true}};
   std::vector<sltune::eval::PlantSample> plants = sltune::eval::validation_plants(p.sim, u);
-  ASSERT_GT(plants.size(), 2u * Evaluator::kBlockPlants);
+  ASSERT_GT(plants.size(), 256u * Evaluator::kBlockPlants);
   for (size_t q = 0; q < plants.size(); q += 7) plants[q].scored = false;
   const int np = static_cast<int>(plants.size());
   using sltune::eval::AggKind;

@@ -20,6 +20,7 @@ namespace {
 using sltune::eval::AggKind;
 using sltune::eval::Aggregation;
 using sltune::eval::aggregate;
+using sltune::eval::AggregationPart;
 using Jet = ceres::Jet<double, 7>;
 
 const std::vector<double> kValues{0.7, 3.25, 0.1, 2.0, 5.5, 1.3, 0.45, 2.0, 4.1, 0.9};
@@ -95,6 +96,48 @@ TEST(Aggregate, DoesNotDependOnTheOrder) {
     EXPECT_NEAR(aggregate(a, p), ref, 1e-14 * std::abs(ref)) << a.text();
     std::sort(p.begin(), p.end());
     EXPECT_NEAR(aggregate(a, p), ref, 1e-14 * std::abs(ref)) << a.text();
+  }
+}
+
+// The parts of consecutive blocks, merged in any grouping, give the whole set's aggregation: the
+// worst value and the cvar tail exactly (merge is associative there: a later value replaces an
+// earlier one only when strictly larger, tail ties stay in order), the sums to rounding.
+TEST(Aggregate, MergedBlocksAreTheWholeSet) {
+  std::vector<double> v = kValues;
+  v.insert(v.end(), kValues.begin(), kValues.end());  // every value twice: ties across blocks
+  const std::vector<Aggregation> all{{AggKind::kMean, 0}, {AggKind::kWorst, 0},
+                                     {AggKind::kCvar, 0.6}, {AggKind::kMeanStd, 1.5}};
+  for (const Aggregation& a : all) {
+    std::vector<AggregationPart<double>> parts;
+    for (size_t b = 0; b < v.size(); b += 3) {
+      parts.emplace_back();
+      for (size_t i = b; i < std::min(v.size(), b + 3); ++i)
+        sltune::eval::add_value(a, parts.back(), v[i]);
+      sltune::eval::close_block(a, parts.back(), v.size());
+    }
+    auto merged = [&](bool from_left) {
+      std::vector<AggregationPart<double>> p = parts;
+      if (from_left) {
+        for (size_t k = 1; k < p.size(); ++k) sltune::eval::merge(a, p[0], p[k], v.size());
+        return p[0];
+      }
+      for (size_t k = p.size() - 1; k > 0; --k) sltune::eval::merge(a, p[k - 1], p[k], v.size());
+      return p[0];
+    };
+    AggregationPart<double> left = merged(true), right = merged(false);
+    if (a.kind == AggKind::kMeanStd) {  // the second round, once the mean is known
+      const double mu = left.sum / static_cast<double>(v.size());
+      for (double x : v) sltune::eval::add_spread(left, x, mu), sltune::eval::add_spread(right, x, mu);
+    }
+    const double whole = aggregate(a, v);
+    const double l = sltune::eval::fold<double>(a, std::span(&left, 1), v.size());
+    const double r = sltune::eval::fold<double>(a, std::span(&right, 1), v.size());
+    EXPECT_NEAR(l, whole, 1e-14 * std::abs(whole)) << a.text();
+    EXPECT_NEAR(r, whole, 1e-14 * std::abs(whole)) << a.text();
+    if (a.kind == AggKind::kWorst || a.kind == AggKind::kCvar) {
+      EXPECT_EQ(l, whole) << a.text();
+      EXPECT_EQ(left.tail, right.tail) << a.text();
+    }
   }
 }
 

@@ -39,9 +39,10 @@ int main(int argc, char** argv) {
   ev.set_reference(eval::problem_gains(tp.sim).per_case);
   const eval::Evaluation e = ev.evaluate(tp.space.start, false, false);
   const double peak = peak_mb();
-  std::printf("%d plants, %d rollouts: objective %.6g, %d diverged; peak resident %.0f MB (%.0f MB "
-              "before the plants), estimate %.0f MB, limit %.0f MB\n",
-              count, ev.jobs(), e.objective, e.diverged, peak, before, estimate, limit);
+  std::printf(
+      "%d plants, %d rollouts: objective %.6g, %d diverged; peak resident %.0f MB (%.0f MB "
+      "before the plants), estimate %.0f MB, limit %.0f MB\n",
+      count, ev.jobs(), e.objective, e.diverged, peak, before, estimate, limit);
   if (!std::isfinite(e.objective)) return std::fprintf(stderr, "FAIL: objective not finite\n"), 1;
   if (peak > limit) return std::fprintf(stderr, "FAIL: peak above the limit\n"), 1;
   if (peak > before + estimate)

@@ -1,7 +1,7 @@
 // How a set of rollouts becomes one number: the cost of a rollout (weighted ISE plus control
 // effort, normalised per case), a finite penalty for a diverged rollout and the aggregation over
-// the plants of a set (mean, worst, CVaR, mean + k std), taken block by block so that the
-// Evaluator's blockwise reduction and a direct aggregate() follow the one rule.
+// the plants of a set (mean, worst, CVaR, mean + k std), taken block by block and the blocks'
+// parts merged, so that the Evaluator's reduction and a direct aggregate() follow the one rule.
 #pragma once
 
 #include <algorithm>
@@ -119,6 +119,21 @@ void close_block(const Aggregation& a, AggregationPart<T>& part, size_t count) {
 template <typename T>
 void add_spread(AggregationPart<T>& part, const T& x, const T& mu) {
   part.spread += (x - mu) * (x - mu);
+}
+
+/// Merges `next`, the part of the values right after those of `into`, into `into`: the part of
+/// both runs together, as a set of `count` values keeps it. Associative (sums add; a later
+/// largest value replaces an earlier only when strictly larger; the tail keeps the largest,
+/// ties in order), so the Evaluator's tree of blocks folds to what the set's one part would.
+template <typename T>
+void merge(const Aggregation& a, AggregationPart<T>& into, const AggregationPart<T>& next,
+           size_t count) {
+  into.sum += next.sum;
+  into.spread += next.spread;
+  if (value_of(next.worst) > value_of(into.worst)) into.worst = next.worst;
+  if (next.tail.empty()) return;
+  into.tail.insert(into.tail.end(), next.tail.begin(), next.tail.end());
+  close_block(a, into, count);
 }
 
 /// The sum of `field` over the parts, in order, over `count`.
