@@ -3,8 +3,9 @@
 // items a thread runs at once (a SIMD batch of plants by job index, or one plant with Jets),
 // items in blocks of at most Evaluator::kBlockPlants plants of one group (one logical batch:
 // the unit of the reduction and of a rank's share), and blocks in consecutive shares per MPI
-// rank. Every choice follows job indices alone, so a plant's lane
-// and its result are the same for any thread or rank count. Internal to src/eval.
+// rank. Items and blocks follow job indices alone, so a plant's lane and its result are the same
+// for any thread or rank count; which rank runs a block follows measured time and changes no
+// result. Internal to src/eval.
 #pragma once
 
 #include <chrono>

@@ -224,10 +224,10 @@ std::vector<Summary> Reduction::finish(const std::string& failed) {
   for (int b = share.first; b < share.last; ++b) {
     const int g = plan.block_job[b] / np;
     const Jet mu = groups[g].cost.sum / static_cast<double>(st.cost_jobs[g]);
-    Jet s(0.0);
+    AggregationPart<Jet> part;
     for (int j = plan.block_job[b]; j < plan.block_job[b + 1]; ++j)
-      if (st.in_cost(j)) s += (costs[j - share.first_job] - mu) * (costs[j - share.first_job] - mu);
-    push(spread, g, b - plan.first_block[g], s, st);
+      if (st.in_cost(j)) add_spread(part, costs[j - share.first_job], mu);
+    push(spread, g, b - plan.first_block[g], part.spread, st);
   }
   const std::vector<Jet> total = roots(gather_nodes(std::move(spread), gradient, ""), plan, st);
   for (int g = 0; g < st.groups(); ++g) groups[g].cost.spread = total[g];
