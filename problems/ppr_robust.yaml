@@ -111,3 +111,5 @@ optimizer:                  # a simplex search (inside AUGLAG), then COBYLA to m
                             # 0.846 / 0.812 / 1.14 after 3,170 evaluations; 3 runs of 4000
                             # 0.845 / 0.811 / 1.14 after 12,706 (4x the time); 2 runs of 3000
                             # 0.846 / 0.812 / 1.14; 1 run of 1500 0.857 / 0.965 / 1.15.
+                            # Since the 8-plant tree reduction (other last bits in the sums):
+                            # 1 run 0.850 / 0.849 / 1.14 after 3,253 (3500 or 4000 the same).
