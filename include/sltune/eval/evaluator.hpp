@@ -4,8 +4,8 @@
 // allocation in the time loops), and reduces them in fixed blocks of plants merged in a fixed
 // pairwise tree, so the result is bitwise the same for any thread count and, over MPI ranks
 // (cluster.hpp), for any rank count: each rank runs whole blocks, reduces them as they come and
-// only its partial trees go round. The plan, the reduction and the constraints live in src/eval (plan.hpp,
-// evaluator_state.hpp).
+// only its partial trees go round. The plan, the reduction and the constraints live in src/eval
+// (plan.hpp, evaluator_state.hpp).
 #pragma once
 
 #include <algorithm>

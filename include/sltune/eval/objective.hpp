@@ -122,9 +122,10 @@ void add_spread(AggregationPart<T>& part, const T& x, const T& mu) {
 }
 
 /// Merges `next`, the part of the values right after those of `into`, into `into`: the part of
-/// both runs together, as a set of `count` values keeps it. Associative (sums add; a later
-/// largest value replaces an earlier only when strictly larger; the tail keeps the largest,
-/// ties in order), so the Evaluator's tree of blocks folds to what the set's one part would.
+/// both runs together, as a set of `count` values keeps it. Associative but for the rounding of
+/// the sums (a later largest value replaces an earlier only when strictly larger; the tail keeps
+/// the largest, ties in order), so the Evaluator's tree of blocks folds to the set's aggregation,
+/// its sums in the tree's one order.
 template <typename T>
 void merge(const Aggregation& a, AggregationPart<T>& into, const AggregationPart<T>& next,
            size_t count) {
