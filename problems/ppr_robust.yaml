@@ -91,6 +91,11 @@ constraints:
                             #   optimum: holding 1.14 there costs ~4 points of Case II ISE)
   worst_cost_relative: 1.0  # the costliest training plant no costlier than the paper's
   no_divergence: true
+  settled_rms_relative: 2.0 # per case and mode, the settled RMS error at most 2x the paper's
+  settled_rms_unseen: 2.25  #   (2.25x on validation and the true plant). The paper's Case I
+                            #   gains learn 2.5x faster than one set for all cases can; no
+                            #   allowance below 2 was met with the peak budget (front:
+                            #   `--front-of settled`, README): 1.0 ends 4 % over at ISE 1.10x.
 
 design:                     # log-scaled search boxes
   k1d:     {min: 0.1, max: 20}

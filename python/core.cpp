@@ -349,12 +349,15 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
              std::optional<int> multistart, std::optional<int> restarts,
              std::optional<bool> per_case, std::vector<double> front, int threads,
              std::optional<std::uint64_t> seed, bool resume, std::optional<std::string> front_from,
-             py::object progress) {
+             const std::string& front_of, py::object progress) {
   const tune::TuneOptions o =
       options_of(p, stages, max_evals, multistart, restarts, per_case, threads, seed);
   if (!out && resume) throw py::value_error("resume=True needs the folder of the run: out=...");
   if (front_from && (!out || front.empty()))
     throw py::value_error("front_from=... needs a front and its folder: front=[...], out=...");
+  if (front_of != "peak" && front_of != "settled")
+    throw py::value_error("front_of: expected 'peak' or 'settled', got '" + front_of + "'");
+  const tune::FrontOf of = front_of == "settled" ? tune::FrontOf::settled : tune::FrontOf::peak;
   Hook hook;
   hook.fn = std::move(progress);
   const tune::ProgressFn fn = [&hook](const tune::Progress& pr) { hook(pr); };
@@ -371,6 +374,7 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
       ro.resume = resume;
       ro.front = front;
       ro.front_from = front_from.value_or("");
+      ro.front_of = of;
       ro.progress = fn;
       ro.stop = &hook.stop;
       io::TuneRun r = io::run_tune(tp, o, ro);
@@ -383,10 +387,9 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
       if (front.empty())
         points.push_back({0, tune::tune(tp, o, fn, &hook.stop)});
       else
-        points = tune::tune_front(tp, o, front, fn, &hook.stop);
+        points = tune::tune_front(tp, o, front, of, fn, &hook.stop);
       for (auto& pt : points) {
-        tune::TuneProblem at = tp;
-        if (pt.budget > 0) at.eval.constraints.peak_u_relative = pt.budget;
+        const tune::TuneProblem at = pt.budget > 0 ? tune::at_budget(tp, of, pt.budget) : tp;
         io::Verdict v = io::verdict(at, pt.result, o.threads);
         interrupted = interrupted || pt.result.interrupted;
         summary += io::verdict_line(v) + "\n" + pt.result.brief() + "\n";
@@ -583,7 +586,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("tune", &run, py::arg("problem"), py::arg("out"), py::arg("stages"), py::arg("max_evals"),
         py::arg("multistart"), py::arg("restarts"), py::arg("per_case"), py::arg("front"),
         py::arg("threads"), py::arg("seed"), py::arg("resume"), py::arg("front_from"),
-        py::arg("progress"));
+        py::arg("front_of"), py::arg("progress"));
   m.def("compare", &compare, py::arg("problem"), py::arg("labels"), py::arg("designs"),
         py::arg("paper"), py::arg("threads"));
   m.def(

@@ -386,7 +386,7 @@ def tune(problem: Union[TuneProblem, PathLike], out: Optional[PathLike] = None, 
          restarts: Optional[int] = None, multistart: Optional[int] = None,
          per_case: Optional[bool] = None, front: Optional[Sequence[float]] = None,
          threads: int = 0, seed: Optional[int] = None, resume: bool = False,
-         front_from: Optional[PathLike] = None,
+         front_from: Optional[PathLike] = None, front_of: str = "peak",
          progress: Optional[Callable[[Dict[str, Any]], Any]] = None) -> TuneResult:
     """Tunes the SL design as ``sltune tune PROBLEM --out OUT`` does, and returns the result.
 
@@ -396,7 +396,8 @@ def tune(problem: Union[TuneProblem, PathLike], out: Optional[PathLike] = None, 
     lock. ``out=None`` tunes without any file (no journal, so no ``resume``); the result still
     carries the gains, the verdict and report.json's content. The other arguments override
     the problem's optimizer section like the CLI's options (``stages`` = ``--optimizer``,
-    ``front`` = ``--front``, ``front_from`` = ``--from``: a finished tune's folder, the front's
+    ``front`` = ``--front``, ``front_of`` = ``--front-of``: "peak" or "settled", what the
+    front's budgets are, ``front_from`` = ``--from``: a finished tune's folder, the front's
     point at the problem's own budget; None keeps the problem's); ``threads`` 0 uses every core.
     ``progress(info)`` is called at most every 0.1 s with a dict: stage, evals, max_evals,
     best, feasible, violation, elapsed.
@@ -414,7 +415,8 @@ def tune(problem: Union[TuneProblem, PathLike], out: Optional[PathLike] = None, 
                          None if stages is None else list(stages), max_evals, multistart,
                          restarts, per_case, [] if front is None else [float(b) for b in front],
                          int(threads), seed, bool(resume),
-                         None if front_from is None else os.fspath(front_from), progress)
+                         None if front_from is None else os.fspath(front_from), str(front_of),
+                         progress)
     except BaseException as e:
         stopped = e.__dict__.pop("sltune_run", None) if hasattr(e, "__dict__") else None
         if stopped is not None:

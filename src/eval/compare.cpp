@@ -293,8 +293,9 @@ VerdictSummary summarise(const std::vector<Dominance>& verdict) {
 }
 
 Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, double unseen,
-                  const std::vector<double>& peak_limit) {
+                  const std::vector<double>& peak_limit, double settled) {
   Adoption out;
+  out.settled = settled;
   auto fail = [&](const std::string& why) {
     out.adopt = false;
     out.reasons.push_back(why);
@@ -307,6 +308,9 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, dou
       if (d.diverged > 0) fail(where + ": diverges on " + std::to_string(d.diverged) + " plant(s)");
       if (d.ise_ratio >= 1) fail(where + ": mean ISE " + ratio(d.ise_ratio) + " x the reference's");
       if (d.worst_ratio > 1) fail(where + ": worst plant's ISE " + ratio(d.worst_ratio) + " x");
+      if (settled > 0 && d.rms_ratio > settled)
+        fail(where + ": settled RMS error " + ratio(d.rms_ratio) + " x the reference's" +
+             (settled == 1 ? "" : ", above " + ratio(settled)));
       for (size_t i = 0; i < d.peak_ratio.size() && allowance > 0; ++i)
         if (d.peak_ratio[i] > allowance)
           fail(where + ": peak |u_" + c.coordinates[i] + "| " + ratio(d.peak_ratio[i]) +
@@ -328,7 +332,10 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, dou
 Adoption adoption(const std::vector<Comparison>& cmps, int a, const Constraints& con) {
   Adoption out = adoption(cmps, a, con.peak_u_relative,
                           con.peak_u_unseen > 0 ? con.peak_u_unseen : con.peak_u_relative,
-                          con.peak_u_limit.empty() ? con.peak_u : con.peak_u_limit);
+                          con.peak_u_limit.empty() ? con.peak_u : con.peak_u_limit,
+                          con.settled_rms_unseen > 0     ? con.settled_rms_unseen
+                          : con.settled_rms_relative > 0 ? con.settled_rms_relative
+                                                         : 1.0);
   for (const Comparison& c : cmps)
     for (size_t ci = 0; ci < c.cases.size(); ++ci)
       for (size_t m = 0; m < c.modes.size(); ++m) {
@@ -345,9 +352,17 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, const Constraints&
 }
 
 std::string adoption_markdown(const Adoption& ad, const std::string& a, const std::string& b) {
+  std::string settled;
+  if (ad.settled == 1)
+    settled = "settled RMS error no larger, ";
+  else if (ad.settled > 0)
+    settled = "settled RMS error within " + ratio(ad.settled) +
+              " x (the problem's settled-RMS allowance" +
+              (ad.settled > 1 ? ": it accepts more settled error than the reference's" : "") +
+              "), ";
   std::string s = "Adopt " + a + " over " + b +
-                  " (the tune's verdict: no divergence, lower mean ISE, a worst plant no costlier, "
-                  "the problem's peak budgets and joint limits): " +
+                  " (the tune's verdict: no divergence, lower mean ISE, a worst plant no costlier, " +
+                  settled + "the problem's peak budgets and joint limits): " +
                   (ad.adopt ? "yes" : "no") + "\n";
   for (const std::string& r : ad.reasons) s += "- " + r + "\n";
   return s;

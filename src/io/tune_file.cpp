@@ -319,7 +319,7 @@ void read_joint_limits(const YamlNode& where, const sim::Problem& p, eval::Const
 eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
   cn.expect_map({"condition21_margin", "condition21_along_run", "peak_u", "peak_u_relative",
                  "peak_u_relative_to", "peak_u_unseen", "worst_cost_relative",
-                 "settled_rms_relative", "no_divergence", "joint_limits"});
+                 "settled_rms_relative", "settled_rms_unseen", "no_divergence", "joint_limits"});
   eval::Constraints con;
   if (auto m = cn.find("condition21_margin")) con.condition21_margin = m->non_negative();
   if (auto a = cn.find("condition21_along_run")) con.condition21_along_run = read_flag(*a);
@@ -348,6 +348,11 @@ eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
   }
   if (auto w = cn.find("worst_cost_relative")) con.worst_cost_relative = w->positive();
   if (auto w = cn.find("settled_rms_relative")) con.settled_rms_relative = w->positive();
+  if (auto u = cn.find("settled_rms_unseen")) {
+    con.settled_rms_unseen = u->positive();
+    if (!(con.settled_rms_relative > 0) || con.settled_rms_unseen < con.settled_rms_relative)
+      u->fail("expected a ratio >= constraints.settled_rms_relative (the allowance it relaxes)");
+  }
   if (auto j = cn.find("joint_limits"); j && read_flag(*j)) read_joint_limits(*j, p, con);
   return con;
 }

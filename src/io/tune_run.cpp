@@ -55,10 +55,9 @@ void write_set(const TunedSet& s, const tune::TuneProblem& problem,
 }
 
 /// `problem` with the front's budget `b` (the problem itself for a single tune).
-tune::TuneProblem at_budget(const tune::TuneProblem& problem, double b) {
-  tune::TuneProblem p = problem;
-  if (b > 0) p.eval.constraints.peak_u_relative = b;
-  return p;
+// The problem a set was tuned for: at its front budget, if it has one.
+tune::TuneProblem tuned_for(const tune::TuneProblem& problem, tune::FrontOf of, double b) {
+  return b > 0 ? tune::at_budget(problem, of, b) : problem;
 }
 
 // The stop flag of StopOnSignals: a signal handler may touch only lock-free atomics and
@@ -107,13 +106,18 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
       throw ConfigError(run.out, "--resume: a --front run keeps no journal to resume");
     if (!front) journal = open_journal(run.out, problem, options, run.resume);
     if (run.front_from.empty()) return;
-    const double own = problem.eval.constraints.peak_u_relative;
+    const double own = tune::own_budget(problem, run.front_of);
+    const bool peak = run.front_of == tune::FrontOf::peak;
     if (std::find(run.front.begin(), run.front.end(), own) == run.front.end())
       throw ConfigError(run.front_from,
-                        "--from: the front has no point at the problem's own "
-                        "peak budget " +
-                            format_number(own) +
-                            " (constraints.peak_u_relative); add it to --front");
+                        own > 0 ? "--from: the front has no point at the problem's own " +
+                                      std::string(peak ? "peak budget " : "settled allowance ") +
+                                      format_number(own) +
+                                      (peak ? " (constraints.peak_u_relative)"
+                                            : " (constraints.settled_rms_relative)") +
+                                      "; add it to --front"
+                                : "--from: the problem sets no constraints.settled_rms_relative, "
+                                  "so no point of a settled front is its own tune");
     journal = Journal::read(run.front_from + "/journal.jsonl",
                             journal_fingerprint(problem.sim.source, options));
   });
@@ -130,19 +134,20 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
   out.out = run.out;
   out.front = front;
   if (front) {
-    for (auto& p : tune::tune_front(problem, options, run.front, progress, stop, log))
+    for (auto& p : tune::tune_front(problem, options, run.front, run.front_of, progress, stop, log))
       out.sets.push_back(
           {p.budget, run.out + "/front/" + format_number(p.budget), std::move(p.result), {}});
   } else {
     out.sets.push_back({0, run.out, tune::tune(problem, options, progress, stop, log), {}});
   }
   for (TunedSet& s : out.sets) {
-    s.verdict = verdict(at_budget(problem, s.budget), s.result, options.threads);
+    s.verdict = verdict(tuned_for(problem, run.front_of, s.budget), s.result, options.threads);
     out.interrupted = out.interrupted || s.result.interrupted;
   }
   on_all_ranks([&] {
     if (!leader()) return;
-    for (const TunedSet& s : out.sets) write_set(s, at_budget(problem, s.budget), options);
+    for (const TunedSet& s : out.sets)
+      write_set(s, tuned_for(problem, run.front_of, s.budget), options);
     if (!front) return;
     std::vector<tune::FrontPoint> points;
     std::vector<Verdict> verdicts;
@@ -150,7 +155,7 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
       points.push_back({s.budget, s.result});
       verdicts.push_back(s.verdict);
     }
-    write_file_atomic(run.out + "/front.json", front_json(problem, points, verdicts));
+    write_file_atomic(run.out + "/front.json", front_json(problem, run.front_of, points, verdicts));
   });
   return out;
 }

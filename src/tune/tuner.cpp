@@ -375,37 +375,57 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
   return result;
 }
 
+std::string_view to_string(FrontOf of) { return of == FrontOf::peak ? "peak" : "settled"; }
+
+TuneProblem at_budget(const TuneProblem& problem, FrontOf of, double budget) {
+  TuneProblem p = problem;
+  auto& con = p.eval.constraints;
+  if (of == FrontOf::settled) {
+    if (con.settled_rms_unseen > 0)
+      con.settled_rms_unseen = budget + (con.settled_rms_unseen - con.settled_rms_relative);
+    con.settled_rms_relative = budget;
+  } else {
+    if (con.peak_u_unseen > 0)
+      con.peak_u_unseen = budget + (con.peak_u_unseen - con.peak_u_relative);
+    con.peak_u_relative = budget;
+  }
+  return p;
+}
+
+double own_budget(const TuneProblem& problem, FrontOf of) {
+  const auto& con = problem.eval.constraints;
+  return of == FrontOf::settled ? con.settled_rms_relative : con.peak_u_relative;
+}
+
 std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions& options,
-                                   std::vector<double> budgets, const ProgressFn& progress,
-                                   const std::atomic<bool>* stop, EvaluationLog* anchor_log) {
+                                   std::vector<double> budgets, FrontOf of,
+                                   const ProgressFn& progress, const std::atomic<bool>* stop,
+                                   EvaluationLog* anchor_log) {
   if (options.per_case)
     throw ConfigError(problem.sim.source,
                       "--front tunes one design for all cases; drop --per-case");
   if (budgets.empty() ||
       std::any_of(budgets.begin(), budgets.end(), [](double b) { return !(b > 0); }))
-    throw ConfigError(problem.sim.source, "--front: expected peak budgets > 0, e.g. 1.0,1.05,1.1");
+    throw ConfigError(problem.sim.source, "--front: expected budgets > 0, e.g. 1.0,1.05,1.1");
   std::sort(budgets.begin(), budgets.end());
   budgets.erase(std::unique(budgets.begin(), budgets.end()), budgets.end());
-  const auto& con = problem.eval.constraints;
-  const double excess = con.peak_u_unseen > 0 ? con.peak_u_unseen - con.peak_u_relative : 0;
+  const double own = own_budget(problem, of);
   const std::string polish = options.stages[polish_stage(options.stages)];
-  // The anchor: the budget nearest the problem's own, by the whole pipeline (at the problem's
-  // own budget that is the problem's default tune, which anchor_log may replay); then outward,
-  // each budget from its inner neighbour's design with the polish, one run.
-  size_t anchor = 0;
-  for (size_t i = 1; i < budgets.size(); ++i)
-    if (std::abs(budgets[i] - con.peak_u_relative) <
-        std::abs(budgets[anchor] - con.peak_u_relative))
-      anchor = i;
+  // The anchor: the budget nearest the problem's own (none set: the loosest), by the whole
+  // pipeline (at the problem's own budget that is the problem's default tune, which anchor_log
+  // may replay); then outward, each budget from its inner neighbour's design with the polish,
+  // one run.
+  size_t anchor = own > 0 ? 0 : budgets.size() - 1;
+  if (own > 0)
+    for (size_t i = 1; i < budgets.size(); ++i)
+      if (std::abs(budgets[i] - own) < std::abs(budgets[anchor] - own)) anchor = i;
   std::vector<FrontPoint> front(budgets.size());
   std::vector<char> done(budgets.size(), 0);
   auto run = [&](size_t i, size_t from) {
     if (stop != nullptr && stop->load()) return;
-    TuneProblem p = problem;
-    p.eval.constraints.peak_u_relative = budgets[i];
-    if (excess > 0) p.eval.constraints.peak_u_unseen = budgets[i] + excess;
+    TuneProblem p = at_budget(problem, of, budgets[i]);
     TuneOptions o = options;
-    EvaluationLog* log = budgets[i] == con.peak_u_relative ? anchor_log : nullptr;
+    EvaluationLog* log = budgets[i] == own ? anchor_log : nullptr;
     if (from != i) {
       if (!done[from]) return;
       p.space.start = front[from].result.designs.front();

@@ -371,6 +371,20 @@ TEST_F(TuneCli, FrontFromAFinishedTuneTakesItsPointAtTheProblemsBudget) {
   EXPECT_TRUE(OneErrorLine(bad.err, a.string() + ": --from: the front has no point at the "
                                                  "problem's own peak budget 1.5"))
       << bad.err;
+  // A front against settled error: the tiny problem sets no allowance, so none of its points
+  // is that tune; written with what its budgets are.
+  bad = Tune(f, " --front-of settled --front 1.5,2 --from " + Quote(a.string()));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_TRUE(OneErrorLine(bad.err, a.string() + ": --from: the problem sets no "
+                                                 "constraints.settled_rms_relative"))
+      << bad.err;
+  const fs::path s = dir_ / "s";
+  ASSERT_EQ(Tune(s, " --front-of settled --front 1.5,2").code, 0);
+  EXPECT_NE(ReadFile(s / "front.json").find("\"front_of\": \"settled\""), std::string::npos);
+  EXPECT_NE(ReadFile(f / "front.json").find("\"front_of\": \"peak\""), std::string::npos);
+  bad = Tune(s, " --front-of force --front 1.5");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--front-of"), std::string::npos) << bad.err;
 }
 
 // Two tunes into one folder: the second is refused while the first holds the folder's lock.

@@ -80,5 +80,42 @@ TEST(Dominance, AGainSetAgainstItselfTiesAndDoesNotDominate) {
             std::string::npos);
 }
 
+// The verdict's settled-error condition: a set that tracks better but settles to a larger error
+// than the reference is not adopted, unless the problem accepts that much more
+// (constraints.settled_rms_relative), and the verdict says which rule it applied.
+TEST(Adoption, SettledErrorNoLargerThanTheReferencesOrWithinTheProblemsAllowance) {
+  auto cell = [](double ise, double rms) {
+    eval::CompareCell c = Cell(0, ise, {1, 1});
+    c.ise_worst = ise;
+    c.ise_per_plant = {ise, ise};
+    c.rms_per_plant = {rms, rms * 2};  // mean over both plants: 1.5 rms
+    c.peak_per_plant = {{1, 1}, {1, 1}};
+    return c;
+  };
+  auto two = [](const eval::CompareCell& a, const eval::CompareCell& b) {
+    eval::Comparison c = TwoSets(a, b);
+    c.plants = 2;
+    return c;
+  };
+  const eval::Comparison c = two(cell(1.0, 3.0), cell(2.0, 2.0));
+  eval::Constraints con;  // no peak budget: only the tracking and settled conditions
+  const eval::Adoption strict = eval::adoption({c}, 0, con);
+  EXPECT_FALSE(strict.adopt);
+  ASSERT_EQ(strict.reasons.size(), 1u);
+  EXPECT_NE(strict.reasons[0].find("settled RMS error 1.5 x"), std::string::npos)
+      << strict.reasons[0];
+  EXPECT_NE(eval::adoption_markdown(strict, "a", "b").find("settled RMS error no larger"),
+            std::string::npos);
+  con.settled_rms_relative = 1.25;
+  EXPECT_FALSE(eval::adoption({c}, 0, con).adopt);
+  con.settled_rms_relative = 1.6;
+  const eval::Adoption loose = eval::adoption({c}, 0, con);
+  EXPECT_TRUE(loose.adopt);
+  EXPECT_NE(eval::adoption_markdown(loose, "a", "b").find("accepts more settled error"),
+            std::string::npos);
+  // No worse once settled: adopted under the default rule.
+  EXPECT_TRUE(eval::adoption({two(cell(1.0, 2.0), cell(2.0, 2.0))}, 0, {}).adopt);
+}
+
 }  // namespace
 }  // namespace sltune::test

@@ -333,6 +333,23 @@ TEST(TuneFile, NegativeWeight) {
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "-2"), {"expected a number >= 0", "-2"}));
 }
 
+TEST(TuneFile, SettledUnseenRelaxesTheSettledAllowance) {
+  const std::string base = Replace(kBase, "  condition21_margin: 0.1\n",
+                                   "  condition21_margin: 0.1\n  settled_rms_relative: 1.5\n");
+  const std::string below = Replace(base, "settled_rms_relative: 1.5\n",
+                                    "settled_rms_relative: 1.5\n  settled_rms_unseen: 1.2\n");
+  EXPECT_TRUE(FailsAt(below, PositionOf(below, "settled_rms_unseen: 1.2", 20),
+                      {"expected a ratio >= constraints.settled_rms_relative"}));
+  const std::string alone = Replace(kBase, "  condition21_margin: 0.1\n",
+                                    "  condition21_margin: 0.1\n  settled_rms_unseen: 2\n");
+  EXPECT_TRUE(
+      FailsAt(alone, PositionOf(alone, "settled_rms_unseen: 2", 20), {"settled_rms_relative"}));
+  const auto p = sltune::io::load_tune_problem_text(
+      Replace(below, "settled_rms_unseen: 1.2", "settled_rms_unseen: 1.75"), "ok.yaml");
+  EXPECT_EQ(p.eval.constraints.settled_rms_relative, 1.5);
+  EXPECT_EQ(p.eval.constraints.settled_rms_unseen, 1.75);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Optimiser.
 

@@ -59,6 +59,13 @@ def test_options_as_the_cli_takes_them(tmp_path):
     sltune.tune(TINY, tmp_path / "from", max_evals=5, front=[1.2, 1.5], front_from=tmp_path / "own")
     assert ((tmp_path / "from" / "front" / "1.5" / "gains.yaml").read_bytes()
             == (tmp_path / "own" / "gains.yaml").read_bytes())
+    # A front against settled error, as --front-of settled: front.json says what its budgets are.
+    settled = sltune.tune(TINY, tmp_path / "settled", max_evals=5, front=[2, 1.5],
+                          front_of="settled")
+    assert [s.budget for s in settled.sets] == [1.5, 2]
+    assert json.loads((tmp_path / "settled" / "front.json").read_text())["front_of"] == "settled"
+    with pytest.raises(ValueError, match="front_of"):
+        sltune.tune(TINY, max_evals=5, front=[1.5], front_of="force")
 
 
 def test_compare_is_the_clis_compare_json(cli_tune, tmp_path):

@@ -640,4 +640,37 @@ TEST(Tune, FrontIsAnchoredAtTheProblemsBudgetAndRelaxesAboveIt) {
   EXPECT_THROW(sltune::tune::tune_front(p, Options(5), {}), sltune::ConfigError);
 }
 
+// A front against settled error: the problem sets no allowance, so the loosest one is the anchor,
+// the whole pipeline at that allowance bit for bit; a feasible point keeps its settled error
+// within its allowance on the training plants, by an evaluation of its own at that allowance.
+TEST(Tune, SettledFrontIsAnchoredAtTheLoosestAllowanceAndKeepsEach) {
+  using sltune::tune::FrontOf;
+  const TuneProblem& p = Tiny();
+  ASSERT_EQ(p.eval.constraints.settled_rms_relative, 0.0);
+  const auto front = sltune::tune::tune_front(p, Options(25), {3.0, 0.8, 1.2}, FrontOf::settled);
+  ASSERT_EQ(front.size(), 3u);
+  EXPECT_EQ(front[0].budget, 0.8);
+  EXPECT_EQ(front[2].budget, 3.0);
+  const TuneProblem loosest = sltune::tune::at_budget(p, FrontOf::settled, 3.0);
+  EXPECT_EQ(loosest.eval.constraints.settled_rms_relative, 3.0);
+  EXPECT_EQ(loosest.eval.constraints.peak_u_relative, p.eval.constraints.peak_u_relative);
+  const TuneResult own = sltune::tune::tune(loosest, Options(25));
+  EXPECT_TRUE(SameDesign(front[2].result.designs[0], own.designs[0]));
+  int feasible = 0;
+  for (const auto& point : front) {
+    if (!point.result.feasible()) continue;
+    ++feasible;
+    const TuneProblem at = sltune::tune::at_budget(p, FrontOf::settled, point.budget);
+    const auto e = Score(at, point.result.designs[0]);
+    int rows = 0;
+    for (size_t k = 0; k < e.constraints.size(); ++k)
+      if (e.constraint_names[k].rfind("settled_rms:", 0) == 0) {
+        ++rows;
+        EXPECT_LE(e.constraints[k], sltune::tune::kFeasibilityTolerance) << e.constraint_names[k];
+      }
+    EXPECT_GT(rows, 0);
+  }
+  EXPECT_GT(feasible, 0);
+}
+
 }  // namespace

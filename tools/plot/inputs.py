@@ -228,13 +228,13 @@ def diverged_text(case):
 class Inputs:
     """What DIR holds: simulation sets, the tune report and its slice, the comparisons."""
 
-    def __init__(self, root, sim_sets, report, slice_path, comparisons, front=None, verify=None):
+    def __init__(self, root, sim_sets, report, slice_path, comparisons, fronts=(), verify=None):
         self.root = root
         self.sim_sets = sim_sets
         self.report = report          # report.json as a dict, or None
         self.slice_path = slice_path  # condition21_slice.csv, or None
         self.comparisons = comparisons  # compare.json's plant sets (a list, maybe empty)
-        self.front = front            # front.json as a dict (tune --front), or None
+        self.fronts = list(fronts)    # front.json files as dicts (tune --front), one per kind
         self.verify = verify          # verify/verify.json as a dict, or None
 
     @classmethod
@@ -247,21 +247,28 @@ class Inputs:
             comparisons = [comparisons]
         comparisons = [c for c in comparisons if isinstance(c, dict)] \
             if isinstance(comparisons, list) else []
-        front = None
-        for where in (root, tune_dir, os.path.join(root, "front")):
+        # A front.json in DIR, DIR/tune or a folder DIR/front*: the first of each kind (the
+        # budgets peak or settled).
+        fronts, kinds = [], set()
+        subs = sorted(d for d in os.listdir(root) if d.startswith("front")
+                      and os.path.isdir(os.path.join(root, d))) if os.path.isdir(root) else []
+        for where in [root, tune_dir] + [os.path.join(root, d) for d in subs]:
+            if not os.path.isfile(os.path.join(where, "front.json")):
+                continue
             f = log.load_json(os.path.join(where, "front.json"))
-            if isinstance(f, dict) and isinstance(f.get("front"), list):
-                front = f
-                break
+            if isinstance(f, dict) and isinstance(f.get("front"), list) \
+                    and f.get("front_of", "peak") not in kinds:
+                kinds.add(f.get("front_of", "peak"))
+                fronts.append(f)
         verify = log.load_json(os.path.join(root, "verify", "verify.json"))
         return cls(root, find_sim_sets(root, log, PALETTE),
                    report if isinstance(report, dict) else None,
-                   slice_path if os.path.isfile(slice_path) else None, comparisons, front,
+                   slice_path if os.path.isfile(slice_path) else None, comparisons, fronts,
                    verify if isinstance(verify, dict) else None)
 
     def empty(self):
         return not (self.sim_sets or self.report or self.slice_path or self.comparisons
-                    or self.front or self.verify)
+                    or self.fronts or self.verify)
 
     def paper_set(self):
         """The simulation folder labelled 'paper' (the problem's own gains), or None."""

@@ -417,6 +417,7 @@ def front_section(front):
     """front.json as a table: per budget the verdict summaries."""
     if not front:
         return []
+    settled = front.get("front_of") == "settled"
     rows = []
     for p in sorted(front.get("front", []), key=lambda p: num(p.get("budget"))):
         cells = [fmt(num(p.get("budget")), 3)]
@@ -424,13 +425,16 @@ def front_section(front):
             s = next((c.get("summary") or {} for c in (p.get("verdict") or {}).get("comparisons", [])
                       if str(c.get("plant_set", "")).startswith(plant_set)), {})
             cells += [fmt(num(s.get("ise_ratio_max")), 3), fmt(num(s.get("peak_abs_u_ratio_max")), 4),
-                      fmt(s.get("diverged"))]
+                      fmt(num(s.get("rms_settled_ratio_max")), 3), fmt(s.get("diverged"))]
         cells.append(fmt(bool((p.get("verdict") or {}).get("adopt"))))
         rows.append(cells)
-    return [h(2, "Trade-off front (front.json)"),
-            table(["peak budget", "validation: mean ISE ratio (largest)", "validation: peak ratio",
-                   "validation: diverged", "true plant: mean ISE ratio (largest)",
-                   "true plant: peak ratio", "true plant: diverged", "adopt"], rows)]
+    head = []
+    for where in ("validation", "true plant"):
+        head += [where + ": mean ISE ratio (largest)", where + ": peak ratio",
+                 where + ": settled RMS ratio", where + ": diverged"]
+    return [h(2, "Trade-off front against %s (front.json)"
+              % ("settled error" if settled else "actuator force")),
+            table(["settled allowance" if settled else "peak budget"] + head + ["adopt"], rows)]
 
 
 def figure_blocks(records, root):
@@ -450,7 +454,8 @@ def build(data, figs):
     blocks += problem_section(data)
     blocks += optimiser_section(data.report)
     blocks += gains_section(data)
-    blocks += front_section(data.front)
+    for front in data.fronts:
+        blocks += front_section(front)
     if figs["tune"]:
         blocks += [h(2, "Tuning figures")] + figure_blocks(figs["tune"], root)
     blocks += comparison_section(data.comparisons, figs["compare"], root)

@@ -162,17 +162,29 @@ def front_summary(point, plant_set):
     return {}
 
 
+def front_axis(front):
+    """What a front's budgets are: (summary key of its x axis, budget label, axis label, title)."""
+    if front.get("front_of") == "settled":
+        return ("rms_settled_ratio_max", "settled <=",
+                "settled RMS error ratio to the problem's own gains (largest over case, mode)",
+                "Tracking against settled error: one tuned design per settled-RMS allowance")
+    return ("peak_abs_u_ratio_max", "budget",
+            "peak |u| ratio to the problem's own gains (largest over case, mode, coordinate)",
+            "Tracking against actuator force: one tuned design per peak budget")
+
+
 def plot_front(front, path):
-    """The ISE-peak trade-off: per budget the validation peak ratio against the mean-ISE ratio
-    (worst and mean over case and mode), the true plant's too, and the problem's own gains at
-    (1, 1)."""
+    """A trade-off front: per budget the validation peak (or settled-error) ratio against the
+    mean-ISE ratio (worst and mean over case and mode), the true plant's too, and the problem's
+    own gains at (1, 1)."""
+    x_key, budget_label, x_label, title = front_axis(front)
     pts = sorted(front.get("front", []), key=lambda p: num(p.get("budget")))
     fig, ax = plt.subplots(figsize=FIGSIZE)
     series = [("validation", "validation: worst (case, mode)", "ise_ratio_max", "o", 0),
               ("validation", "validation: mean over (case, mode)", "ise_ratio_mean", "s", 1),
               ("the problem's true plant", "true plant: worst (case, mode)", "ise_ratio_max", "^", 2)]
     for plant_set, label, key, marker, ci in series:
-        xs = [num(front_summary(p, plant_set).get("peak_abs_u_ratio_max")) for p in pts]
+        xs = [num(front_summary(p, plant_set).get(x_key)) for p in pts]
         ys = [num(front_summary(p, plant_set).get(key)) for p in pts]
         ax.plot(xs, ys, marker=marker, ms=11, lw=2.2, color=colour(ci), label=label)
         # A budget the tuner could not keep on the training plants: hollow, and said so.
@@ -184,17 +196,17 @@ def plot_front(front, path):
             for p, x, y in zip(pts, xs, ys):
                 if math.isfinite(x) and math.isfinite(y):
                     infeasible = " (not met on training)" if p.get("feasible") is False else ""
-                    ax.annotate("budget %s%s" % (fmt(num(p.get("budget")), 3), infeasible), (x, y),
+                    ax.annotate("%s %s%s" % (budget_label, fmt(num(p.get("budget")), 3),
+                                             infeasible), (x, y),
                                 textcoords="offset points", xytext=(10, 8), fontsize=13)
     ax.plot([1.0], [1.0], marker="*", ms=22, color="black", ls="none",
             label="problem's own gains (the paper's)")
     ax.axhline(1.0, color="0.6", lw=1, ls=":")
     ax.axvline(1.0, color="0.6", lw=1, ls=":")
-    ax.set_xlabel("peak |u| ratio to the problem's own gains (largest over case, mode, coordinate)")
+    ax.set_xlabel(x_label)
     ax.set_ylabel("ISE ratio to the problem's own gains (mean over plants)")
     ax.legend(loc="best")
-    suptitle(fig, "Tracking against actuator force: one tuned design per peak budget — %s"
-                 % front.get("problem", "?"))
+    suptitle(fig, "%s — %s" % (title, front.get("problem", "?")))
     return save(fig, path)
 
 
@@ -202,15 +214,19 @@ def draw(data, fig_dir, log):
     """convergence.png (with a history in report.json), condition21.png (with the slice),
     front.png (with front.json)."""
     records = []
-    if data.front:
-        path = os.path.join(fig_dir, "front.png")
-        if log.guarded(path, plot_front, data.front, path):
+    for front in data.fronts:
+        settled = front.get("front_of") == "settled"
+        path = os.path.join(fig_dir, "front_settled.png" if settled else "front.png")
+        what = ("ISE-settled error trade-off front (front.json): per settled-RMS allowance the "
+                "tuned design's largest settled RMS error ratio" if settled else
+                "ISE-peak trade-off front (front.json): per peak budget the tuned design's "
+                "largest peak |u| ratio")
+        if log.guarded(path, plot_front, front, path):
             records.append({"path": path, "group": "tune", "caption":
-                            "The ISE-peak trade-off front (front.json): per peak budget the "
-                            "tuned design's largest peak |u| ratio on the validation plants "
-                            "against its mean-ISE ratio (worst and mean over case and mode), "
-                            "and on the true plant; the star is the problem's own gains; hollow: a "
-                            "budget the tuner could not keep on its training plants."})
+                            "The " + what + " on the validation plants against its mean-ISE "
+                            "ratio (worst and mean over case and mode), and on the true plant; "
+                            "the star is the problem's own gains; hollow: a budget the tuner "
+                            "could not keep on its training plants."})
     report = data.report
     if report and any(r.get("history") for r in report.get("results", [])):
         path = os.path.join(fig_dir, "convergence.png")

@@ -78,7 +78,7 @@ struct TuneArgs {
   int threads = -1, max_evals = -1, multistart = -1, restarts = -1;
   long long seed = -1;
   bool per_case = false, resume = false;
-  std::string out, from;
+  std::string out, from, front_of = "peak";
   std::vector<double> front;
 };
 
@@ -101,6 +101,7 @@ int run_tune(const Common& c, const TuneArgs& a) {
   run.resume = a.resume;
   run.front = a.front;
   run.front_from = a.from;
+  run.front_of = a.front_of == "settled" ? tune::FrontOf::settled : tune::FrontOf::peak;
   run.progress = std::ref(line);
   run.stop = signals.flag();
   const io::TuneRun r = io::run_tune(tp, o, run);
@@ -266,8 +267,14 @@ int main(int argc, char** argv) {
                      "continue the tune recorded in DIR/journal.jsonl (same problem and options)");
   tune_cmd
       ->add_option("--front", targs.front,
-                   "peak budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
+                   "budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
       ->delimiter(',');
+  tune_cmd
+      ->add_option("--front-of", targs.front_of,
+                   "with --front: what the budgets are, peak (constraints.peak_u_relative, the "
+                   "default) or settled (constraints.settled_rms_relative)")
+      ->check(CLI::IsMember({"peak", "settled"}))
+      ->needs("--front");
   tune_cmd
       ->add_option("--from", targs.from,
                    "with --front: a finished tune (DIR of `sltune tune`, same problem and "

@@ -107,17 +107,21 @@ VerdictSummary summarise(const std::vector<Dominance>& verdict);
 /// Whether to adopt set `a` over the reference (the last set) on comparisons `cmps`: in every
 /// (case, mode) it diverges nowhere, has a lower mean ISE and a worst plant no costlier, and its
 /// peak |u| ratios stay within `budget` on a single plant (the true one) and within `unseen` on
-/// a set of plants (0: no peak condition), and its peak |u_i| on every plant where it converges
-/// within `peak_limit[i]` (absolute; 0 or none: no limit); else the reasons, one line each.
+/// a set of plants (0: no peak condition), its peak |u_i| on every plant where it converges
+/// within `peak_limit[i]` (absolute; 0 or none: no limit), and its mean settled RMS error within
+/// `settled` x the reference's (0: no settled condition); else the reasons, one line each.
 struct Adoption {
   bool adopt = true;
+  double settled = 0;  ///< the settled-RMS allowance it was judged by
   std::vector<std::string> reasons;
 };
 Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, double unseen,
-                  const std::vector<double>& peak_limit = {});
+                  const std::vector<double>& peak_limit = {}, double settled = 0);
 /// The same with a problem's budgets: peak_u_relative on the true plant, peak_u_unseen (or
-/// peak_u_relative) on plant sets, the absolute peak_u everywhere; and with joint limits, no
-/// converged run of `a` past them.
+/// peak_u_relative) on plant sets, the absolute peak_u everywhere, settled RMS no worse than the
+/// reference's (or within settled_rms_unseen, else settled_rms_relative, when the problem sets
+/// one); and with
+/// joint limits, no converged run of `a` past them.
 Adoption adoption(const std::vector<Comparison>& cmps, int a, const Constraints& con);
 /// "adopt A over B (...): yes" or "...: no" and the reasons, as Markdown.
 std::string adoption_markdown(const Adoption& ad, const std::string& a, const std::string& b);

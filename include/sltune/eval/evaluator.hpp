@@ -71,6 +71,11 @@ struct Constraints {
   /// > 0: per (case, mode), the mean settled RMS error (the error vector's, over the scored
   /// plants where both converge) at most this x the reference's: no worse once settled.
   double settled_rms_relative = 0;
+  /// >= settled_rms_relative: what the verdict accepts on plants the tuner did not score the
+  /// design by (the validation plants; the true plant, one of many in training): a sum over
+  /// training plants held at settled_rms_relative lands on either side of it elsewhere. 0: the
+  /// same as settled_rms_relative.
+  double settled_rms_unseen = 0;
 };
 
 /// Everything beyond the simulation that defines how designs are scored.

@@ -31,9 +31,10 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
 /// and validation plants side by side), then the tuned gains beside the problem's own.
 std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::TuneOptions& options,
                                  const tune::TuneResult& result, const Verdict& verdict);
-/// front.json: per budget its gains and the verdict summaries (eval::summarise) on validation
-/// and the true plant, and the problem's own gains as the point they are measured against.
-std::string front_json(const tune::TuneProblem& problem,
+/// front.json: what the budgets are (`of`), per budget its gains and the verdict summaries
+/// (eval::summarise) on validation and the true plant, and the problem's own gains as the point
+/// they are measured against.
+std::string front_json(const tune::TuneProblem& problem, tune::FrontOf of,
                        const std::vector<tune::FrontPoint>& front,
                        const std::vector<Verdict>& verdicts);
 

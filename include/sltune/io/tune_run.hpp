@@ -20,9 +20,12 @@ struct RunOptions {
   std::string out{};  ///< the output folder (made if missing)
   /// Continue the tune recorded in out/journal.jsonl (same problem file and options).
   bool resume = false;
-  /// Peak budgets: one tune each (tune::tune_front) into out/front/<B>/ and out/front.json
-  /// instead of one tune into `out`; a front keeps no journal.
+  /// Budgets: one tune each (tune::tune_front) into out/front/<B>/ and out/front.json instead
+  /// of one tune into `out`; a front keeps no journal.
   std::vector<double> front{};
+  /// What the budgets are: peak budgets (constraints.peak_u_relative) or settled-RMS
+  /// allowances (constraints.settled_rms_relative).
+  tune::FrontOf front_of = tune::FrontOf::peak;
   /// With `front`: the folder of a finished tune of the same problem and options, whose result
   /// is the front's point at the problem's own budget (its journal replayed, not tuned again).
   std::string front_from{};
@@ -34,7 +37,7 @@ struct RunOptions {
 
 /// One tuned gain set and where its files went.
 struct TunedSet {
-  double budget = 0;  ///< the front's peak budget; 0 for a single tune
+  double budget = 0;  ///< the front's budget; 0 for a single tune
   std::string dir;    ///< gains.yaml, report.json, report.md, condition21_slice.csv
   tune::TuneResult result;
   Verdict verdict;  ///< against the problem's own gains, on validation and the true plant

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sltune/eval/evaluator.hpp"
@@ -185,20 +186,30 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options,
                 const ProgressFn& progress = {}, const std::atomic<bool>* stop = nullptr,
                 EvaluationLog* log = nullptr);
 
-/// The trade-off between tracking and actuator force: one tune per relative peak budget
-/// (constraints.peak_u_relative), returned in ascending order. The budget nearest the problem's
-/// own runs the whole pipeline (at the problem's own budget it is the problem's default tune,
-/// replayed from `anchor_log` when given: another run's journal of it); each other starts from
-/// its neighbour towards that one with the pipeline's last local stage (its last stage if none
-/// is local), one run.
-/// constraints.peak_u_unseen keeps its excess over the budget. One design for all cases (not
+/// What a front sweeps: the relative peak budget (constraints.peak_u_relative; peak_u_unseen
+/// keeps its excess over it), the trade-off between tracking and actuator force, or the
+/// settled-RMS allowance (constraints.settled_rms_relative; settled_rms_unseen keeps its excess),
+/// between tracking and settled error.
+enum class FrontOf { peak, settled };
+std::string_view to_string(FrontOf of);
+/// `problem` with the swept constraint at `budget`.
+TuneProblem at_budget(const TuneProblem& problem, FrontOf of, double budget);
+/// The problem's own value of the swept constraint (settled: 0 when it sets none).
+double own_budget(const TuneProblem& problem, FrontOf of);
+
+/// The front: one tune per budget of `of`, returned in ascending order. The budget nearest the
+/// problem's own (the largest when it sets none) runs the whole pipeline (at the problem's own
+/// budget it is the problem's default tune, replayed from `anchor_log` when given: another run's
+/// journal of it); each other starts from its neighbour towards that one with the pipeline's last
+/// local stage (its last stage if none is local), one run. One design for all cases (not
 /// per_case).
 struct FrontPoint {
   double budget = 0;
   TuneResult result;
 };
 std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions& options,
-                                   std::vector<double> budgets, const ProgressFn& progress = {},
+                                   std::vector<double> budgets, FrontOf of = FrontOf::peak,
+                                   const ProgressFn& progress = {},
                                    const std::atomic<bool>* stop = nullptr,
                                    EvaluationLog* anchor_log = nullptr);
 
