@@ -350,7 +350,7 @@ eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
   if (auto w = cn.find("settled_rms_relative")) con.settled_rms_relative = w->positive();
   if (auto u = cn.find("settled_rms_unseen")) {
     con.settled_rms_unseen = u->positive();
-    if (!(con.settled_rms_relative > 0) || con.settled_rms_unseen < con.settled_rms_relative)
+    if (con.settled_rms_unseen < con.settled_rms_relative)
       u->fail("expected a ratio >= constraints.settled_rms_relative (the allowance it relaxes)");
   }
   if (auto j = cn.find("joint_limits"); j && read_flag(*j)) read_joint_limits(*j, p, con);

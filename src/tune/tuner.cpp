@@ -381,8 +381,11 @@ TuneProblem at_budget(const TuneProblem& problem, FrontOf of, double budget) {
   TuneProblem p = problem;
   auto& con = p.eval.constraints;
   if (of == FrontOf::settled) {
-    if (con.settled_rms_unseen > 0)
+    // An allowance of the verdict's own (no training one) stays, never below the budget.
+    if (con.settled_rms_relative > 0 && con.settled_rms_unseen > 0)
       con.settled_rms_unseen = budget + (con.settled_rms_unseen - con.settled_rms_relative);
+    else if (con.settled_rms_unseen > 0)
+      con.settled_rms_unseen = std::max(con.settled_rms_unseen, budget);
     con.settled_rms_relative = budget;
   } else {
     if (con.peak_u_unseen > 0)

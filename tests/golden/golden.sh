@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The same bits from every build: a short tune of problems/ppr_robust.yaml (232 evaluations:
+# The same bits from every build: a short tune of problems/ppr_robust.yaml (208 evaluations:
 # SBPLX on the batched rollouts, then SLSQP on their Jet gradients) must reproduce, evaluation by evaluation, the
 # objective and the checksum of the whole journal record (point, objective, gradient,
 # constraints and their gradients) committed in ppr_robust.records, and the gains in

@@ -1,18 +1,18 @@
 # SL controller gains written by sltune; a ROS 2 parameters file.
 sl_controller:
   ros__parameters:
-    k1d: 2.387023973911575
-    k2d: 3.425048598031367
-    alpha1: 0.13681987452478922
-    alpha2: 0.43531479770935494
-    alpha_d: 2.8052993230256322
-    k1_0: 0.44146546256820346
-    k2_0: 4.398952154011013
+    k1d: 1.3220837981513718
+    k2d: 1.74062446378623
+    alpha1: 0.1844373654829411
+    alpha2: 0.17852451668717612
+    alpha_d: 4.848967969264996
+    k1_0: 1.111071382026339
+    k2_0: 1.1977070949012016
     sltune:
-      "condition21_margin": "65.70462377856917"
+      "condition21_margin": "51.34288764164414"
       "description": "Paper Cases I-III, robust over +-40 % parameter mismatch, both implementations"
       "feasible": "false"
-      "objective": "0.9668275866801537"
+      "objective": "0.8692114084725576"
       "optimizer": "nlopt:LN_SBPLX -> nlopt:LD_SLSQP"
       "problem": "ppr_robust"
       "seed": "1"

@@ -342,8 +342,10 @@ TEST(TuneFile, SettledUnseenRelaxesTheSettledAllowance) {
                       {"expected a ratio >= constraints.settled_rms_relative"}));
   const std::string alone = Replace(kBase, "  condition21_margin: 0.1\n",
                                     "  condition21_margin: 0.1\n  settled_rms_unseen: 2\n");
-  EXPECT_TRUE(
-      FailsAt(alone, PositionOf(alone, "settled_rms_unseen: 2", 20), {"settled_rms_relative"}));
+  // Alone: the verdict's allowance, no training constraint.
+  const auto verdict_only = sltune::io::load_tune_problem_text(alone, "alone.yaml");
+  EXPECT_EQ(verdict_only.eval.constraints.settled_rms_relative, 0.0);
+  EXPECT_EQ(verdict_only.eval.constraints.settled_rms_unseen, 2.0);
   const auto p = sltune::io::load_tune_problem_text(
       Replace(below, "settled_rms_unseen: 1.2", "settled_rms_unseen: 1.75"), "ok.yaml");
   EXPECT_EQ(p.eval.constraints.settled_rms_relative, 1.5);

@@ -73,8 +73,8 @@ struct Constraints {
   double settled_rms_relative = 0;
   /// >= settled_rms_relative: what the verdict accepts on plants the tuner did not score the
   /// design by (the validation plants; the true plant, one of many in training): a sum over
-  /// training plants held at settled_rms_relative lands on either side of it elsewhere. 0: the
-  /// same as settled_rms_relative.
+  /// training plants held at settled_rms_relative lands on either side of it elsewhere. Alone,
+  /// the verdict's allowance without a training constraint. 0: settled_rms_relative.
   double settled_rms_unseen = 0;
 };
 
