@@ -164,7 +164,10 @@ std::string front_json(const tune::TuneProblem& problem, tune::FrontOf of,
   ordered_json j;
   j["problem"] = problem.sim.name;
   j["front_of"] = std::string(tune::to_string(of));
-  j["reference"] = {{"label", "problem gains"}, {"ise_ratio", 1.0}, {"peak_abs_u_ratio", 1.0}};
+  j["reference"] = {{"label", "problem gains"},
+                    {"ise_ratio", 1.0},
+                    {"peak_abs_u_ratio", 1.0},
+                    {"rms_settled_ratio", 1.0}};
   ordered_json points = ordered_json::array();
   for (size_t k = 0; k < front.size(); ++k) {
     ordered_json p;
@@ -237,7 +240,7 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
     s << "In every case and mode, on the validation plants and on the true plant, the tuned gains "
          "never diverge, track with a lower mean ISE than the problem's own gains, no worse on "
          "the worst plant, with a settled RMS error no larger (or within the problem's "
-         "settled_rms_relative), and keep peak |u| within the budget.\n\n";
+         "settled-RMS allowance), and keep peak |u| within the budget.\n\n";
   else
     for (const auto& why : v.adoption.reasons) s << "- " << why << "\n";
   if (!v.adoption.adopt) s << "\n";

@@ -54,8 +54,7 @@ void write_set(const TunedSet& s, const tune::TuneProblem& problem,
       condition21_slice_csv(tune::condition21_slice(problem.space, s.result.designs.front())));
 }
 
-/// `problem` with the front's budget `b` (the problem itself for a single tune).
-// The problem a set was tuned for: at its front budget, if it has one.
+/// `problem` at the front's budget `b` (the problem itself for a single tune).
 tune::TuneProblem tuned_for(const tune::TuneProblem& problem, tune::FrontOf of, double b) {
   return b > 0 ? tune::at_budget(problem, of, b) : problem;
 }
@@ -116,8 +115,9 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
                                       (peak ? " (constraints.peak_u_relative)"
                                             : " (constraints.settled_rms_relative)") +
                                       "; add it to --front"
-                                : "--from: the problem sets no constraints.settled_rms_relative, "
-                                  "so no point of a settled front is its own tune");
+                                : std::string("--from: the problem sets no constraints.") +
+                                      (peak ? "peak_u_relative" : "settled_rms_relative") +
+                                      ", so no point of the front is its own tune");
     journal = Journal::read(run.front_from + "/journal.jsonl",
                             journal_fingerprint(problem.sim.source, options));
   });

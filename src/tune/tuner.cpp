@@ -418,10 +418,12 @@ std::vector<FrontPoint> tune_front(const TuneProblem& problem, const TuneOptions
   // pipeline (at the problem's own budget that is the problem's default tune, which anchor_log
   // may replay); then outward, each budget from its inner neighbour's design with the polish,
   // one run.
-  size_t anchor = own > 0 ? 0 : budgets.size() - 1;
-  if (own > 0)
+  size_t anchor = budgets.size() - 1;
+  if (own > 0) {
+    anchor = 0;
     for (size_t i = 1; i < budgets.size(); ++i)
       if (std::abs(budgets[i] - own) < std::abs(budgets[anchor] - own)) anchor = i;
+  }
   std::vector<FrontPoint> front(budgets.size());
   std::vector<char> done(budgets.size(), 0);
   auto run = [&](size_t i, size_t from) {

@@ -107,7 +107,18 @@ TEST(Adoption, SettledErrorNoLargerThanTheReferencesOrWithinTheProblemsAllowance
   EXPECT_NE(eval::adoption_markdown(strict, "a", "b").find("settled RMS error no larger"),
             std::string::npos);
   con.settled_rms_relative = 1.25;
+  const eval::Adoption tight = eval::adoption({c}, 0, con);
+  EXPECT_FALSE(tight.adopt);
+  ASSERT_EQ(tight.reasons.size(), 1u);
+  EXPECT_NE(tight.reasons[0].find("1.5 x the reference's, above 1.25"), std::string::npos)
+      << tight.reasons[0];
+  con.settled_rms_unseen = 1.6;  // the verdict's allowance over the training one
+  EXPECT_TRUE(eval::adoption({c}, 0, con).adopt);
+  con.settled_rms_relative = 0;  // alone: the verdict's allowance, no training constraint
+  EXPECT_TRUE(eval::adoption({c}, 0, con).adopt);
+  con.settled_rms_unseen = 1.4;
   EXPECT_FALSE(eval::adoption({c}, 0, con).adopt);
+  con.settled_rms_unseen = 0;
   con.settled_rms_relative = 1.6;
   const eval::Adoption loose = eval::adoption({c}, 0, con);
   EXPECT_TRUE(loose.adopt);

@@ -1,12 +1,13 @@
 """Checks what `sltune plot ROOT` wrote against the README's list of figures, derived from the
 inputs in ROOT: per simulation folder and case the four figures, overlays of the cases two or
 more folders share, the comparison figures with compare/compare.json, the tuning figures with
-tune/report.json and tune/condition21_slice.csv. Every expected PNG must exist, decode and be
+tune/report.json and tune/condition21_slice.csv, a front figure per DIR/front*/front.json
+(front.png, front_settled.png for settled allowances). Every expected PNG must exist, decode and be
 1600x1000 px; report.md and report.html must show each one and reference nothing else that is
 missing; the report's verdicts must agree with compare.json.
 
-Usage: check_report.py ROOT KIND... (KIND: sim, overlay, compare, tune, verify: kinds that must
-occur)
+Usage: check_report.py ROOT KIND... (KIND: sim, overlay, compare, tune, verify, front: kinds
+that must occur)
 """
 
 import base64
@@ -58,7 +59,7 @@ def load(*parts):
 
 
 # The figures the inputs call for, by kind.
-expected = {"sim": [], "overlay": [], "compare": [], "tune": [], "verify": []}
+expected = {"sim": [], "overlay": [], "compare": [], "tune": [], "verify": [], "front": []}
 sets = {}
 for name in sorted(os.listdir(root)):
     summary = load(name, "summary.json")
@@ -79,6 +80,15 @@ if load("tune", "report.json"):
     expected["tune"].append("figures/convergence.png")
 if os.path.isfile(os.path.join(root, "tune", "condition21_slice.csv")):
     expected["tune"].append("figures/condition21.png")
+# Fronts: front.json in ROOT, ROOT/tune or a folder ROOT/front*, the first of each kind.
+kinds = []
+for name in [".", "tune"] + sorted(d for d in os.listdir(root) if d.startswith("front")):
+    front = load(name, "front.json")
+    kind = front.get("front_of", "peak") if isinstance(front, dict) else None
+    if kind in ("peak", "settled") and kind not in kinds:
+        kinds.append(kind)
+        expected["front"].append("figures/front_settled.png" if kind == "settled"
+                                 else "figures/front.png")
 verification = load("verify", "verify.json")
 if verification:
     expected["verify"].append("figures/verify_worst_case.png")

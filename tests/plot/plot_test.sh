@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Test of the plotting package (tools/plot, run as `sltune plot`):
 #  1. the paper's three cases simulated: every per-case figure;
-#  2. tests/data/tiny_tune.yaml simulated with its own and with tuned gains, tuned, compared and
-#     verified: the simulation, overlay, comparison, tuning and verification figures (compare.md
-#     removed first: the report is built from compare.json).
+#  2. tests/data/tiny_tune.yaml simulated with its own and with tuned gains, tuned, compared,
+#     verified and its two fronts tuned (peak budgets, settled allowances): the simulation,
+#     overlay, comparison, tuning, verification and front figures (compare.md removed first: the
+#     report is built from compare.json).
 # check_report.py checks that every figure exists, decodes, is 1600x1000 px and that report.md and
 # report.html show each one. render_failure.py: a figure that cannot be rendered (in any of the
 # processes that render them) is named once and left out, exit 1. Also checks that a folder with
@@ -61,8 +62,10 @@ run "$work/sim_tuned.log" "$sltune" simulate "$problem" --gains "$tiny/tune/gain
 run "$work/compare.log" "$sltune" compare "$problem" --gains "$tiny/tune/gains.yaml" --paper --out "$tiny/compare"
 rm "$tiny/compare/compare.md"
 run "$work/verify.log" "$sltune" verify "$problem" --gains "$tiny/tune/gains.yaml" --paper --points 16 --iterations 4 --out "$tiny/verify"
+run "$work/front.log" "$sltune" tune "$problem" --front 1.2,1.5 --from "$tiny/tune" --out "$tiny/front"
+run "$work/settled.log" "$sltune" tune "$problem" --front-of settled --front 1.5,3 --out "$tiny/front_settled"
 run "$work/plot_tiny.log" "$sltune" plot "$tiny"
-"$py" "$src/tests/plot/check_report.py" "$tiny" sim overlay compare tune verify || fail=1
+"$py" "$src/tests/plot/check_report.py" "$tiny" sim overlay compare tune verify front || fail=1
 "$py" "$src/tests/plot/render_failure.py" "$src" "$tiny" || fail=1
 
 # A folder with nothing to plot: one line, exit 2.

@@ -654,6 +654,18 @@ TEST(Tune, SettledFrontIsAnchoredAtTheLoosestAllowanceAndKeepsEach) {
   const TuneProblem loosest = sltune::tune::at_budget(p, FrontOf::settled, 3.0);
   EXPECT_EQ(loosest.eval.constraints.settled_rms_relative, 3.0);
   EXPECT_EQ(loosest.eval.constraints.peak_u_relative, p.eval.constraints.peak_u_relative);
+  // The verdict's allowance: keeps its excess over a training one; alone, it stays unless the
+  // budget is looser.
+  TuneProblem q = p;
+  q.eval.constraints.settled_rms_relative = 1.5;
+  q.eval.constraints.settled_rms_unseen = 1.75;
+  EXPECT_EQ(sltune::tune::at_budget(q, FrontOf::settled, 2.0).eval.constraints.settled_rms_unseen,
+            2.25);
+  q.eval.constraints.settled_rms_relative = 0;
+  EXPECT_EQ(sltune::tune::at_budget(q, FrontOf::settled, 1.0).eval.constraints.settled_rms_unseen,
+            1.75);
+  EXPECT_EQ(sltune::tune::at_budget(q, FrontOf::settled, 2.0).eval.constraints.settled_rms_unseen,
+            2.0);
   const TuneResult own = sltune::tune::tune(loosest, Options(25));
   EXPECT_TRUE(SameDesign(front[2].result.designs[0], own.designs[0]));
   int feasible = 0;

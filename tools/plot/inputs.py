@@ -257,6 +257,7 @@ class Inputs:
                 continue
             f = log.load_json(os.path.join(where, "front.json"))
             if isinstance(f, dict) and isinstance(f.get("front"), list) \
+                    and f.get("front_of", "peak") in ("peak", "settled") \
                     and f.get("front_of", "peak") not in kinds:
                 kinds.add(f.get("front_of", "peak"))
                 fronts.append(f)

@@ -212,7 +212,7 @@ def plot_front(front, path):
 
 def draw(data, fig_dir, log):
     """convergence.png (with a history in report.json), condition21.png (with the slice),
-    front.png (with front.json)."""
+    front.png and front_settled.png (with a front.json of peak budgets or settled allowances)."""
     records = []
     for front in data.fronts:
         settled = front.get("front_of") == "settled"

@@ -120,8 +120,7 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, dou
 /// The same with a problem's budgets: peak_u_relative on the true plant, peak_u_unseen (or
 /// peak_u_relative) on plant sets, the absolute peak_u everywhere, settled RMS no worse than the
 /// reference's (or within settled_rms_unseen, else settled_rms_relative, when the problem sets
-/// one); and with
-/// joint limits, no converged run of `a` past them.
+/// one); and with joint limits, no converged run of `a` past them.
 Adoption adoption(const std::vector<Comparison>& cmps, int a, const Constraints& con);
 /// "adopt A over B (...): yes" or "...: no" and the reasons, as Markdown.
 std::string adoption_markdown(const Adoption& ad, const std::string& a, const std::string& b);

@@ -71,10 +71,10 @@ struct Constraints {
   /// > 0: per (case, mode), the mean settled RMS error (the error vector's, over the scored
   /// plants where both converge) at most this x the reference's: no worse once settled.
   double settled_rms_relative = 0;
-  /// >= settled_rms_relative: what the verdict accepts on plants the tuner did not score the
-  /// design by (the validation plants; the true plant, one of many in training): a sum over
-  /// training plants held at settled_rms_relative lands on either side of it elsewhere. Alone,
-  /// the verdict's allowance without a training constraint. 0: settled_rms_relative.
+  /// >= settled_rms_relative, for the verdict only: the settled-RMS ratio it accepts on the
+  /// validation plants and the true plant (one of many in training), where a sum over training
+  /// plants held at settled_rms_relative lands on either side of it. Alone, the verdict's
+  /// allowance without a training constraint. 0: settled_rms_relative, or 1 if that is 0 too.
   double settled_rms_unseen = 0;
 };
 

@@ -188,8 +188,9 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options,
 
 /// What a front sweeps: the relative peak budget (constraints.peak_u_relative; peak_u_unseen
 /// keeps its excess over it), the trade-off between tracking and actuator force, or the
-/// settled-RMS allowance (constraints.settled_rms_relative; settled_rms_unseen keeps its excess),
-/// between tracking and settled error.
+/// settled-RMS allowance (constraints.settled_rms_relative; settled_rms_unseen keeps its excess,
+/// or, set alone as the verdict's own allowance, stays unless the budget is looser), between
+/// tracking and settled error. The tune and its verdict both take the shifted values.
 enum class FrontOf { peak, settled };
 std::string_view to_string(FrontOf of);
 /// `problem` with the swept constraint at `budget`.
