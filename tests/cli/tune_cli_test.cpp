@@ -484,18 +484,19 @@ INSTANTIATE_TEST_SUITE_P(Tune, TuneCliSignal,
 TEST(TuneCliResume, AfterKillDashNineGivesTheUninterruptedGains) {
   const fs::path root = fs::temp_directory_path() / ("sltune_kill9_" + std::to_string(::getpid()));
   fs::remove_all(root);
-  // Small (about 100 evaluations): this test runs in the sanitizer build too.
-  const std::vector<std::string> small{"--max-evals", "50", "--restarts", "1"};
+  // Small (about 150 evaluations, the peak calibration's reruns included): this test runs in
+  // the sanitizer build too, where at 50 a stage it took 16 minutes on a 2-core AVX2 machine.
+  const std::vector<std::string> small{"--max-evals", "20", "--restarts", "1"};
   const pid_t whole = StartLongTune(root / "whole", small);
   ASSERT_EQ(ExitCode(whole), 0);
   const pid_t pid = StartLongTune(root / "killed", small);
   ASSERT_GE(pid, 0);
-  // Until the journal holds the start and some 25 evaluations, then the hard way.
+  // Until the journal holds the start and some 10 evaluations, then the hard way.
   const auto recorded = [&] {
     const std::string j = ReadFile(root / "killed" / "journal.jsonl");
     return std::count(j.begin(), j.end(), '\n');
   };
-  for (int i = 0; i < 600 && recorded() < 25; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < 600 && recorded() < 10; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
