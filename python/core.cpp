@@ -355,9 +355,10 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
   if (!out && resume) throw py::value_error("resume=True needs the folder of the run: out=...");
   if (front_from && (!out || front.empty()))
     throw py::value_error("front_from=... needs a front and its folder: front=[...], out=...");
-  if (front_of != "peak" && front_of != "settled")
+  const std::optional<tune::FrontOf> kind = tune::front_of(front_of);
+  if (!kind)
     throw py::value_error("front_of: expected 'peak' or 'settled', got '" + front_of + "'");
-  const tune::FrontOf of = front_of == "settled" ? tune::FrontOf::settled : tune::FrontOf::peak;
+  const tune::FrontOf of = *kind;
   Hook hook;
   hook.fn = std::move(progress);
   const tune::ProgressFn fn = [&hook](const tune::Progress& pr) { hook(pr); };
@@ -389,8 +390,7 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
       else
         points = tune::tune_front(tp, o, front, of, fn, &hook.stop);
       for (auto& pt : points) {
-        const tune::TuneProblem at = pt.budget > 0 ? tune::at_budget(tp, of, pt.budget) : tp;
-        io::Verdict v = io::verdict(at, pt.result, o.threads);
+        io::Verdict v = io::verdict(tune::at_budget(tp, of, pt.budget), pt.result, o.threads);
         interrupted = interrupted || pt.result.interrupted;
         summary += io::verdict_line(v) + "\n" + pt.result.brief() + "\n";
         done.emplace_back(pt.budget, "", std::move(pt.result), std::move(v));

@@ -54,11 +54,6 @@ void write_set(const TunedSet& s, const tune::TuneProblem& problem,
       condition21_slice_csv(tune::condition21_slice(problem.space, s.result.designs.front())));
 }
 
-/// `problem` at the front's budget `b` (the problem itself for a single tune).
-tune::TuneProblem tuned_for(const tune::TuneProblem& problem, tune::FrontOf of, double b) {
-  return b > 0 ? tune::at_budget(problem, of, b) : problem;
-}
-
 // The stop flag of StopOnSignals: a signal handler may touch only lock-free atomics and
 // sig_atomic_t.
 std::atomic<bool> g_stop{false};
@@ -141,13 +136,14 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
     out.sets.push_back({0, run.out, tune::tune(problem, options, progress, stop, log), {}});
   }
   for (TunedSet& s : out.sets) {
-    s.verdict = verdict(tuned_for(problem, run.front_of, s.budget), s.result, options.threads);
+    s.verdict =
+        verdict(tune::at_budget(problem, run.front_of, s.budget), s.result, options.threads);
     out.interrupted = out.interrupted || s.result.interrupted;
   }
   on_all_ranks([&] {
     if (!leader()) return;
     for (const TunedSet& s : out.sets)
-      write_set(s, tuned_for(problem, run.front_of, s.budget), options);
+      write_set(s, tune::at_budget(problem, run.front_of, s.budget), options);
     if (!front) return;
     std::vector<tune::FrontPoint> points;
     std::vector<Verdict> verdicts;

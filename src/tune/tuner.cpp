@@ -377,8 +377,15 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options, const Pr
 
 std::string_view to_string(FrontOf of) { return of == FrontOf::peak ? "peak" : "settled"; }
 
+std::optional<FrontOf> front_of(std::string_view name) {
+  if (name == "peak") return FrontOf::peak;
+  if (name == "settled") return FrontOf::settled;
+  return std::nullopt;
+}
+
 TuneProblem at_budget(const TuneProblem& problem, FrontOf of, double budget) {
   TuneProblem p = problem;
+  if (!(budget > 0)) return p;
   auto& con = p.eval.constraints;
   if (of == FrontOf::settled) {
     // An allowance of the verdict's own (no training one) stays, never below the budget.

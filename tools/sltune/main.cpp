@@ -101,7 +101,7 @@ int run_tune(const Common& c, const TuneArgs& a) {
   run.resume = a.resume;
   run.front = a.front;
   run.front_from = a.from;
-  run.front_of = a.front_of == "settled" ? tune::FrontOf::settled : tune::FrontOf::peak;
+  run.front_of = *tune::front_of(a.front_of);  // CLI11 admits only the two names
   run.progress = std::ref(line);
   run.stop = signals.flag();
   const io::TuneRun r = io::run_tune(tp, o, run);

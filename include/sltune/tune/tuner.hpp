@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -193,7 +194,10 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options,
 /// tracking and settled error. The tune and its verdict both take the shifted values.
 enum class FrontOf { peak, settled };
 std::string_view to_string(FrontOf of);
-/// `problem` with the swept constraint at `budget`.
+/// The kind named `name` ("peak" or "settled"), or none.
+std::optional<FrontOf> front_of(std::string_view name);
+/// `problem` with the swept constraint at `budget` (`problem` itself for a budget <= 0, a single
+/// tune's).
 TuneProblem at_budget(const TuneProblem& problem, FrontOf of, double budget);
 /// The problem's own value of the swept constraint (settled: 0 when it sets none).
 double own_budget(const TuneProblem& problem, FrontOf of);
