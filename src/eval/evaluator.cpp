@@ -266,7 +266,7 @@ void limit_peaks(EvaluatorState& st, const Evaluation& e, int g,
   const int np = st.in.size(), n = st.dof(), first = g * np;
   for (int p = 0; p < np; ++p) {
     const JobOutcome& j = e.jobs[first + p];
-    if (!st.in.plants[p].scored) continue;
+    if (!st.in.plants[p].limited) continue;
     const bool on_this_plant =
         (st.spec.constraints.peak_u_per_plant || st.in.plants[p].included) && !j.diverged;
     for (int i = 0; i < n; ++i) {
@@ -278,7 +278,8 @@ void limit_peaks(EvaluatorState& st, const Evaluation& e, int g,
 }
 
 /// Group g's reference runs in `e`: per job converged and cost, the group's costliest converged
-/// scored job, its peak limits and, with normalise_by_reference, its case scale.
+/// scored job, its peak limits (over the limited jobs) and, with normalise_by_reference, its
+/// case scale.
 void learn_group(EvaluatorState& st, const Evaluation& e, int g) {
   const int np = st.in.size(), n = st.dof(), first = g * np;
   double& scale = st.scale[st.places[g].c * st.modes() + g % st.modes()];
@@ -289,9 +290,10 @@ void learn_group(EvaluatorState& st, const Evaluation& e, int g) {
     const JobOutcome& j = e.jobs[first + p];
     st.reference.converged[first + p] = !j.diverged;
     st.reference.cost[first + p] = j.cost * scale;  // unnormalised: at the scale it was run
-    if (j.diverged || !st.in.plants[p].scored) continue;
-    st.reference.worst[g] = std::max(st.reference.worst[g], st.reference.cost[first + p]);
+    if (j.diverged || !st.in.plants[p].limited) continue;
     for (int i = 0; i < n; ++i) largest[i] = std::max(largest[i], j.peak_u(i));
+    if (!st.in.plants[p].scored) continue;
+    st.reference.worst[g] = std::max(st.reference.worst[g], st.reference.cost[first + p]);
     cost += j.cost * scale;
     ++converged;
   }
@@ -353,10 +355,10 @@ EvaluatorState::EvaluatorState(const sim::Problem& problem, const EvalSpec& spec
   peak_limit.reserve(static_cast<size_t>(jobs()) * dof());
   for (int j = 0; j < jobs(); ++j)
     for (int i = 0; i < dof(); ++i) peak_limit.push_back(lim.empty() ? 0.0 : lim[i]);
-  std::vector<char> scored_plants;
-  for (const PlantSample& p : in.plants) scored_plants.push_back(p.scored);
+  std::vector<char> limited_plants;  // the Jets: every plant a cost or a limit differentiates
+  for (const PlantSample& p : in.plants) limited_plants.push_back(p.limited);
   values = Plan(groups(), in.size());
-  gradients = Plan(groups(), in.size(), scored_plants);
+  gradients = Plan(groups(), in.size(), limited_plants);
   count_jobs();
 }
 

@@ -125,7 +125,7 @@ Summary summarise(const EvaluatorState& st, int first, int last, const JobResult
       ++q.diverged;
       q.t_fail.push_back(s.t_fail);
     }
-    if (!st.plant(j).scored) continue;
+    if (!st.plant(j).limited) continue;
     if (con.condition21_along_run)
       q.margin = std::max(q.margin, Jet((con.condition21_margin - s.margin_min) / mscale));
     for (int i = 0; i < dof && !con.joint_lower.empty(); ++i)
@@ -141,11 +141,14 @@ Summary summarise(const EvaluatorState& st, int first, int last, const JobResult
         q.counted_excess[i] = std::max(q.counted_excess[i], excess);
     }
     if (st.reference.empty() || !st.reference.converged[j]) continue;
-    q.worst_cost = std::max(q.worst_cost, s.cost);
+    const bool scored = st.plant(j).scored;
+    if (scored) q.worst_cost = std::max(q.worst_cost, s.cost);
     if (s.diverged) continue;
     ++q.converged_both;
-    q.settled_rms += s.settled_rms;
-    q.reference_rms += st.reference.settled_rms[j];
+    if (scored) {
+      q.settled_rms += s.settled_rms;
+      q.reference_rms += st.reference.settled_rms[j];
+    }
     for (int i = 0; i < dof; ++i) {
       q.peak[i] = std::max(q.peak[i], s.peak_u(i).a);
       q.reference_peak[i] =

@@ -104,7 +104,7 @@ std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertai
   std::vector<PlantSample> out;
   if (with_include)
     for (size_t i = 0; i < u.include.size(); ++i)
-      out.push_back({u.include[i], 1.0, u.include_names[i], true, true});
+      out.push_back({u.include[i], 1.0, u.include_names[i], true, true, true});
   const int dims = u.dims();
   int label = 0;
   for (const SampleSetSpec& spec : specs) {
@@ -112,7 +112,8 @@ std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertai
     const int n = dims == 0 ? (spec.method == Sampling::kCorners ? 1 : spec.count)
                             : static_cast<int>(pts.size() / dims);
     for (int i = 0; i < n; ++i) {
-      PlantSample s{problem.nominal, 1.0, prefix + ":" + std::to_string(label++), spec.scored};
+      PlantSample s{problem.nominal, 1.0, prefix + ":" + std::to_string(label++), spec.scored,
+                    spec.limited};
       std::visit(
           [&](auto& plant) {
             for (size_t j = 0; j < u.params.size(); ++j) {

@@ -304,10 +304,10 @@ std::vector<WorstPlant> worst_plants(const sim::Problem& problem, const EvalSpec
   VerifyOptions o = options;
   o.certificate = false;
   const Verification v = verify(problem, spec, {set}, o);
-  std::vector<PlantSample> scored;
+  std::vector<PlantSample> limited;
   for (const PlantSample& p : plants)
-    if (p.scored) scored.push_back(p);
-  const Comparison known = compare(problem, spec, {set}, scored, "training", options.threads);
+    if (p.limited) limited.push_back(p);
+  const Comparison known = compare(problem, spec, {set}, limited, "training", options.threads);
   const int n = problem.dof(), nm = static_cast<int>(v.modes.size());
   std::vector<WorstPlant> found;
   for (int cm = 0; cm < static_cast<int>(v.cells[0].size()); ++cm) {
@@ -324,7 +324,7 @@ std::vector<WorstPlant> worst_plants(const sim::Problem& problem, const EvalSpec
       PlantSample s =
           box_plant(problem, spec.uncertainty, worst[t].plant.unit,
                     "worst:" + v.cases[cm / nm] + ":" + v.modes[cm % nm] + ":" + worst[t].target);
-      s.scored = !worst[t].metrics.diverged;
+      s.scored = s.limited = !worst[t].metrics.diverged;  // a diverging one: stability
       found.push_back({s, worst[t].plant, worst[t].target, cm / nm, cm % nm, excess});
     }
   }

@@ -125,7 +125,11 @@ int read_count(const YamlNode& c, const sim::Problem& p) {
 eval::SampleSetSpec read_sample_set(const YamlNode& n, const sim::Problem& p) {
   n.expect_map({"method", "count", "seed", "role"});
   eval::SampleSetSpec s;
-  if (auto r = n.find("role")) s.scored = r->choice({"cost", "stability"}) == "cost";
+  if (auto r = n.find("role")) {
+    const std::string role = r->choice({"cost", "constraint", "stability"});
+    s.scored = role == "cost";
+    s.limited = role != "stability";
+  }
   const std::string m = n.at("method", "sobol, latin_hypercube, uniform or corners")
                             .choice({"sobol", "latin_hypercube", "uniform", "corners"});
   s.method = m == "sobol"             ? eval::Sampling::kSobol

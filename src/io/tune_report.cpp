@@ -77,7 +77,7 @@ ordered_json result_json(const tune::TuneProblem& tp, const tune::TuneResult& r,
                          {"mode", sim::to_string(tp.eval.objective.modes[w.mode_index])},
                          {"target", w.target},
                          {"excess", json_number(w.excess)},
-                         {"diverged", !w.plant.scored},
+                         {"diverged", !w.plant.limited},
                          {"plant", w.point.values},
                          {"unit", w.point.unit}});
       rounds.push_back({{"added", added}, {"met", a.added.empty()}});

@@ -395,6 +395,70 @@ TEST(Evaluator, RelativePeakLimitsAreTheFactorTimesTheReferencePeaks) {
   }
 }
 
+// A constraint plant ("role: constraint") enters no cost but is held to the peak limits, and its
+// reference peaks raise the largest over the set; a stability plant does neither. The objective
+// is the scored plants' alone, each peak constraint the largest peak over its limit recomputed
+// from the runs, and its Jet gradient the finite difference (the constraint plants simulated as
+// Jets too).
+TEST(Evaluator, ConstraintPlantsMeetThePeakLimitsOutsideTheCost) {
+  const auto& p = Tiny();
+  const double f = p.eval.constraints.peak_u_relative * (1 - sltune::eval::kPeakLimitInset);
+  const int n = p.sim.dof();
+  std::vector<sltune::eval::PlantSample> alone, constraint = Training(p), stability = Training(p);
+  for (size_t q = 0; q < constraint.size(); ++q) {
+    if (q % 2 == 0) {
+      alone.push_back(constraint[q]);
+      continue;
+    }
+    constraint[q].scored = false;
+    stability[q].scored = stability[q].limited = false;
+  }
+  Evaluator by_alone(p.sim, p.eval, alone, {}, 2);
+  by_alone.set_reference(OwnGains(p));
+  const double objective = by_alone.evaluate(Probe()).objective;
+  std::vector<double> peak_constraint[2];
+  for (int v = 0; v < 2; ++v) {
+    const auto& plants = v == 0 ? constraint : stability;
+    SCOPED_TRACE(v == 0 ? "constraint plants" : "stability plants");
+    Evaluator ev(p.sim, p.eval, plants, {}, 2);
+    ev.set_reference(OwnGains(p));
+    const Evaluation ref = ev.evaluate_per_case(OwnGains(p));
+    const Evaluation e = ev.evaluate(Probe(), true);
+    ASSERT_EQ(e.diverged, 0);
+    EXPECT_NEAR(e.objective, objective, 1e-12 * objective);
+    const int np = static_cast<int>(plants.size());
+    for (size_t first = 0; first < e.jobs.size(); first += np) {
+      std::vector<double> largest(n, 0.0);
+      for (int q = 0; q < np; ++q)
+        for (int i = 0; i < n && plants[q].limited && !ref.jobs[first + q].diverged; ++i)
+          largest[i] = std::max(largest[i], ref.jobs[first + q].peak_u(i));
+      const auto& c = p.sim.cases[e.jobs[first].case_index];
+      const auto mode = p.eval.objective.modes[e.jobs[first].mode_index];
+      for (int i = 0; i < n; ++i) {
+        double excess = -INFINITY;
+        for (int q = 0; q < np; ++q) {
+          if (!plants[q].limited) continue;
+          const auto& r = ref.jobs[first + q];
+          const double limit = f * (plants[q].included && !r.diverged ? r.peak_u(i) : largest[i]);
+          excess = std::max(excess, e.jobs[first + q].peak_u(i) / limit - 1);
+        }
+        const std::string name = "peak_u:" + c.name + ":" +
+                                 std::string(sltune::sim::to_string(mode)) + ":" +
+                                 p.sim.coordinates()[i];
+        const size_t k = std::find(e.constraint_names.begin(), e.constraint_names.end(), name) -
+                         e.constraint_names.begin();
+        ASSERT_LT(k, e.constraint_names.size()) << name;
+        EXPECT_NEAR(e.constraints[k], excess, 1e-12) << name;
+        peak_constraint[v].push_back(e.constraints[k]);
+        if (v == 1 || i > 0 || first > 0) continue;
+        const auto at = [&](const Design& x) { return ev.evaluate(x).constraints[k]; };
+        ExpectGradientNear(e.constraint_gradients[k], CentralDifference(Probe(), at), 1e-4);
+      }
+    }
+  }
+  EXPECT_NE(peak_constraint[0], peak_constraint[1]);  // the constraint plants did count
+}
+
 // combine: dominance = max(worst (case, mode) cost - 1, largest peak / limit - 1), both over the
 // plants where the reference converges: the reference itself scores 0 (cost exactly 1 there,
 // peaks 1/f of their limits), another design the largest of those terms, recomputed here from
@@ -527,7 +591,7 @@ TEST(Evaluator, BlockwiseReductionIsTheAggregationOverEveryPlant) {
   u.validation = {{sltune::eval::Sampling::kUniform, 2500, 11, true}};
   std::vector<sltune::eval::PlantSample> plants = sltune::eval::validation_plants(p.sim, u);
   ASSERT_GT(plants.size(), 256u * Evaluator::kBlockPlants);
-  for (size_t q = 0; q < plants.size(); q += 7) plants[q].scored = false;
+  for (size_t q = 0; q < plants.size(); q += 7) plants[q].scored = plants[q].limited = false;
   const int np = static_cast<int>(plants.size());
   using sltune::eval::AggKind;
   for (auto [kind, param] : {std::pair{AggKind::kMean, 0.0},

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <string>
+#include <tuple>
 #include <variant>
 #include <vector>
 
@@ -184,6 +185,27 @@ TEST(TuneFile, UnknownSamplingMethod) {
   const std::string t = Replace(kBase, "training: {method: sobol", "training: {method: sobel");
   EXPECT_TRUE(FailsAt(t, PositionOf(t, "sobel"),
                       {"'sobel'", "sobol", "latin_hypercube", "uniform", "corners"}));
+}
+
+// A set's role: cost (the default), constraint (within the limits, not in the cost) or stability
+// (only must converge); anything else is refused at the word, naming the three.
+TEST(TuneFile, SampleSetRoles) {
+  for (const auto& [role, scored, limited] :
+       {std::tuple{"cost", true, true}, {"constraint", false, true}, {"stability", false, false}}) {
+    SCOPED_TRACE(role);
+    const std::string t = Replace(kBase, "training: {method: sobol",
+                                  std::string("training: {role: ") + role + ", method: sobol");
+    const sltune::tune::TuneProblem p = sltune::io::load_tune_problem_text(t, "roles.yaml");
+    ASSERT_EQ(p.eval.uncertainty.training.size(), 1u);
+    EXPECT_EQ(p.eval.uncertainty.training[0].scored, scored);
+    EXPECT_EQ(p.eval.uncertainty.training[0].limited, limited);
+    for (const auto& plant : sltune::eval::training_plants(p.sim, p.eval.uncertainty)) {
+      EXPECT_EQ(plant.limited, plant.included || limited);
+    }
+  }
+  const std::string t =
+      Replace(kBase, "training: {method: sobol", "training: {role: limits, method: sobol");
+  EXPECT_TRUE(FailsAt(t, PositionOf(t, "limits"), {"'limits'", "cost", "constraint", "stability"}));
 }
 
 TEST(TuneFile, ZeroCount) {

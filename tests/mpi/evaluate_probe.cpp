@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   eval::Uncertainty u = tp.eval.uncertainty;
   u.validation = {{eval::Sampling::kUniform, std::stoi(argv[2]), 7, true}};
   std::vector<eval::PlantSample> plants = eval::validation_plants(tp.sim, u);
-  for (size_t p = 0; p < plants.size(); p += 5) plants[p].scored = false;  // some stability-only
+  for (size_t p = 0; p < plants.size(); p += 5) plants[p].scored = plants[p].limited = false;  // stability
   const std::vector<control::Design<double>> own = eval::problem_gains(tp.sim).per_case;
   const bool out = cluster::rank() == 0;
 

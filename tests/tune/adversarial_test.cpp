@@ -69,9 +69,12 @@ TEST(Adversarial, AddedPlantsAreWorseThanEveryTrainingPlantByTheReferenceRollout
     const sim::Mode mode = tp.eval.objective.modes[w.mode_index];
     double best = -INFINITY;
     for (const eval::PlantSample& p : training)
-      if (p.scored) best = std::max(best, Target(tp, p, w.case_index, mode, d, w.target));
+      if (p.limited) best = std::max(best, Target(tp, p, w.case_index, mode, d, w.target));
     const double there = Target(tp, w.plant, w.case_index, mode, d, w.target);
     EXPECT_GT(there, best);
+    // Its role: in the cost and the limits, or where the design diverges for stability only.
+    EXPECT_EQ(w.plant.scored, std::isfinite(there));
+    EXPECT_EQ(w.plant.limited, std::isfinite(there));
     if (std::isfinite(there)) {
       EXPECT_NEAR(w.excess, there / best, 1e-7 * w.excess);
     }

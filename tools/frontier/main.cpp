@@ -38,6 +38,7 @@ struct Scorer {
   std::vector<eval::PlantSample> plants;
   int threads = 0;
   std::vector<double> criteria;  ///< empty: dominance; else mean, worst, peak, true ISE, true peak
+  std::vector<eval::PlantSample> corners;  ///< with criteria: the box's corners, held to PEAK too
 
   double operator()(const D& d, bool print) const {
     std::vector<eval::LabelledGains> sets{{"design", std::vector<D>(problem.cases.size(), d)},
@@ -84,14 +85,23 @@ struct Scorer {
       if (v.diverged_reference == c.plants) continue;  // nothing to compare with
       line(v.ise_ratio, criteria[0], "mean ISE ratio", v, "set");
       line(v.worst_ratio, criteria[1], "worst-plant ISE ratio", v, "set");
-      line(*std::max_element(v.peak_ratio.begin(), v.peak_ratio.end()), criteria[2], "peak ratio", v, "set");
+      line(*std::max_element(v.peak_ratio.begin(), v.peak_ratio.end()), criteria[2], "peak ratio",
+           v, "set");
+    }
+    if (!corners.empty()) {
+      const eval::Comparison k = eval::compare(problem, spec, sets, corners, "corners", threads);
+      for (const eval::Dominance& v : eval::dominance(k, 0, 1, 0)) {
+        diverged += v.diverged;
+        line(*std::max_element(v.peak_ratio.begin(), v.peak_ratio.end()), criteria[2], "peak ratio",
+             v, "corners");
+      }
     }
     for (const eval::Dominance& v : eval::dominance(t, 0, 1, 0)) {
       diverged += v.diverged;
       if (v.diverged_reference > 0) continue;
       line(v.ise_ratio, criteria[3], "ISE ratio", v, "true plant");
-      line(*std::max_element(v.peak_ratio.begin(), v.peak_ratio.end()), criteria[4], "peak ratio", v,
-           "true plant");
+      line(*std::max_element(v.peak_ratio.begin(), v.peak_ratio.end()), criteria[4], "peak ratio",
+           v, "true plant");
     }
     const double score = worst + 0.1 * diverged;
     if (print) std::printf("  diverged runs %d, score %+.3f %%\n", diverged, 100 * score);
@@ -142,7 +152,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Best attainable dominance of one design over a problem's own gains (a measurement)"};
   std::string problem, cases_arg, modes = "cs", algorithm = "GN_CRS2_LM", start, criteria;
-  bool training = false;
+  bool training = false, with_corners = false;
   int evals = 0, threads = 0, polish = 0;
   app.add_option("problem", problem)->required();
   app.add_option("--cases", cases_arg, "case indices, e.g. 0,1 (default: all)");
@@ -154,6 +164,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads);
   app.add_option("--criteria", criteria, "MEAN,WORST,PEAK,TRUE_ISE,TRUE_PEAK acceptance lines");
   app.add_option("--polish", polish, "evaluations of a LN_SBPLX search from the best point");
+  app.add_flag("--corners", with_corners,
+               "with --criteria: the box's corners held to the PEAK line too (the worst-case "
+               "plants of sltune verify, mostly)");
   CLI11_PARSE(app, argc, argv);
   try {
     tune::TuneProblem tp = io::load_tune_problem(problem);
@@ -171,10 +184,19 @@ int main(int argc, char** argv) {
     for (const auto& v : split(criteria)) lines.push_back(std::stod(v));
     if (!lines.empty() && lines.size() != 5)
       throw ConfigError("--criteria", "expected 5 comma-separated ratios");
-    const Scorer score{sub, tp.eval,
-                       training ? eval::training_plants(tp.sim, tp.eval.uncertainty)
-                                : eval::validation_plants(tp.sim, tp.eval.uncertainty),
-                       threads, lines};
+    std::vector<eval::PlantSample> corners;
+    const eval::Uncertainty& u = tp.eval.uncertainty;
+    const std::vector<double> unit = eval::unit_points(eval::Sampling::kCorners, 0, u.dims(), 0);
+    for (size_t i = 0; with_corners && i < unit.size(); i += u.dims())
+      corners.push_back(eval::box_plant(tp.sim, u, {unit.begin() + i, unit.begin() + i + u.dims()},
+                                        "corner:" + std::to_string(i / u.dims())));
+    const Scorer score{
+        sub,
+        tp.eval,
+        training ? eval::training_plants(tp.sim, u) : eval::validation_plants(tp.sim, u),
+        threads,
+        lines,
+        corners};
     D d0 = sub.cases.front().design;
     const auto values = split(start);
     for (int k = 0; k < D::kSize && k < static_cast<int>(values.size()); ++k)

@@ -85,8 +85,8 @@ struct EvalSpec {
   Uncertainty uncertainty;
 };
 
-/// One rollout's outcome, as values. Plants with `scored == false` enter no cost and no
-/// peak limit, only the no-divergence constraint.
+/// One rollout's outcome, as values. Plants with `scored == false` enter no cost; without
+/// `limited` no peak limit either, only the no-divergence constraint.
 struct JobOutcome {
   int case_index = 0, mode_index = 0, plant = 0;
   double cost = 0;
@@ -186,7 +186,7 @@ class Evaluator {
   long rollouts() const;
   /// Peak-|u| limit of job `job` (as in Evaluation::jobs) on coordinate i; 0 = none.
   double peak_limit(int job, int i) const;
-  /// Per (case, mode, coordinate), case-major: the largest peak |u| of `e` over the scored plants
+  /// Per (case, mode, coordinate), case-major: the largest peak |u| of `e` over the limited plants
   /// where it and the reference both converge, over the reference's largest there (as compare
   /// judges a set); NaN where there is no such plant. Throws ArgumentError before
   /// set_reference or for an evaluation made before it.

@@ -24,7 +24,8 @@ struct SampleSetSpec {
   Sampling method = Sampling::kSobol;
   int count = 16;  ///< ignored for corners (2^dims points)
   std::uint64_t seed = 1;
-  bool scored = true;  ///< false ("role: stability"): plants only checked for divergence
+  bool scored = true;   ///< in the cost ("role: cost", the default)
+  bool limited = true;  ///< within the constraints' limits: cost or "role: constraint"
 };
 
 struct Uncertainty {
@@ -49,7 +50,11 @@ struct PlantSample {
   model::AnyPlant plant;
   double disturbance_scale = 1;
   std::string label;   ///< "true", "train:3", "validation:17", ...
-  bool scored = true;  ///< in the cost and peak limits; false: only must not diverge
+  bool scored = true;  ///< in the cost
+  /// Within the per-plant limits (peaks, joint ranges, condition (21) along the run): every
+  /// scored plant and a constraint plant ("role: constraint": not in the cost). Neither: a
+  /// stability plant ("role: stability"), which only must not diverge.
+  bool limited = true;
   /// An included plant (uncertainty.include: the true plant, say), which compare judges on its
   /// own: its relative peak limits are the reference's peaks on it, not the largest over the set.
   bool included = false;

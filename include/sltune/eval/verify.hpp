@@ -92,10 +92,10 @@ struct WorstPlant {
   double excess = 0;
 };
 
-/// Up to `count` plants of the box on which `set` does worse than on every scored plant of
-/// `plants`, the largest excess first (one per (case, mode, target), distinct plants); a
-/// diverging plant is added for stability (not scored). Empty when the search finds none worse
-/// by more than `tolerance`.
+/// Up to `count` plants of the box on which `set` does worse than on every plant of `plants`
+/// held to the limits, the largest excess first (one per (case, mode, target), distinct
+/// plants); a diverging plant is added for stability (neither scored nor limited). Empty when
+/// the search finds none worse by more than `tolerance`.
 std::vector<WorstPlant> worst_plants(const sim::Problem& problem, const EvalSpec& spec,
                                      const LabelledGains& set,
                                      const std::vector<PlantSample>& plants, int count,
