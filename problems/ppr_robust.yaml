@@ -66,7 +66,9 @@ uncertainty:
   # gains diverge on some and they push the tuner to timid gains: Case I ISE 1.08x the paper's)
   # beside 64 interior Sobol plants. 32 Sobol plants let the peaks generalise worse (Case III
   # u_theta 1.18x on the selection set); 128 or 256, or extra plants only for the peak limits,
-  # left the search infeasible or at 0.92-1.2 within the same budget.
+  # left the search infeasible or at 0.92-1.2 within the same budget. As `role: constraint`
+  # (held to the peak budget, outside the cost) the corners leave it 5 % infeasible at 0.925
+  # (README, "Robustness and the mean").
   training:
     - {method: corners, role: stability}
     - {method: sobol, count: 64, seed: 1}
