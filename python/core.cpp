@@ -339,6 +339,11 @@ py::dict set_dict(const tune::TuneProblem& tp, const tune::TuneOptions& o, doubl
   d["verdict"] = io::verdict_line(v);
   d["adopt"] = v.adoption.adopt;
   d["reasons"] = v.adoption.reasons;
+  py::list worse;
+  for (const auto& w : v.adoption.worse)
+    worse.append(py::dict(py::arg("criterion") = w.criterion, py::arg("ratio") = w.ratio,
+                          py::arg("where") = w.where));
+  d["worse"] = worse;
   d["gain_set"] = gains_dict(io::gains_from_result(at, o, r));
   d["report"] = io::tune_report_json(at, o, r, v);
   return d;

@@ -37,7 +37,9 @@ target_compile_options(sltune_tests PRIVATE ${SLTUNE_WARNINGS})
 # Preloaded by the CLI tests to fail writes as a full disk would.
 add_library(sltune_fail_write MODULE fault/fail_write.cpp)
 target_link_libraries(sltune_fail_write PRIVATE ${CMAKE_DL_LIBS})
+# SLTUNE_SANITIZED: the tests that run whole tunes take a small problem of the same shape there.
 target_compile_definitions(sltune_tests PRIVATE
+  SLTUNE_SANITIZED=$<BOOL:${SLTUNE_SANITIZE}>
   SLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SLTUNE_CLI="$<TARGET_FILE:sltune_cli>"
   SLTUNE_FAIL_WRITE_LIB="$<TARGET_FILE:sltune_fail_write>")
@@ -66,9 +68,12 @@ set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
 endif()
 
 # simulate + plot: every expected PNG exists, decodes and is 1600x1000; reports link only those.
+# Not in the sanitizer build: its time is matplotlib's, and the Release run covers the program.
+if(NOT SLTUNE_SANITIZE)
 add_test(NAME plot_report
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/plot_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_report PROPERTIES TIMEOUT 300)
+endif()
 
 # The committed bits (tests/golden/): a short tune must reproduce them evaluation by evaluation.
 # tools/test runs it again with an x86-64-v3 build, which also resumes this build's journal.
@@ -82,9 +87,9 @@ endif()
 
 # An evaluation of 10^6 plants (horizon cut to 1 s) within 2 GB and within evaluation_bytes'
 # estimate. Not in the sanitizer build, whose shadow memory is not the program's.
-add_executable(sltune_many_plants memory/many_plants.cpp)
-target_link_libraries(sltune_many_plants PRIVATE sltune)
 if(NOT SLTUNE_SANITIZE)
+  add_executable(sltune_many_plants memory/many_plants.cpp)
+  target_link_libraries(sltune_many_plants PRIVATE sltune)
   add_test(NAME memory_million_plants
            COMMAND sltune_many_plants ${PROJECT_SOURCE_DIR}/problems/ppr_robust.yaml 1000000 2048)
   set_tests_properties(memory_million_plants PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)

@@ -33,6 +33,10 @@ inline model::TwoLinkArm arm_example() {
   return {{2.0, 1.5, 1.0, 0.8, 0.5, 0.4, 0.17, 0.08, 9.81}};
 }
 
+/// A sanitizer build, where a rollout costs 10-30x what it does in Release: tests that run whole
+/// tunes take a small problem of the same shape there (and the full-size one in Release).
+inline constexpr bool kSanitized = SLTUNE_SANITIZED;
+
 inline std::string source_path(const std::string& rel) {
   return std::string(SLTUNE_SOURCE_DIR) + "/" + rel;
 }

@@ -326,7 +326,9 @@ class TuneResult:
     ``gains`` the tuned design (a dict; per case a dict of case -> dict when tuned per case),
     ``objective`` its training objective, ``feasible``, ``evaluations``, ``verdict`` the line the
     CLI prints (adopt or not against the problem's own gains on validation and the true plant),
-    ``adopt`` and ``reasons``, ``interrupted``, ``out`` the folder (None without files),
+    ``adopt`` and ``reasons``, ``worse`` every criterion on which the tuned gains are worse
+    than the problem's own (dicts: criterion, ratio, where; divergence first, then the largest
+    ratio), ``interrupted``, ``out`` the folder (None without files),
     ``gain_set`` what gains.yaml holds (``write_gains`` writes it), ``report`` report.json's
     content, ``summary`` the CLI's printout. A front (``front=[...]``) keeps one per budget in
     ``sets``, the first also on the result itself.
@@ -348,6 +350,7 @@ class TuneResult:
     rollouts: int = 0
     seconds: float = 0.0
     brief: str = ""
+    worse: List[Dict[str, Any]] = field(default_factory=list)
     sets: List["TuneResult"] = field(default_factory=list, repr=False)
 
     @staticmethod
@@ -361,7 +364,7 @@ class TuneResult:
             adopt=s["adopt"], reasons=list(s["reasons"]), interrupted=s["interrupted"],
             out=s["dir"], gain_set=s["gain_set"], report=json.loads(s["report"]),
             summary=run["summary"], budget=s["budget"], rollouts=s["rollouts"],
-            seconds=s["seconds"], brief=s["brief"])
+            seconds=s["seconds"], brief=s["brief"], worse=[dict(w) for w in s["worse"]])
 
 
 def load_problem(path: PathLike) -> Problem:

@@ -82,8 +82,6 @@ std::vector<RunMetrics> run_sets(const sim::Problem& problem, const EvalSpec& sp
   return runs;
 }
 
-/// The cell of one set on one (case, mode) from its runs (one per plant) and the plants where
-/// every set converges.
 /// A number in three significant digits, for the verdict's reasons.
 std::string ratio(double r) {
   char b[32];
@@ -91,6 +89,21 @@ std::string ratio(double r) {
   return b;
 }
 
+/// Keeps in `worse` the largest ratio above `above` of each criterion, with where it is (the
+/// first where equal).
+void note_worse(std::vector<Worse>& worse, const std::string& criterion, double r,
+                const std::string& where, double above = 1) {
+  if (!(r > above)) return;  // NaN too
+  for (Worse& w : worse)
+    if (w.criterion == criterion) {
+      if (r > w.ratio) w = {criterion, r, where};
+      return;
+    }
+  worse.push_back({criterion, r, where});
+}
+
+/// The cell of one set on one (case, mode) from its runs (one per plant) and the plants where
+/// every set converges.
 CompareCell tabulate(const RunMetrics* runs, int plants, const std::vector<int>& common, int n,
                      bool has_pulse, const Constraints& con) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -305,6 +318,14 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, dou
     for (const Dominance& d : dominance(c, a, static_cast<int>(c.sets.size()) - 1, 0)) {
       const std::string where =
           c.cases[d.case_index] + ", " + c.modes[d.mode_index] + " (" + c.plant_set + ")";
+      const std::string at =
+          c.cases[d.case_index] + " " + c.modes[d.mode_index] + ", " + c.plant_set;
+      note_worse(out.worse, "divergence", d.diverged - d.diverged_reference, at, 0);
+      note_worse(out.worse, "mean ISE", d.ise_ratio, at);
+      note_worse(out.worse, "worst-plant ISE", d.worst_ratio, at);
+      note_worse(out.worse, "settled RMS", d.rms_ratio, at);
+      for (size_t i = 0; i < d.peak_ratio.size(); ++i)
+        note_worse(out.worse, "peak |u_" + c.coordinates[i] + "|", d.peak_ratio[i], at);
       if (d.diverged > 0) fail(where + ": diverges on " + std::to_string(d.diverged) + " plant(s)");
       if (d.ise_ratio >= 1) fail(where + ": mean ISE " + ratio(d.ise_ratio) + " x the reference's");
       if (d.worst_ratio > 1) fail(where + ": worst plant's ISE " + ratio(d.worst_ratio) + " x");
@@ -326,6 +347,10 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, dou
       }
     }
   }
+  std::stable_sort(out.worse.begin(), out.worse.end(), [](const Worse& x, const Worse& y) {
+    const bool dx = x.criterion == "divergence", dy = y.criterion == "divergence";
+    return dx != dy ? dx : x.ratio > y.ratio;
+  });
   return out;
 }
 
@@ -351,6 +376,17 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, const Constraints&
   return out;
 }
 
+std::string worse_line(const std::vector<Worse>& worse) {
+  std::string s = "worse on:";
+  for (size_t i = 0; i < worse.size(); ++i)
+    s += (i ? ", " : " ") +
+         (worse[i].criterion == "divergence"
+              ? "divergence on " + ratio(worse[i].ratio) + " more plant(s)"
+              : worse[i].criterion + " " + ratio(worse[i].ratio) + "x") +
+         " (" + worse[i].where + ")";
+  return worse.empty() ? s + " nothing" : s;
+}
+
 std::string adoption_markdown(const Adoption& ad, const std::string& a, const std::string& b) {
   std::string settled;
   if (ad.settled == 1)
@@ -365,7 +401,7 @@ std::string adoption_markdown(const Adoption& ad, const std::string& a, const st
                   settled + "the problem's peak budgets and joint limits): " +
                   (ad.adopt ? "yes" : "no") + "\n";
   for (const std::string& r : ad.reasons) s += "- " + r + "\n";
-  return s;
+  return s + "\n" + a + " against " + b + ", " + worse_line(ad.worse) + "\n";
 }
 
 }  // namespace sltune::eval

@@ -117,6 +117,10 @@ ordered_json verdict_json(const Verdict& v) {
   ordered_json out;
   out["adopt"] = v.adoption.adopt;
   out["reasons"] = v.adoption.reasons;
+  ordered_json worse = ordered_json::array();
+  for (const auto& w : v.adoption.worse)
+    worse.push_back({{"criterion", w.criterion}, {"ratio", json_number(w.ratio)}, {"where", w.where}});
+  out["worse"] = worse;
   ordered_json sets = ordered_json::array();
   for (const auto& c : v.comparisons)
     sets.push_back({{"plant_set", c.plant_set},
@@ -154,7 +158,7 @@ std::string verdict_line(const Verdict& v) {
       << ", peak |u| <= " << detail::short_number(sum.peak_ratio_max, 3) << "x, " << sum.diverged
       << " diverged";
   }
-  s << ")";
+  s << "); " << eval::worse_line(v.adoption.worse);
   return s.str();
 }
 
@@ -244,6 +248,7 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
   else
     for (const auto& why : v.adoption.reasons) s << "- " << why << "\n";
   if (!v.adoption.adopt) s << "\n";
+  s << "Against the problem's own gains, " << eval::worse_line(v.adoption.worse) << ".\n\n";
   const bool one = r.designs.size() == 1;
   const size_t n = problem.sim.coordinates().size();
   for (const auto& c : v.comparisons) {

@@ -416,10 +416,15 @@ TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {
 namespace sltune::test {
 namespace {
 
-// Starts `sltune tune problems/ppr_robust.yaml --out DIR EXTRA...` (output discarded); returns
-// its pid.
+// The problem of the long tunes: problems/ppr_robust.yaml itself in Release, a small problem of
+// its shape under the sanitizer (the kill -9 test took 16 minutes there with the real one).
+const char* LongTuneProblem() {
+  return kSanitized ? "tests/data/ppr_small.yaml" : "problems/ppr_robust.yaml";
+}
+
+// Starts `sltune tune LongTuneProblem() --out DIR EXTRA...` (output discarded); returns its pid.
 pid_t StartLongTune(const fs::path& dir, std::vector<std::string> extra = {}) {
-  std::vector<std::string> args{SLTUNE_CLI, "tune", "problems/ppr_robust.yaml", "--out", dir.string()};
+  std::vector<std::string> args{SLTUNE_CLI, "tune", LongTuneProblem(), "--out", dir.string()};
   args.insert(args.end(), extra.begin(), extra.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -434,6 +439,18 @@ pid_t StartLongTune(const fs::path& dir, std::vector<std::string> extra = {}) {
     ::_exit(127);
   }
   return pid;
+}
+
+// Waits until DIR/journal.jsonl holds the header and `records` evaluations (a minute at most),
+// so that a signal reaches the tune in the middle of its search, however fast the build.
+void WaitForRecords(const fs::path& dir, long records) {
+  const auto recorded = [&] {
+    const std::string j = ReadFile(dir / "journal.jsonl");
+    return std::count(j.begin(), j.end(), '\n') - 1;
+  };
+  for (int i = 0; i < 1200 && recorded() < records; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_GE(recorded(), records) << "the tune recorded too few evaluations within a minute";
 }
 
 // The exit status of `pid` once it ends (-1 if it did not exit normally).
@@ -458,13 +475,12 @@ TEST_P(TuneCliSignal, WritesCompleteFilesAndExits128PlusTheSignal) {
   fs::remove_all(dir);
   const pid_t pid = StartLongTune(dir);
   ASSERT_GE(pid, 0);
-  // Well into the first run of the pipeline, long before its end.
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  WaitForRecords(dir, 20);  // well into the first run of the pipeline, long before its end
   ASSERT_EQ(::kill(pid, GetParam().sig), 0);
   EXPECT_EQ(ExitCode(pid), GetParam().code);
   const auto report = nlohmann::json::parse(ReadFile(dir / "report.json"));
   EXPECT_TRUE(report.at("interrupted").get<bool>());
-  const sim::Problem p = io::load_problem(source_path("problems/ppr_robust.yaml"));
+  const sim::Problem p = io::load_problem(source_path(LongTuneProblem()));
   const io::GainSet g = io::load_gains((dir / "gains.yaml").string(), p);
   ASSERT_TRUE(g.all.has_value());
   EXPECT_GT(control::condition21_margin(*g.all, g.all->k1_0, g.all->k2_0), 0);
@@ -484,19 +500,13 @@ INSTANTIATE_TEST_SUITE_P(Tune, TuneCliSignal,
 TEST(TuneCliResume, AfterKillDashNineGivesTheUninterruptedGains) {
   const fs::path root = fs::temp_directory_path() / ("sltune_kill9_" + std::to_string(::getpid()));
   fs::remove_all(root);
-  // Small (about 150 evaluations, the peak calibration's reruns included): this test runs in
-  // the sanitizer build too, where at 50 a stage it took 16 minutes on a 2-core AVX2 machine.
+  // About 150 evaluations, the peak calibration's reruns included.
   const std::vector<std::string> small{"--max-evals", "20", "--restarts", "1"};
   const pid_t whole = StartLongTune(root / "whole", small);
   ASSERT_EQ(ExitCode(whole), 0);
   const pid_t pid = StartLongTune(root / "killed", small);
   ASSERT_GE(pid, 0);
-  // Until the journal holds the start and some 10 evaluations, then the hard way.
-  const auto recorded = [&] {
-    const std::string j = ReadFile(root / "killed" / "journal.jsonl");
-    return std::count(j.begin(), j.end(), '\n');
-  };
-  for (int i = 0; i < 600 && recorded() < 10; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  WaitForRecords(root / "killed", 10);  // then the hard way
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
@@ -521,7 +531,7 @@ TEST(TuneCliSecondSignal, EndsTheProgramAtOnce) {
   fs::remove_all(dir);
   const pid_t pid = StartLongTune(dir);
   ASSERT_GE(pid, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  WaitForRecords(dir, 20);
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   ASSERT_EQ(::kill(pid, SIGTERM), 0);
   const int code = ExitCode(pid);

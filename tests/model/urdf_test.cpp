@@ -305,17 +305,31 @@ class UrdfCli : public test::CliTest {
 };
 
 // The 6-axis arm through the CLI as a user runs it: check, tune (a few evaluations), compare.
+// Under the sanitizer the problem keeps its shape with a few arms per set (its verdict and
+// compare over 256 arms took 9 minutes there).
 TEST_F(UrdfCli, SixAxisArmChecksTunesAndCompares) {
-  const std::string problem = "problems/ur5e_robust.yaml", out = (dir_ / "tune").string();
-  const test::RunResult check = Run("check " + problem);
+  std::string problem = "problems/ur5e_robust.yaml";
+  if (test::kSanitized) {
+    std::string text = test::ReadFile(source_path(problem));
+    for (const auto& [from, to] :
+         {std::pair<std::string, std::string>{"file: ../robots/ur5e.urdf",
+                                              "file: " + source_path("robots/ur5e.urdf")},
+          {"count: 48, seed: 1", "count: 3, seed: 1"},
+          {"count: 128, seed: 5", "count: 4, seed: 5"},
+          {"count: 256, seed: 2", "count: 6, seed: 2"}})
+      text = test::Replace(text, from, to);
+    problem = Write("ur5e_small.yaml", text);
+  }
+  const std::string out = (dir_ / "tune").string();
+  const test::RunResult check = Run("check " + test::Quote(problem));
   EXPECT_EQ(check.code, 0) << check.err;
   const test::RunResult tune =
-      Run("tune " + problem + " --max-evals 6 --restarts 1 --out " + test::Quote(out));
+      Run("tune " + test::Quote(problem) + " --max-evals 6 --restarts 1 --out " + test::Quote(out));
   ASSERT_EQ(tune.code, 0) << tune.err;
-  const sim::Problem p = io::load_problem(source_path(problem));
+  const sim::Problem p = io::load_problem(problem[0] == '/' ? problem : source_path(problem));
   EXPECT_NO_THROW(io::load_gains(out + "/gains.yaml", p));
-  const test::RunResult cmp =
-      Run("compare " + problem + " --gains " + test::Quote(out + "/gains.yaml") + " --paper");
+  const test::RunResult cmp = Run("compare " + test::Quote(problem) + " --gains " +
+                                  test::Quote(out + "/gains.yaml") + " --paper");
   EXPECT_EQ(cmp.code, 0) << cmp.err;
   EXPECT_NE(cmp.out.find("| track, sampled |"), std::string::npos) << cmp.out;
   EXPECT_NE(cmp.out.find("Adopt tune over problem gains"), std::string::npos) << cmp.out;

@@ -2,7 +2,6 @@
 // aggregation (values, gradients, constraints, peak ratios, per-rollout outcomes, residuals), so
 // that a run under mpiexec can be compared byte for byte with a single process.
 #include <algorithm>
-#include <chrono>
 #include <cinttypes>
 #include <cstdio>
 #include <string>
@@ -87,19 +86,13 @@ int main(int argc, char** argv) {
     const long long before = cluster::bytes_received();
     const eval::Evaluation a = ev.evaluate(tp.space.start, false, false);
     const long long bytes = cluster::bytes_received() - before;
-    std::vector<double> seconds;  // the wall time of an evaluation, median of 3
-    for (int k = 0; k < 3; ++k) {
-      const auto t0 = std::chrono::steady_clock::now();
-      ev.evaluate(tp.space.start, false, false);
-      seconds.push_back(
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    }
-    std::sort(seconds.begin(), seconds.end());
-    std::fprintf(stderr,
-                 "rank %d: %s: %lld bytes received, %.4f s for one evaluation of %d rollouts\n",
-                 cluster::rank(), v.name.c_str(), bytes, seconds[1], ev.jobs());
+    // A second evaluation splits the blocks by the first one's measured times: other shares,
+    // the same bits.
+    const eval::Evaluation again = ev.evaluate(tp.space.start, false, false);
+    std::fprintf(stderr, "rank %d: %s: %lld bytes received for one evaluation of %d rollouts\n",
+                 cluster::rank(), v.name.c_str(), bytes, ev.jobs());
     const eval::Evaluation b = ev.evaluate_per_case(own);
-    if (out) print(v.name + " start", a), print(v.name + " own", b);
+    if (out) print(v.name + " start", a), print(v.name + " again", again), print(v.name + " own", b);
   }
   // Gradients and residuals on the first case, over the first plants.
   plants.resize(std::min<size_t>(plants.size(), 1100));

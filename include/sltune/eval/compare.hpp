@@ -110,11 +110,22 @@ VerdictSummary summarise(const std::vector<Dominance>& verdict);
 /// a set of plants (0: no peak condition), its peak |u_i| on every plant where it converges
 /// within `peak_limit[i]` (absolute; 0 or none: no limit), and its mean settled RMS error within
 /// `settled` x the reference's (0: no settled condition); else the reasons, one line each.
+/// A criterion on which a set is worse than the reference, whatever the rule decided: its
+/// largest ratio over every comparison, (case, mode) and coordinate, and where that is.
+struct Worse {
+  /// "divergence", "mean ISE", "worst-plant ISE", "settled RMS", "peak |u_x|"
+  std::string criterion;
+  double ratio = 0;   ///< the set's value over the reference's, > 1 (divergence: plants more)
+  std::string where;      ///< "case_I continuous, validation"
+};
 struct Adoption {
   bool adopt = true;
   double settled = 0;  ///< the settled-RMS allowance it was judged by
   std::vector<std::string> reasons;
+  std::vector<Worse> worse;  ///< divergence first, then the largest ratio first
 };
+/// "worse on: settled RMS 2.65x (case_I continuous, validation), ..." or "worse on: nothing".
+std::string worse_line(const std::vector<Worse>& worse);
 Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, double unseen,
                   const std::vector<double>& peak_limit = {}, double settled = 0);
 /// The same with a problem's budgets: peak_u_relative on the true plant, peak_u_unseen (or

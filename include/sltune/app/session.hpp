@@ -1,0 +1,54 @@
+// What a program needs around a long run: a progress line, a stop on SIGINT/SIGTERM, and over
+// MPI the ranks agreeing on a failure. The CLI and the Python module use these; a program that
+// embeds sltune may.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+
+#include "sltune/tune/tuner.hpp"
+
+namespace sltune::app {
+
+/// A progress display for run_tune: on a terminal one line redrawn at most 10 times a second,
+/// elsewhere (a log, a cluster job's output) a line every 10 s.
+class ProgressLine {
+ public:
+  explicit ProgressLine(std::FILE* to);
+  void operator()(const tune::Progress& p);
+  /// Ends the redrawn line (on a terminal).
+  void finish();
+
+ private:
+  std::FILE* to_;
+  bool tty_;
+  std::chrono::steady_clock::duration every_;
+  std::chrono::steady_clock::time_point last_;
+  bool shown_ = false;
+};
+
+/// SIGINT and SIGTERM ask the run to stop while the object lives (the previous handlers are
+/// restored after); a second signal ends the program at once with 128 + the signal. One at a
+/// time per process.
+class StopOnSignals {
+ public:
+  StopOnSignals();
+  ~StopOnSignals();
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+  const std::atomic<bool>* flag() const;
+  /// 128 + the first signal taken (130 for SIGINT, 143 for SIGTERM); 130 when none was.
+  int exit_code() const;
+};
+
+/// Runs `f` (on one rank, say) and over MPI lets every rank know whether it failed on any: a
+/// ConfigError or IoError on one rank is then a cluster::RankFailure (its message, exit code 2
+/// or 3) on all, so that all end together instead of waiting for the failed one.
+void on_all_ranks(const std::function<void()>& f);
+
+/// Over MPI rank 0 alone writes and prints.
+bool leader();
+
+}  // namespace sltune::app
