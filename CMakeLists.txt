@@ -105,13 +105,16 @@ add_library(sltune
   src/io/problem_file.cpp
   src/io/tune_file.cpp
   src/io/gains_file.cpp
-  src/io/tune_run.cpp
   src/io/outputs.cpp
   src/io/journal.cpp
   src/io/tune_report.cpp
   src/io/compare_report.cpp
   src/io/verify_report.cpp
   src/io/urdf_file.cpp
+  src/app/verdict.cpp
+  src/app/run_tune.cpp
+  src/app/checks.cpp
+  src/app/session.cpp
   src/version.cpp
 )
 add_library(sltune::sltune ALIAS sltune)

@@ -318,13 +318,12 @@ io::GainSet gain_set(const py::dict& d) {
   return g;
 }
 
-py::dict set_dict(const tune::TuneProblem& tp, const tune::TuneOptions& o, double budget,
-                  const std::string& dir, const tune::TuneResult& r, const io::Verdict& v) {
-  tune::TuneProblem at = tp;
-  if (budget > 0) at.eval.constraints.peak_u_relative = budget;
+py::dict set_dict(const tune::TuneOptions& o, const app::TunedSet& s) {
+  const tune::TuneResult& r = s.result;
+  const eval::Verdict& v = s.verdict;
   py::dict d;
-  d["budget"] = budget;
-  d["dir"] = dir.empty() ? py::object(py::none()) : py::str(dir);
+  d["budget"] = s.budget;
+  d["dir"] = s.dir.empty() ? py::object(py::none()) : py::str(s.dir);
   std::vector<std::vector<double>> designs;
   for (const auto& x : r.designs) designs.push_back(values_of(x));
   d["designs"] = designs;
@@ -344,8 +343,8 @@ py::dict set_dict(const tune::TuneProblem& tp, const tune::TuneOptions& o, doubl
     worse.append(py::dict(py::arg("criterion") = w.criterion, py::arg("ratio") = w.ratio,
                           py::arg("where") = w.where));
   d["worse"] = worse;
-  d["gain_set"] = gains_dict(io::gains_from_result(at, o, r));
-  d["report"] = io::tune_report_json(at, o, r, v);
+  d["gain_set"] = gains_dict(io::gains_from_result(s.problem, o, r));
+  d["report"] = io::tune_report_json(s.problem, o, r, v);
   return d;
 }
 
@@ -353,61 +352,41 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
              std::optional<std::vector<std::string>> stages, std::optional<int> max_evals,
              std::optional<int> multistart, std::optional<int> restarts,
              std::optional<bool> per_case, std::vector<double> front, int threads,
-             std::optional<std::uint64_t> seed, bool resume, std::optional<std::string> front_from,
-             const std::string& front_of, py::object progress) {
+             std::optional<std::uint64_t> seed, bool resume, bool overwrite,
+             std::optional<std::string> front_from, const std::string& front_of,
+             py::object progress) {
   const tune::TuneOptions o =
       options_of(p, stages, max_evals, multistart, restarts, per_case, threads, seed);
   if (!out && resume) throw py::value_error("resume=True needs the folder of the run: out=...");
   if (front_from && (!out || front.empty()))
     throw py::value_error("front_from=... needs a front and its folder: front=[...], out=...");
+  if (resume && overwrite) throw py::value_error("resume=True and overwrite=True exclude each other");
   const std::optional<tune::FrontOf> kind = tune::front_of(front_of);
   if (!kind)
     throw py::value_error("front_of: expected 'peak' or 'settled', got '" + front_of + "'");
-  const tune::FrontOf of = *kind;
   Hook hook;
   hook.fn = std::move(progress);
-  const tune::ProgressFn fn = [&hook](const tune::Progress& pr) { hook(pr); };
-  const tune::TuneProblem& tp = p.tp;
-  py::list sets;
-  bool interrupted = false;
-  std::string summary;
-  std::vector<std::tuple<double, std::string, tune::TuneResult, io::Verdict>> done;
+  app::RunOptions ro;
+  ro.out = out.value_or("");
+  ro.resume = resume;
+  ro.overwrite = overwrite;
+  ro.front = front;
+  ro.front_from = front_from.value_or("");
+  ro.front_of = *kind;
+  ro.progress = [&hook](const tune::Progress& pr) { hook(pr); };
+  ro.stop = &hook.stop;
+  std::optional<app::TuneRun> r;
   {
     py::gil_scoped_release release;
-    if (out) {
-      io::RunOptions ro;
-      ro.out = *out;
-      ro.resume = resume;
-      ro.front = front;
-      ro.front_from = front_from.value_or("");
-      ro.front_of = of;
-      ro.progress = fn;
-      ro.stop = &hook.stop;
-      io::TuneRun r = io::run_tune(tp, o, ro);
-      summary = r.summary();
-      interrupted = r.interrupted;
-      for (auto& s : r.sets)
-        done.emplace_back(s.budget, s.dir, std::move(s.result), std::move(s.verdict));
-    } else {
-      std::vector<tune::FrontPoint> points;
-      if (front.empty())
-        points.push_back({0, tune::tune(tp, o, fn, &hook.stop)});
-      else
-        points = tune::tune_front(tp, o, front, of, fn, &hook.stop);
-      for (auto& pt : points) {
-        io::Verdict v = io::verdict(tune::at_budget(tp, of, pt.budget), pt.result, o.threads);
-        interrupted = interrupted || pt.result.interrupted;
-        summary += io::verdict_line(v) + "\n" + pt.result.brief() + "\n";
-        done.emplace_back(pt.budget, "", std::move(pt.result), std::move(v));
-      }
-    }
+    r = app::run_tune(p.tp, o, ro);
   }
-  for (const auto& [budget, dir, r, v] : done) sets.append(set_dict(tp, o, budget, dir, r, v));
+  py::list sets;
+  for (const app::TunedSet& s : r->sets) sets.append(set_dict(o, s));
   py::dict d;
   d["sets"] = sets;
   d["front"] = !front.empty();
-  d["interrupted"] = interrupted;
-  d["summary"] = summary;
+  d["interrupted"] = r->interrupted;
+  d["summary"] = r->summary();
   d["out"] = out ? py::object(py::str(*out)) : py::none();
   if (hook.error) {  // the stopped run's result goes with the exception (sltune.tune: e.result)
     if (py::hasattr(hook.error->value(), "__dict__")) hook.error->value().attr("sltune_run") = d;
@@ -429,25 +408,22 @@ std::vector<eval::LabelledGains> gain_sets(const sim::Problem& sp,
   std::vector<eval::LabelledGains> sets;
   for (size_t i = 0; i < labels.size(); ++i)
     sets.push_back({labels[i], {all.begin() + i * nc, all.begin() + (i + 1) * nc}});
-  if (paper) sets.push_back(eval::problem_gains(sp));
-  for (size_t i = 0; i < sets.size(); ++i)
-    for (size_t j = 0; j < i; ++j)
-      if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
-  return sets;
+  return app::gain_sets(std::move(sets), sp, paper);
 }
 
 std::string verify(const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs,
-                   bool paper, const eval::VerifyOptions& options) {
+                   bool paper, const eval::VerifyOptions& options, const std::string& out,
+                   bool overwrite) {
   const std::vector<eval::LabelledGains> sets =
       gain_sets(p.tp.sim, labels, designs, paper, "verify");
   if (sets.empty())
     throw ConfigError(p.tp.sim.source, "verify needs a gain set: gains=[A], paper=True, or both");
   py::gil_scoped_release release;
-  return io::verification_json(eval::verify(p.tp.sim, p.tp.eval, sets, options));
+  return app::run_verify(p.tp, sets, options, out, overwrite).json;
 }
 
 std::string compare(const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs,
-                    bool paper, int threads) {
+                    bool paper, int threads, const std::string& out, bool overwrite) {
   const sim::Problem& sp = p.tp.sim;
   const std::vector<eval::LabelledGains> sets = gain_sets(sp, labels, designs, paper, "compare");
   if (sets.size() < 2)
@@ -455,7 +431,7 @@ std::string compare(const PyTuneProblem& p, std::vector<std::string> labels, con
                       "compare needs two gain sets: gains=[A, B], or gains=[A] with "
                       "paper=True");
   py::gil_scoped_release release;
-  return io::comparison_json(eval::compare_standard(sp, p.tp.eval, sets, threads));
+  return app::run_compare(p.tp, sets, threads, out, overwrite).json;
 }
 
 /// Raises sltune.ConfigError(message, file, line, column) from `what` (FILE:LINE:COL: message or
@@ -473,31 +449,7 @@ void raise(const py::object& type, const std::string& what, bool positioned) {
   PyErr_SetObject(type.ptr(), e.ptr());
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_core, m) {
-  m.doc() = "sltune's C++ core; use the sltune package, not this module.";
-  m.attr("version") = sltune::version();
-  m.attr("build_info") = sltune::build_info();
-  m.attr("design_names") = std::vector<std::string>(Design::kNames.begin(), Design::kNames.end());
-  m.attr("feasibility_tolerance") = tune::kFeasibilityTolerance;
-  m.attr("plot_candidates") =
-      std::vector<std::string>{SLTUNE_PLOT_SCRIPT_SOURCE, SLTUNE_PLOT_SCRIPT_INSTALLED};
-
-  m.def("_register_errors", [](py::object config, py::object output) {
-    g_config_error = std::move(config);
-    g_output_error = std::move(output);
-  });
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const ConfigError& e) {
-      raise(g_config_error, e.what(), true);
-    } catch (const IoError& e) {
-      raise(g_output_error, e.what(), false);
-    }
-  });
-
+void def_problem(py::module_& m) {
   py::class_<PyProblem>(m, "Problem")
       .def_static("load", [](const std::string& path) { return PyProblem{io::load_problem(path)}; })
       .def_property_readonly("name", [](const PyProblem& p) { return p.p.name; })
@@ -523,7 +475,9 @@ PYBIND11_MODULE(_core, m) {
         for (const auto& d : ds) m.push_back(control::condition21_margin(d, d.k1_0, d.k2_0));
         return m;
       });
+}
 
+void def_tune_problem(py::module_& m) {
   py::class_<PyTuneProblem>(m, "TuneProblem")
       .def_static("load",
                   [](const std::string& path) {
@@ -587,18 +541,20 @@ PYBIND11_MODULE(_core, m) {
         options_of(p, stages, max_evals, multistart, restarts, per_case, 0, std::nullopt)
             .validate(p.tp.space, p.tp.eval, p.tp.sim.source);
       });
+}
 
+void def_functions(py::module_& m) {
   m.def("tune", &run, py::arg("problem"), py::arg("out"), py::arg("stages"), py::arg("max_evals"),
         py::arg("multistart"), py::arg("restarts"), py::arg("per_case"), py::arg("front"),
-        py::arg("threads"), py::arg("seed"), py::arg("resume"), py::arg("front_from"),
-        py::arg("front_of"), py::arg("progress"));
+        py::arg("threads"), py::arg("seed"), py::arg("resume"), py::arg("overwrite"),
+        py::arg("front_from"), py::arg("front_of"), py::arg("progress"));
   m.def("compare", &compare, py::arg("problem"), py::arg("labels"), py::arg("designs"),
-        py::arg("paper"), py::arg("threads"));
+        py::arg("paper"), py::arg("threads"), py::arg("out"), py::arg("overwrite"));
   m.def(
       "verify",
       [](const PyTuneProblem& p, std::vector<std::string> labels, const Array& designs, bool paper,
          int points, int iterations, double epsilon, double beta, double budget, std::uint64_t seed,
-         int threads) {
+         int threads, const std::string& out, bool overwrite) {
         if (points < 0 || iterations < 0 || !(epsilon > 0 && epsilon < 1) ||
             !(beta > 0 && beta < 1) || budget < 0 || threads < 0)
           throw py::value_error(
@@ -611,11 +567,12 @@ PYBIND11_MODULE(_core, m) {
         o.budget = budget;
         o.seed = seed;
         o.threads = threads;
-        return verify(p, std::move(labels), designs, paper, o);
+        return verify(p, std::move(labels), designs, paper, o, out, overwrite);
       },
       py::arg("problem"), py::arg("labels"), py::arg("designs"), py::arg("paper"),
       py::arg("points"), py::arg("iterations"), py::arg("epsilon"), py::arg("beta"),
-      py::arg("budget"), py::arg("seed"), py::arg("threads"));
+      py::arg("budget"), py::arg("seed"), py::arg("threads"), py::arg("out"),
+      py::arg("overwrite"));
   m.def(
       "read_gains",
       [](const std::string& path, const PyProblem* p) {
@@ -627,4 +584,34 @@ PYBIND11_MODULE(_core, m) {
     py::gil_scoped_release release;
     io::write_gains(path, g);
   });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "sltune's C++ core; use the sltune package, not this module.";
+  m.attr("version") = sltune::version();
+  m.attr("build_info") = sltune::build_info();
+  m.attr("design_names") = std::vector<std::string>(Design::kNames.begin(), Design::kNames.end());
+  m.attr("feasibility_tolerance") = tune::kFeasibilityTolerance;
+  m.attr("plot_candidates") =
+      std::vector<std::string>{SLTUNE_PLOT_SCRIPT_SOURCE, SLTUNE_PLOT_SCRIPT_INSTALLED};
+
+  m.def("_register_errors", [](py::object config, py::object output) {
+    g_config_error = std::move(config);
+    g_output_error = std::move(output);
+  });
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ConfigError& e) {
+      raise(g_config_error, e.what(), true);
+    } catch (const IoError& e) {
+      raise(g_output_error, e.what(), false);
+    }
+  });
+
+  def_problem(m);
+  def_tune_problem(m);
+  def_functions(m);
 }

@@ -1,6 +1,10 @@
 // The public API of sltune in one include.
 #pragma once
 
+#include "sltune/app/checks.hpp"
+#include "sltune/app/run_tune.hpp"
+#include "sltune/app/session.hpp"
+#include "sltune/app/verdict.hpp"
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/error.hpp"
 #include "sltune/eval/compare.hpp"
@@ -13,7 +17,6 @@
 #include "sltune/io/problem_file.hpp"
 #include "sltune/io/tune_file.hpp"
 #include "sltune/io/tune_report.hpp"
-#include "sltune/io/tune_run.hpp"
 #include "sltune/io/verify_report.hpp"
 #include "sltune/model/any_plant.hpp"
 #include "sltune/sim/problem.hpp"

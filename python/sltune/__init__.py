@@ -389,14 +389,16 @@ def tune(problem: Union[TuneProblem, PathLike], out: Optional[PathLike] = None, 
          restarts: Optional[int] = None, multistart: Optional[int] = None,
          per_case: Optional[bool] = None, front: Optional[Sequence[float]] = None,
          threads: int = 0, seed: Optional[int] = None, resume: bool = False,
-         front_from: Optional[PathLike] = None, front_of: str = "peak",
+         overwrite: bool = False, front_from: Optional[PathLike] = None, front_of: str = "peak",
          progress: Optional[Callable[[Dict[str, Any]], Any]] = None) -> TuneResult:
     """Tunes the SL design as ``sltune tune PROBLEM --out OUT`` does, and returns the result.
 
     ``problem``: a TuneProblem or a problem file. ``out``: the output folder; there the run
     writes what the CLI writes (journal.jsonl, gains.yaml, report.json, report.md,
     condition21_slice.csv; a front: front.json and front/<budget>/) and takes the folder's
-    lock. ``out=None`` tunes without any file (no journal, so no ``resume``); the result still
+    lock. A folder that already holds a tune (its journal or gains) or a front is refused
+    (ConfigError) unless ``resume=True`` continues it or ``overwrite=True`` replaces it.
+    ``out=None`` tunes without any file (no journal, so no ``resume``); the result still
     carries the gains, the verdict and report.json's content. The other arguments override
     the problem's optimizer section like the CLI's options (``stages`` = ``--optimizer``,
     ``front`` = ``--front``, ``front_of`` = ``--front-of``: "peak" or "settled", what the
@@ -417,7 +419,7 @@ def tune(problem: Union[TuneProblem, PathLike], out: Optional[PathLike] = None, 
         run = _core.tune(tp._core, None if out is None else os.fspath(out),
                          None if stages is None else list(stages), max_evals, multistart,
                          restarts, per_case, [] if front is None else [float(b) for b in front],
-                         int(threads), seed, bool(resume),
+                         int(threads), seed, bool(resume), bool(overwrite),
                          None if front_from is None else os.fspath(front_from), str(front_of),
                          progress)
     except BaseException as e:
@@ -459,29 +461,28 @@ def _labelled(tp: TuneProblem, gains: Sequence[Any]) -> Tuple[List[str], np.ndar
 
 
 def compare(problem: Union[TuneProblem, PathLike], gains: Sequence[Any], paper: bool = True,
-            threads: int = 0, out: Optional[PathLike] = None) -> Dict[str, Any]:
+            threads: int = 0, out: Optional[PathLike] = None,
+            overwrite: bool = False) -> Dict[str, Any]:
     """Compares gain sets on the validation plants and the true plant, as ``sltune compare``.
 
     ``gains``: a list of gains (module docstring); an entry may be a ``(label, gains)`` pair,
     else it is labelled as the CLI labels a file (its folder's name) or "set N". ``paper``:
     also the problem's own gains (the last set, the reference of the verdicts). Returns
-    compare.json's content as Python objects; with ``out`` also writes compare.json there.
+    compare.json's content as Python objects; with ``out`` also writes compare.json and
+    compare.md there, as the CLI does (a folder holding another comparison is refused unless
+    ``overwrite=True``).
     """
     tp = _tune_problem(problem)
     labels, designs = _labelled(tp, gains)
-    text = _core.compare(tp._core, labels, designs,
-                         bool(paper), int(threads))
-    if out is not None:
-        os.makedirs(out, exist_ok=True)
-        with open(os.path.join(out, "compare.json"), "w") as f:
-            f.write(text)
+    text = _core.compare(tp._core, labels, designs, bool(paper), int(threads),
+                         "" if out is None else os.fspath(out), bool(overwrite))
     return json.loads(text)
 
 
 def verify(problem: Union[TuneProblem, PathLike], gains: Sequence[Any] = (), paper: bool = True,
            points: int = 1024, iterations: int = 40, epsilon: float = 0.01, beta: float = 1e-3,
            budget: float = 0.0, seed: int = 1, threads: int = 0,
-           out: Optional[PathLike] = None) -> Dict[str, Any]:
+           out: Optional[PathLike] = None, overwrite: bool = False) -> Dict[str, Any]:
     """The worst plant of the uncertainty box per gain set and (case, mode), and the scenario
     certificate, as ``sltune verify`` (its README entry says what each number means and what the
     bound assumes).
@@ -491,17 +492,16 @@ def verify(problem: Union[TuneProblem, PathLike], gains: Sequence[Any] = (), pap
     compass-search iterations per target; ``epsilon``, ``beta``: the certificate's level and
     1 - confidence (N = ceil(ln beta / ln(1 - epsilon)) i.i.d. uniform plants); ``budget``: a
     peak |u_i| above budget x the reference's worst case is a violation (0: the problem's
-    peak_u_relative). Returns verify.json's content; with ``out`` also writes verify.json there.
+    peak_u_relative). Returns verify.json's content; with ``out`` also writes verify.json and
+    verify.md there, as the CLI does (refused over another verification unless
+    ``overwrite=True``).
     """
     tp = _tune_problem(problem)
     labels, designs = _labelled(tp, gains)
     text = _core.verify(tp._core, labels, designs,
                         bool(paper), int(points), int(iterations), float(epsilon), float(beta),
-                        float(budget), int(seed), int(threads))
-    if out is not None:
-        os.makedirs(out, exist_ok=True)
-        with open(os.path.join(out, "verify.json"), "w") as f:
-            f.write(text)
+                        float(budget), int(seed), int(threads),
+                        "" if out is None else os.fspath(out), bool(overwrite))
     return json.loads(text)
 
 

@@ -116,15 +116,17 @@ def tune(problem: Union[TuneProblem, PathLike], out: Optional[PathLike] = ..., *
          restarts: Optional[int] = ..., multistart: Optional[int] = ...,
          per_case: Optional[bool] = ..., front: Optional[Sequence[float]] = ...,
          threads: int = ..., seed: Optional[int] = ..., resume: bool = ...,
+         overwrite: bool = ..., front_from: Optional[PathLike] = ..., front_of: str = ...,
          progress: Optional[Callable[[Dict[str, Any]], Any]] = ...) -> TuneResult: ...
 def compare(problem: Union[TuneProblem, PathLike],
             gains: Sequence[Union[GainsLike, Tuple[str, GainsLike]]], paper: bool = ...,
-            threads: int = ..., out: Optional[PathLike] = ...) -> Dict[str, Any]: ...
+            threads: int = ..., out: Optional[PathLike] = ...,
+            overwrite: bool = ...) -> Dict[str, Any]: ...
 def verify(problem: Union[TuneProblem, PathLike],
            gains: Sequence[Union[GainsLike, Tuple[str, GainsLike]]] = ..., paper: bool = ...,
            points: int = ..., iterations: int = ..., epsilon: float = ..., beta: float = ...,
            budget: float = ..., seed: int = ..., threads: int = ...,
-           out: Optional[PathLike] = ...) -> Dict[str, Any]: ...
+           out: Optional[PathLike] = ..., overwrite: bool = ...) -> Dict[str, Any]: ...
 def read_gains(path: PathLike,
                problem: Union[Problem, TuneProblem, None] = ...) -> Dict[str, Any]: ...
 def write_gains(path: PathLike, gains: GainsLike, problem: Union[Problem, TuneProblem, None] = ...,

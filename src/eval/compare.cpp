@@ -355,12 +355,8 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, dou
 }
 
 Adoption adoption(const std::vector<Comparison>& cmps, int a, const Constraints& con) {
-  Adoption out = adoption(cmps, a, con.peak_u_relative,
-                          con.peak_u_unseen > 0 ? con.peak_u_unseen : con.peak_u_relative,
-                          con.peak_u_limit.empty() ? con.peak_u : con.peak_u_limit,
-                          con.settled_rms_unseen > 0     ? con.settled_rms_unseen
-                          : con.settled_rms_relative > 0 ? con.settled_rms_relative
-                                                         : 1.0);
+  Adoption out = adoption(cmps, a, con.peak_u_relative, con.unseen_peak(),
+                          con.verdict_peak_limits(), con.settled_allowance());
   for (const Comparison& c : cmps)
     for (size_t ci = 0; ci < c.cases.size(); ++ci)
       for (size_t m = 0; m < c.modes.size(); ++m) {

@@ -164,20 +164,23 @@ PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u,
   return s;
 }
 
-Verification verify(const sim::Problem& problem, const EvalSpec& spec,
-                    const std::vector<LabelledGains>& sets, const VerifyOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Uncertainty& u = spec.uncertainty;
-  const int dims = u.dims();
-  if (sets.empty()) throw ArgumentError("verify: no gain set");
-  if (dims == 0)
-    throw ConfigError(problem.source,
-                      "verify: the problem has no uncertainty box (uncertainty.parameters)");
-  if (options.search_points < 0 || options.polish_iterations < 0)
-    throw ArgumentError("verify: expected search_points >= 0 and polish_iterations >= 0");
-  const int ns = static_cast<int>(sets.size()), nc = static_cast<int>(problem.cases.size());
-  const int nm = static_cast<int>(spec.objective.modes.size()), n = problem.dof();
+namespace {
 
+/// The plants of the box at unit points `units`, labelled PREFIX:i.
+std::vector<PlantSample> box_plants(const sim::Problem& problem, const Uncertainty& u,
+                                    const std::vector<std::vector<double>>& units,
+                                    const std::string& prefix) {
+  std::vector<PlantSample> out;
+  for (size_t i = 0; i < units.size(); ++i)
+    out.push_back(box_plant(problem, u, units[i], prefix + ":" + std::to_string(i)));
+  return out;
+}
+
+/// What a verification is of: the sets, cases, modes, the box's parameters and bounds, the
+/// certificate's budget and limits, and a cell per set and (case, mode), still empty.
+Verification frame(const sim::Problem& problem, const EvalSpec& spec,
+                   const std::vector<LabelledGains>& sets, const VerifyOptions& options) {
+  const Uncertainty& u = spec.uncertainty;
   Verification v;
   v.options = options;
   v.coordinates = problem.coordinates();
@@ -204,18 +207,21 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
   const Constraints& con = spec.constraints;
   v.budget =
       options.budget > 0 ? options.budget : (con.peak_u_relative > 0 ? con.peak_u_relative : 1.0);
-  v.peak_limit = con.peak_u_limit.empty() ? con.peak_u : con.peak_u_limit;
-  v.peak_limit.resize(n, 0.0);
-  v.cells.assign(ns, std::vector<VerifyCell>(nc * nm));
+  v.peak_limit = con.verdict_peak_limits();
+  v.peak_limit.resize(problem.dof(), 0.0);
+  v.cells.assign(sets.size(),
+                 std::vector<VerifyCell>(problem.cases.size() * spec.objective.modes.size()));
+  return v;
+}
 
-  auto plants_at = [&](const std::vector<std::vector<double>>& units, const std::string& prefix) {
-    std::vector<PlantSample> out;
-    for (size_t i = 0; i < units.size(); ++i)
-      out.push_back(box_plant(problem, u, units[i], prefix + ":" + std::to_string(i)));
-    return out;
-  };
-
-  // The global stage: corners, then Sobol points; every set on every (case, mode) at once.
+/// The worst-case search into v's cells: corners (where there are few enough) and Sobol points,
+/// every set on every (case, mode) at once, then a compass search from each target's worst.
+void search(Verification& v, const sim::Problem& problem, const EvalSpec& spec,
+            const std::vector<LabelledGains>& sets, const VerifyOptions& options) {
+  const Uncertainty& u = spec.uncertainty;
+  const int dims = u.dims(), ns = static_cast<int>(sets.size()), n = problem.dof();
+  const int nc = static_cast<int>(problem.cases.size()),
+            nm = static_cast<int>(spec.objective.modes.size());
   std::vector<std::vector<double>> global;
   if (dims <= kMaxCornerDims) {
     const std::vector<double> c = unit_points(Sampling::kCorners, 0, dims, 0);
@@ -224,7 +230,7 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
   const std::vector<double> sobol =
       unit_points(Sampling::kSobol, options.search_points, dims, stream_seed(options.seed, 1));
   for (int i = 0; i < options.search_points; ++i) global.push_back(unit_row(sobol, i, dims));
-  const std::vector<PlantSample> global_plants = plants_at(global, "search");
+  const std::vector<PlantSample> global_plants = box_plants(problem, u, global, "search");
   const Comparison g = compare(problem, spec, sets, global_plants, "search", options.threads);
   v.rollouts += static_cast<long long>(global.size()) * ns * nc * nm;
 
@@ -250,7 +256,7 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
         polish(
             worst, dims, n, options.polish_iterations,
             [&](const std::vector<std::vector<double>>& units) {
-              const std::vector<PlantSample> plants = plants_at(units, "polish");
+              const std::vector<PlantSample> plants = box_plants(problem, u, units, "polish");
               const Comparison r = compare(one.p, one.s, set, plants, "polish", options.threads);
               std::vector<BoxPoint> points;
               for (size_t i = 0; i < units.size(); ++i)
@@ -261,22 +267,26 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
         v.rollouts += ran;
       }
   v.search_plants = static_cast<int>(global.size());
+}
 
-  if (!options.certificate) {
-    v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return v;
-  }
-  // The certificate: N plants i.i.d. uniform in the box, a stream of its own.
+/// The certificate into v's cells: N plants i.i.d. uniform in the box (a stream of their own),
+/// the violations of each set (a divergence, or a peak over the budget x the reference's worst
+/// peak found, or over an absolute limit) and their Clopper-Pearson bound.
+void certify(Verification& v, const sim::Problem& problem, const EvalSpec& spec,
+             const std::vector<LabelledGains>& sets, const VerifyOptions& options) {
+  const int dims = spec.uncertainty.dims(), ns = static_cast<int>(sets.size()), n = problem.dof();
+  const int ncm = static_cast<int>(v.cells[0].size());
   v.certificate_plants = certificate_size(options.epsilon, options.beta);
   const std::vector<double> iid =
       unit_points(Sampling::kUniform, v.certificate_plants, dims, stream_seed(options.seed, 2));
   std::vector<std::vector<double>> cert_units;
   for (int i = 0; i < v.certificate_plants; ++i) cert_units.push_back(unit_row(iid, i, dims));
-  const Comparison cert = compare(problem, spec, sets, plants_at(cert_units, "certificate"),
-                                  "certificate", options.threads);
-  v.rollouts += static_cast<long long>(v.certificate_plants) * ns * nc * nm;
+  const Comparison cert =
+      compare(problem, spec, sets, box_plants(problem, spec.uncertainty, cert_units, "certificate"),
+              "certificate", options.threads);
+  v.rollouts += static_cast<long long>(v.certificate_plants) * ns * ncm;
   for (int s = 0; s < ns; ++s)
-    for (int cm = 0; cm < nc * nm; ++cm) {
+    for (int cm = 0; cm < ncm; ++cm) {
       VerifyCell& cell = v.cells[s][cm];
       const std::vector<WorstCase>& ref = v.cells[ns - 1][cm].worst;
       for (const PlantMetrics& pm : metrics_of(cert, s, cm)) {
@@ -293,6 +303,22 @@ Verification verify(const sim::Problem& problem, const EvalSpec& spec,
       cell.cert_bound =
           clopper_pearson_upper(cell.cert_violations, v.certificate_plants, options.beta);
     }
+}
+
+}  // namespace
+
+Verification verify(const sim::Problem& problem, const EvalSpec& spec,
+                    const std::vector<LabelledGains>& sets, const VerifyOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (sets.empty()) throw ArgumentError("verify: no gain set");
+  if (spec.uncertainty.dims() == 0)
+    throw ConfigError(problem.source,
+                      "verify: the problem has no uncertainty box (uncertainty.parameters)");
+  if (options.search_points < 0 || options.polish_iterations < 0)
+    throw ArgumentError("verify: expected search_points >= 0 and polish_iterations >= 0");
+  Verification v = frame(problem, spec, sets, options);
+  search(v, problem, spec, sets, options);
+  if (options.certificate) certify(v, problem, spec, sets, options);
   v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return v;
 }

@@ -113,7 +113,7 @@ ordered_json summary_json(const eval::VerdictSummary& s) {
           {"diverged", s.diverged}};
 }
 
-ordered_json verdict_json(const Verdict& v) {
+ordered_json verdict_json(const eval::Verdict& v) {
   ordered_json out;
   out["adopt"] = v.adoption.adopt;
   out["reasons"] = v.adoption.reasons;
@@ -132,22 +132,7 @@ ordered_json verdict_json(const Verdict& v) {
 
 }  // namespace
 
-Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& r, int threads) {
-  eval::LabelledGains tuned{"tuned", {}};
-  for (const auto& c : problem.sim.cases) {
-    const D* d = &r.designs.front();
-    for (size_t i = 0; i < r.designs.size(); ++i)
-      if (r.case_names[i] == c.name) d = &r.designs[i];
-    tuned.per_case.push_back(*d);
-  }
-  Verdict v;
-  v.comparisons = eval::compare_standard(problem.sim, problem.eval,
-                                         {tuned, eval::problem_gains(problem.sim)}, threads);
-  v.adoption = eval::adoption(v.comparisons, 0, problem.eval.constraints);
-  return v;
-}
-
-std::string verdict_line(const Verdict& v) {
+std::string verdict_line(const eval::Verdict& v) {
   std::ostringstream s;
   s << (v.adoption.adopt ? "verdict: adopt" : "verdict: do not adopt as is") << " (against the "
     << "problem's own gains";
@@ -164,7 +149,7 @@ std::string verdict_line(const Verdict& v) {
 
 std::string front_json(const tune::TuneProblem& problem, tune::FrontOf of,
                        const std::vector<tune::FrontPoint>& front,
-                       const std::vector<Verdict>& verdicts) {
+                       const std::vector<eval::Verdict>& verdicts) {
   ordered_json j;
   j["problem"] = problem.sim.name;
   j["front_of"] = std::string(tune::to_string(of));
@@ -188,7 +173,7 @@ std::string front_json(const tune::TuneProblem& problem, tune::FrontOf of,
 }
 
 std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneOptions& o,
-                             const tune::TuneResult& r, const Verdict& v) {
+                             const tune::TuneResult& r, const eval::Verdict& v) {
   ordered_json j;
   j["problem"] = problem.sim.name;
   j["description"] = problem.description;
@@ -233,7 +218,7 @@ std::string condition21_slice_csv(const tune::Condition21Slice& slice) {
 }
 
 std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::TuneOptions& o,
-                                 const tune::TuneResult& r, const Verdict& v) {
+                                 const tune::TuneResult& r, const eval::Verdict& v) {
   std::ostringstream s;
   const auto& u = problem.eval.uncertainty;
   s << "# Tuning report: " << problem.sim.name << "\n\n";
@@ -290,10 +275,7 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
     << detail::short_number(problem.eval.constraints.peak_u_relative, 3)
     << " (training and true "
        "plant), allowed on unseen plants: "
-    << detail::short_number(problem.eval.constraints.peak_u_unseen > 0
-                                ? problem.eval.constraints.peak_u_unseen
-                                : problem.eval.constraints.peak_u_relative,
-                            3)
+    << detail::short_number(problem.eval.constraints.unseen_peak(), 3)
     << ".\n\n";
   s << "- problem file: `" << problem.sim.source << "`\n";
   s << "- optimiser: " << detail::join(o.stages, " -> ") << ", " << o.max_evals

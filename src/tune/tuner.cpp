@@ -159,7 +159,7 @@ Context::Context(const TuneProblem& p, const TuneOptions& o, const ProgressFn& p
   else
     groups.push_back({});
   const auto& con = p.eval.constraints;
-  unseen_peak = con.peak_u_unseen > 0 ? con.peak_u_unseen : con.peak_u_relative;
+  unseen_peak = con.unseen_peak();
   calibrate = !held_out.empty() && con.peak_u_relative > 0;
   budget = static_cast<int>(groups.size()) * o.max_evals *
            (static_cast<int>(stages.size()) * (o.restarts + (calibrate ? kCalibrationRounds : 0)) +

@@ -401,6 +401,70 @@ TEST_F(TuneCli, ASecondTuneIntoTheSameFolderIsRefused) {
   EXPECT_EQ(Tune(a).code, 0);  // once it is released
 }
 
+// A repeated command loses nothing: a tune into a folder that holds a finished tune, an
+// unfinished one of the same problem or another run's journal is refused in one line that says
+// which (and that --resume continues the unfinished one), exit 2, the folder untouched;
+// --overwrite replaces it. compare and verify refuse to replace each other's files likewise.
+TEST_F(TuneCli, ASecondRunOverAFolderOfResultsIsRefusedWithoutOverwrite) {
+  const fs::path a = dir_ / "a";
+  ASSERT_EQ(Tune(a).code, 0);
+  const std::string gains = ReadFile(a / "gains.yaml"), journal = ReadFile(a / "journal.jsonl");
+  RunResult r = Tune(a);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, a.string() + ": holds a finished tune (gains.yaml, journal.jsonl); "
+                                               "--overwrite replaces it"))
+      << r.err;
+  EXPECT_EQ(ReadFile(a / "gains.yaml"), gains);
+  EXPECT_EQ(ReadFile(a / "journal.jsonl"), journal);
+
+  // Killed after 5 evaluations: the journal alone.
+  const std::vector<std::string> lines = LinesWithNewline(journal);
+  ASSERT_GT(lines.size(), 6u);
+  const fs::path b = dir_ / "b";
+  fs::create_directories(b);
+  std::string cut;
+  for (size_t i = 0; i < 6; ++i) cut += lines[i];
+  WriteFile(b / "journal.jsonl", cut);
+  r = Tune(b);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, b.string() + ": holds an unfinished tune of this problem "
+                                               "(journal.jsonl, 5 evaluations); --resume "
+                                               "continues it, --overwrite replaces it"))
+      << r.err;
+  r = Tune(b, " --seed 9");  // other options: not this tune's
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, b.string() + ": holds another tune's journal")) << r.err;
+  EXPECT_EQ(ReadFile(b / "journal.jsonl"), cut);
+  ASSERT_EQ(Tune(b, " --resume").code, 0);
+  EXPECT_EQ(ReadFile(b / "gains.yaml"), gains);
+
+  r = Tune(a, " --seed 9 --overwrite");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(ReadFile(a / "journal.jsonl"), journal);  // another run's, from its start
+  EXPECT_EQ(Tune(a, " --overwrite --resume").code, 2);  // one or the other
+
+  const fs::path cmp = dir_ / "cmp", ver = dir_ / "ver";
+  const std::string compare = std::string("compare ") + kTiny + " --gains " +
+                              Quote((a / "gains.yaml").string()) + " --paper --out " +
+                              Quote(cmp.string());
+  ASSERT_EQ(Run(compare).code, 0);
+  r = Run(compare);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, cmp.string() + ": holds a comparison (compare.md, compare.json); "
+                                                 "--overwrite replaces it"))
+      << r.err;
+  EXPECT_EQ(Run(compare + " --overwrite").code, 0);
+  const std::string verify = std::string("verify ") + kTiny + " --paper --points 4 --iterations 1 "
+                             "--epsilon 0.5 --out " + Quote(ver.string());
+  ASSERT_EQ(Run(verify).code, 0);
+  r = Run(verify);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err, ver.string() + ": holds a verification (verify.md, verify.json); "
+                                                 "--overwrite replaces it"))
+      << r.err;
+  EXPECT_EQ(Run(verify + " --overwrite").code, 0);
+}
+
 TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {
   const fs::path a = dir_ / "a", b = dir_ / "b";
   ASSERT_EQ(Tune(a, " --seed 3").code, 0);

@@ -14,10 +14,10 @@ int main(int argc, char** argv) {
   if (argc != 3) return 2;
   sltune::tune::TuneProblem problem = sltune::load_tune_problem(argv[1]);
   problem.options.max_evals = 15;
-  sltune::io::RunOptions run;
+  sltune::app::RunOptions run;
   run.out = argv[2];
   const sltune::tune::TuneResult result =
-      sltune::io::run_tune(problem, problem.options, run).sets.at(0).result;
+      sltune::app::run_tune(problem, problem.options, run).sets.at(0).result;
   std::printf("%s\n", result.brief().c_str());
   if (result.designs.size() != 1) return 1;
 
@@ -34,15 +34,16 @@ int main(int argc, char** argv) {
   std::printf("gain file holds the tuned design bit for bit: %s\n", ok ? "yes" : "NO");
 
   run.resume = true;
-  const auto resumed = sltune::io::run_tune(problem, problem.options, run).sets.at(0).result;
+  const auto resumed = sltune::app::run_tune(problem, problem.options, run).sets.at(0).result;
   const bool replayed =
       same(resumed.designs.at(0), result.designs[0]) && resumed.evals == result.evals;
   std::printf("resumed from the journal to the same design: %s\n", replayed ? "yes" : "NO");
 
   const std::atomic<bool> stop{true};
   run.resume = false;
+  run.overwrite = true;  // the finished tune's folder
   run.stop = &stop;
-  const sltune::io::TuneRun stopped = sltune::io::run_tune(problem, problem.options, run);
+  const sltune::app::TuneRun stopped = sltune::app::run_tune(problem, problem.options, run);
   const bool interrupted = stopped.interrupted && stopped.sets.at(0).result.evals == 1 &&
                            sltune::io::load_gains(gains, problem.sim).all.has_value();
   std::printf("a stop before the start ends after one evaluation with gains written: %s\n",

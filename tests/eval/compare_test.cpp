@@ -128,5 +128,55 @@ TEST(Adoption, SettledErrorNoLargerThanTheReferencesOrWithinTheProblemsAllowance
   EXPECT_TRUE(eval::adoption({two(cell(1.0, 2.0), cell(2.0, 2.0))}, 0, {}).adopt);
 }
 
+
+// Whatever the rule decides, the verdict names every criterion on which the set is worse than
+// the reference: its largest ratio over the comparisons, cases, modes and coordinates, and
+// where; a divergence the reference does not have first, then the largest ratio first.
+TEST(Adoption, NamesEveryCriterionThatGotWorseWithItsLargestRatioAndWhere) {
+  auto cell = [](int diverged, double ise, double worst, double rms, std::vector<double> peak) {
+    eval::CompareCell c = Cell(diverged, ise, peak);
+    c.ise_worst = worst;
+    c.ise_per_plant = {ise, ise};
+    c.rms_per_plant = {rms, rms};
+    c.peak_per_plant = {peak, peak};
+    return c;
+  };
+  auto two_cases = [](std::string name, int plants, std::vector<eval::CompareCell> a,
+                      std::vector<eval::CompareCell> b) {
+    eval::Comparison c = TwoSets(a[0], b[0]);
+    c.plant_set = std::move(name);
+    c.plants = plants;
+    c.cases = {"A", "B"};
+    c.cells = {std::move(a), std::move(b)};
+    for (auto& set : c.cells)
+      for (auto& x : set) x.ise_per_plant.resize(plants), x.rms_per_plant.resize(plants);
+    return c;
+  };
+  const eval::CompareCell ref = cell(0, 2, 2, 1, {1, 1});
+  const eval::Comparison validation =
+      two_cases("validation", 2, {cell(0, 1, 1, 2, {1.2, 0.9}), cell(2, 1, 3, 1.5, {1, 1.3})},
+                {ref, ref});
+  const eval::Comparison true_plant =
+      two_cases("true plant", 1, {cell(0, 1, 1, 2.5, {1, 1}), cell(0, 1, 1, 1, {1, 1})},
+                {ref, ref});
+  const eval::Adoption ad = eval::adoption({validation, true_plant}, 0, eval::Constraints{});
+  EXPECT_FALSE(ad.adopt);
+  ASSERT_EQ(ad.worse.size(), 5u);
+  EXPECT_EQ(eval::worse_line(ad.worse),
+            "worse on: divergence on 2 more plant(s) (B continuous, validation), settled RMS 2.5x "
+            "(A continuous, true plant), worst-plant ISE 1.5x (B continuous, validation), "
+            "peak |u_y| 1.3x (B continuous, validation), peak |u_x| 1.2x (A continuous, "
+            "validation)");
+  EXPECT_NE(eval::adoption_markdown(ad, "a", "b").find("a against b, " + eval::worse_line(ad.worse)),
+            std::string::npos);
+  // Better on everything: nothing is worse, and the line says so.
+  const eval::Adoption better = eval::adoption(
+      {two_cases("validation", 2, {cell(0, 1, 1, 0.5, {1, 1}), cell(0, 1, 1, 1, {0.5, 1})},
+                 {ref, ref})},
+      0, eval::Constraints{});
+  EXPECT_TRUE(better.worse.empty());
+  EXPECT_EQ(eval::worse_line(better.worse), "worse on: nothing");
+}
+
 }  // namespace
 }  // namespace sltune::test

@@ -93,3 +93,30 @@ def test_verify_is_the_clis_verify_json(cli_tune, tmp_path):
         sltune.verify(TINY, gains=[], paper=False)
     with pytest.raises(ValueError):
         sltune.verify(TINY, epsilon=1.5)
+
+
+def test_a_folder_of_results_is_refused_without_overwrite(tmp_path):
+    first = sltune.tune(TINY, tmp_path / "run", max_evals=5)
+    gains = (tmp_path / "run" / "gains.yaml").read_bytes()
+    with pytest.raises(sltune.ConfigError, match="holds a finished tune"):
+        sltune.tune(TINY, tmp_path / "run", max_evals=5)
+    assert (tmp_path / "run" / "gains.yaml").read_bytes() == gains
+    again = sltune.tune(TINY, tmp_path / "run", max_evals=5, overwrite=True)
+    assert again.gains == first.gains
+    with pytest.raises(ValueError, match="exclude"):
+        sltune.tune(TINY, tmp_path / "run", max_evals=5, overwrite=True, resume=True)
+    # compare writes what the CLI writes, and refuses to replace it likewise.
+    sltune.compare(TINY, gains=[tmp_path / "run" / "gains.yaml"], out=tmp_path / "cmp")
+    assert {p.name for p in (tmp_path / "cmp").iterdir()} == {"compare.md", "compare.json"}
+    with pytest.raises(sltune.ConfigError, match="holds a comparison"):
+        sltune.compare(TINY, gains=[tmp_path / "run" / "gains.yaml"], out=tmp_path / "cmp")
+    sltune.compare(TINY, gains=[tmp_path / "run" / "gains.yaml"], out=tmp_path / "cmp",
+                   overwrite=True)
+
+
+def test_the_result_names_what_got_worse_as_the_report_does():
+    r = sltune.tune(TINY, max_evals=5)
+    assert r.worse == r.report["verdict"]["worse"]
+    for w in r.worse:
+        assert w["ratio"] > 1 and w["where"] and w["criterion"] in r.verdict
+    assert "worse on: " in r.verdict

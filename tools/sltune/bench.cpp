@@ -119,27 +119,11 @@ int print(const nlohmann::ordered_json& j, bool json) {
   return 0;
 }
 
-}  // namespace
 
-int run_bench(const BenchArgs& args) {
-  const tune::TuneProblem tp = io::load_tune_problem(args.problem);
-  const int threads = args.threads > 0 ? args.threads : omp_get_max_threads();
-  const bool quiet = args.json && ::isatty(STDERR_FILENO) == 0;
-  nlohmann::ordered_json j;
-  j["problem"] = args.problem;
-  j["cpu"] = cpu_model();
-  j["cores"] = omp_get_num_procs();
-  j["threads"] = threads;
-  j["build"] = build_info();
-  j["batch_width"] = sim::batch_width();
-
-  // Before any parallel region in this process: the child forks a clean OpenMP runtime.
-  double rss_eval_s = 0, rss = 0;
-  if (!args.rollout_only) {
-    note(quiet, "peak memory of a 10,000-plant evaluation (child process)");
-    rss = peak_rss_mb(tp, 10000, threads, rss_eval_s);
-  }
-
+/// Case I's rollouts on the problem's plant: one plant (fast path, reference, Jet gradient) and
+/// a batch of mismatched plants.
+void bench_rollouts(nlohmann::ordered_json& j, const tune::TuneProblem& tp, const BenchArgs& args,
+                    bool quiet) {
   const sim::Problem& p = tp.sim;
   const sim::Scenario& sc = p.cases.front();
   sim::SimSettings set = p.settings;
@@ -184,8 +168,13 @@ int run_bench(const BenchArgs& args) {
     j["value_us_per_rollout"] = value;
     j["value_and_gradient_us_per_rollout"] = grad;
   });
+}
 
-  if (args.rollout_only) return print(j, args.json);
+/// The URDF plants' rollouts and the problem's evaluations (256 plants on 1 thread and all,
+/// the training set with and without gradients).
+void bench_evaluations(nlohmann::ordered_json& j, const tune::TuneProblem& tp,
+                       const BenchArgs& args, int threads, bool quiet) {
+  const sim::Problem& p = tp.sim;
   note(quiet, "URDF plants: the PPR robot and a 6-axis arm, Case I, one and a batch");
   {
     const auto [ppr_one, ppr_batch] = first_case_us(args.urdf_ppr);
@@ -217,7 +206,54 @@ int run_bench(const BenchArgs& args) {
     j["evaluation_ms"] = 1e3 * median_s([&] { ev.evaluate(tp.space.start); }, 1, 2.0, 5);
     j["evaluation_gradient_ms"] = 1e3 * median_s([&] { ev.evaluate(tp.space.start, true); }, 1, 3.0, 3);
   }
+}
 
+/// Evaluations of 64..4096 plants and of 35..140 s horizons.
+void bench_scaling(nlohmann::ordered_json& j, const tune::TuneProblem& tp, int threads) {
+  const sim::Problem& p = tp.sim;
+  auto evaluation = [&](const sim::Problem& prob, int plants) {
+    eval::Uncertainty u = tp.eval.uncertainty;
+    u.validation = {{eval::Sampling::kUniform, plants, 2, true}};
+    const eval::Evaluator ev(prob, tp.eval, eval::validation_plants(prob, u), {}, threads);
+    const double s = median_s([&] { ev.evaluate(tp.space.start); }, 1, 2.0, 3);
+    return nlohmann::ordered_json{{"plants", plants},
+                                  {"diverged", ev.evaluate(tp.space.start).diverged},
+                                  {"horizon_s", prob.settings.horizon()},
+                                  {"rollouts", ev.jobs()},
+                                  {"ms", 1e3 * s},
+                                  {"us_per_rollout", 1e6 * s / ev.jobs()}};
+  };
+  for (int n : {64, 256, 1024, 4096}) j["scaling_plants"].push_back(evaluation(p, n));
+  for (double horizon : {35.0, 70.0, 140.0}) {
+    sim::Problem longer = p;
+    longer.settings.steps = static_cast<int>(std::lround(horizon / p.settings.step));
+    j["scaling_horizon"].push_back(evaluation(longer, 256));
+  }
+}
+
+}  // namespace
+
+int run_bench(const BenchArgs& args) {
+  const tune::TuneProblem tp = io::load_tune_problem(args.problem);
+  const int threads = args.threads > 0 ? args.threads : omp_get_max_threads();
+  const bool quiet = args.json && ::isatty(STDERR_FILENO) == 0;
+  nlohmann::ordered_json j;
+  j["problem"] = args.problem;
+  j["cpu"] = cpu_model();
+  j["cores"] = omp_get_num_procs();
+  j["threads"] = threads;
+  j["build"] = build_info();
+  j["batch_width"] = sim::batch_width();
+
+  // Before any parallel region in this process: the child forks a clean OpenMP runtime.
+  double rss_eval_s = 0, rss = 0;
+  if (!args.rollout_only) {
+    note(quiet, "peak memory of a 10,000-plant evaluation (child process)");
+    rss = peak_rss_mb(tp, 10000, threads, rss_eval_s);
+  }
+  bench_rollouts(j, tp, args, quiet);
+  if (args.rollout_only) return print(j, args.json);
+  bench_evaluations(j, tp, args, threads, quiet);
   if (!args.skip_tune) {
     note(quiet, "the problem's default tune");
     tune::TuneOptions o = tp.options;
@@ -230,24 +266,7 @@ int run_bench(const BenchArgs& args) {
   }
   if (args.scaling) {
     note(quiet, "scaling with plants and horizon");
-    auto evaluation = [&](const sim::Problem& prob, int plants) {
-      eval::Uncertainty u = tp.eval.uncertainty;
-      u.validation = {{eval::Sampling::kUniform, plants, 2, true}};
-      const eval::Evaluator ev(prob, tp.eval, eval::validation_plants(prob, u), {}, threads);
-      const double s = median_s([&] { ev.evaluate(tp.space.start); }, 1, 2.0, 3);
-      return nlohmann::ordered_json{{"plants", plants},
-                                    {"diverged", ev.evaluate(tp.space.start).diverged},
-                                    {"horizon_s", prob.settings.horizon()},
-                                    {"rollouts", ev.jobs()},
-                                    {"ms", 1e3 * s},
-                                    {"us_per_rollout", 1e6 * s / ev.jobs()}};
-    };
-    for (int n : {64, 256, 1024, 4096}) j["scaling_plants"].push_back(evaluation(p, n));
-    for (double horizon : {35.0, 70.0, 140.0}) {
-      sim::Problem longer = p;
-      longer.settings.steps = static_cast<int>(std::lround(horizon / p.settings.step));
-      j["scaling_horizon"].push_back(evaluation(longer, 256));
-    }
+    bench_scaling(j, tp, threads);
   }
   j["peak_rss_mb"] = rss;
   j["peak_rss_evaluation_s"] = rss_eval_s;

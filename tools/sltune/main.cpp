@@ -71,20 +71,18 @@ int run_simulate(const Common& c, const std::vector<std::string>& case_names,
   return 0;
 }
 
-bool leader() { return cluster::rank() == 0; }
-
 struct TuneArgs {
   std::vector<std::string> optimizers;
   int threads = -1, max_evals = -1, multistart = -1, restarts = -1;
   long long seed = -1;
-  bool per_case = false, resume = false;
+  bool per_case = false, resume = false, overwrite = false;
   std::string out, from, front_of = "peak";
   std::vector<double> front;
 };
 
 int run_tune(const Common& c, const TuneArgs& a) {
   tune::TuneProblem tp;
-  io::on_all_ranks([&] { tp = io::load_tune_problem(c.problem); });
+  app::on_all_ranks([&] { tp = io::load_tune_problem(c.problem); });
   tune::TuneOptions o = tp.options;
   if (!a.optimizers.empty()) o.stages = a.optimizers;
   if (a.threads >= 0) o.threads = a.threads;
@@ -94,19 +92,20 @@ int run_tune(const Common& c, const TuneArgs& a) {
   if (a.seed >= 0) o.seed = static_cast<std::uint64_t>(a.seed);
   o.per_case = o.per_case || a.per_case;
 
-  io::ProgressLine line(stderr);
-  const io::StopOnSignals signals;
-  io::RunOptions run;
+  app::ProgressLine line(stderr);
+  const app::StopOnSignals signals;
+  app::RunOptions run;
   run.out = a.out;
   run.resume = a.resume;
+  run.overwrite = a.overwrite;
   run.front = a.front;
   run.front_from = a.from;
   run.front_of = *tune::front_of(a.front_of);  // CLI11 admits only the two names
   run.progress = std::ref(line);
   run.stop = signals.flag();
-  const io::TuneRun r = io::run_tune(tp, o, run);
+  const app::TuneRun r = app::run_tune(tp, o, run);
   line.finish();
-  if (leader()) std::printf("%s", r.summary().c_str());
+  if (app::leader()) std::printf("%s", r.summary().c_str());
   return r.interrupted ? signals.exit_code() : 0;
 }
 
@@ -122,60 +121,38 @@ std::vector<eval::LabelledGains> load_sets(const tune::TuneProblem& tp,
     for (const auto& cs : tp.sim.cases) l.per_case.push_back(*g.for_case(cs.name));
     sets.push_back(l);
   }
-  if (paper) sets.push_back(eval::problem_gains(tp.sim));
-  for (size_t i = 0; i < sets.size(); ++i)
-    for (size_t j = 0; j < i; ++j)
-      if (sets[i].label == sets[j].label) sets[i].label += " (" + std::to_string(i + 1) + ")";
-  return sets;
+  return app::gain_sets(std::move(sets), tp.sim, paper);
 }
 
-int run_compare(const Common& c, const std::vector<std::string>& gain_files, bool paper,
-                int threads, const std::string& out) {
+struct CheckArgs {  ///< compare's and verify's
+  std::vector<std::string> gains;
+  bool paper = false, overwrite = false;
+  int threads = 0;
+  std::string out;
+  eval::VerifyOptions options;  ///< verify's
+};
+
+int run_compare(const Common& c, const CheckArgs& a) {
   tune::TuneProblem tp;
   std::vector<eval::LabelledGains> sets;
-  io::on_all_ranks([&] {
+  app::on_all_ranks([&] {
     tp = io::load_tune_problem(c.problem);
-    sets = load_sets(tp, gain_files, paper);
+    sets = load_sets(tp, a.gains, a.paper);
     if (sets.size() < 2)
       throw ConfigError(c.problem,
                         "compare needs two gain sets: --gains A --gains B, or --gains A --paper");
   });
-  const std::vector<eval::Comparison> cmps = eval::compare_standard(tp.sim, tp.eval, sets, threads);
-  io::on_all_ranks([&] {
-    if (!leader()) return;
-    const std::string md = io::comparison_markdown(cmps) + "\n" +
-                           eval::adoption_markdown(eval::adoption(cmps, 0, tp.eval.constraints),
-                                                   sets.front().label, sets.back().label);
-    if (!out.empty()) {
-      io::make_output_dir(out);
-      io::write_file_atomic(out + "/compare.md", md);
-      io::write_file_atomic(out + "/compare.json", io::comparison_json(cmps));
-    }
-    std::printf("%s", md.c_str());
-  });
+  const app::CompareRun r = app::run_compare(tp, sets, a.threads, a.out, a.overwrite);
+  if (app::leader()) std::printf("%s", r.markdown.c_str());
   return 0;
 }
 
-struct VerifyArgs {
-  std::vector<std::string> gains;
-  bool paper = false;
-  std::string out;
-  eval::VerifyOptions options;
-};
-
-int run_verify(const Common& c, const VerifyArgs& a) {
+int run_verify(const Common& c, const CheckArgs& a) {
   const tune::TuneProblem tp = io::load_tune_problem(c.problem);
   const std::vector<eval::LabelledGains> sets = load_sets(tp, a.gains, a.paper);
   if (sets.empty())
     throw ConfigError(c.problem, "verify needs a gain set: --gains A, --paper, or both");
-  if (!a.out.empty()) io::make_output_dir(a.out);
-  const eval::Verification v = eval::verify(tp.sim, tp.eval, sets, a.options);
-  const std::string md = io::verification_markdown(v);
-  if (!a.out.empty()) {
-    io::write_file_atomic(a.out + "/verify.md", md);
-    io::write_file_atomic(a.out + "/verify.json", io::verification_json(v));
-  }
-  std::printf("%s", md.c_str());
+  std::printf("%s", app::run_verify(tp, sets, a.options, a.out, a.overwrite).markdown.c_str());
   return 0;
 }
 
@@ -222,160 +199,175 @@ int run_check(const Common& c) {
   return ok ? 0 : 1;
 }
 
+/// The subcommands and the variables their options fill.
+struct Commands {
+  CLI::App* simulate = nullptr;
+  CLI::App* check = nullptr;
+  CLI::App* tune = nullptr;
+  CLI::App* compare = nullptr;
+  CLI::App* verify = nullptr;
+  CLI::App* plot = nullptr;
+  CLI::App* bench = nullptr;
+  Common common;
+  std::vector<std::string> case_names;
+  std::string mode, out_dir, plot_dir;
+  TuneArgs tune_args;
+  CheckArgs compare_args, verify_args;
+  cli::BenchArgs bench_args;
+};
+
+void add_simulate_and_check(CLI::App& app, Commands& c) {
+  c.simulate = app.add_subcommand("simulate", "Simulate a problem's cases; write CSV + summary");
+  c.simulate->add_option("problem", c.common.problem, "problem file (YAML)")->required();
+  c.simulate->add_option("--case", c.case_names, "case to run (repeatable; default all)");
+  c.simulate->add_option("--gains", c.common.gains, "gain file (overrides the problem's gains)");
+  c.simulate->add_option("--mode", c.mode, "continuous or sampled (default: the problem's)")
+      ->check(CLI::IsMember({"continuous", "sampled"}));
+  c.simulate->add_option("--out", c.out_dir, "output folder")->required();
+
+  c.check = app.add_subcommand("check", "Check condition (21) for every case");
+  c.check->add_option("problem", c.common.problem, "problem file (YAML)")->required();
+  c.check->add_option("--gains", c.common.gains, "gain file (overrides the problem's gains)");
+}
+
+void add_tune(CLI::App& app, Commands& c) {
+  CLI::App* t = c.tune =
+      app.add_subcommand("tune", "Tune the SL design parameters; write gains + report");
+  TuneArgs& a = c.tune_args;
+  t->add_option("problem", c.common.problem, "problem file (YAML)")->required();
+  t->add_option("--out", a.out, "output folder")->required();
+  t->add_option("--optimizer", a.optimizers,
+                "stage(s): nlopt:ALGORITHM or ceres (repeat for a pipeline)");
+  t->add_option("--threads", a.threads, "parallel rollouts (default: all cores)");
+  t->add_option("--seed", a.seed, "seed of the optimiser")->check(CLI::NonNegativeNumber);
+  t->add_option("--max-evals", a.max_evals, "evaluations per stage")->check(CLI::PositiveNumber);
+  t->add_option("--multistart", a.multistart, "starts of local stages")
+      ->check(CLI::PositiveNumber);
+  t->add_option("--restarts", a.restarts,
+                "seeded runs of the pipeline, the best on the held-out plants kept")
+      ->check(CLI::PositiveNumber);
+  t->add_flag("--per-case", a.per_case, "one gain set per case");
+  t->add_flag("--resume", a.resume,
+              "continue the tune recorded in DIR/journal.jsonl (same problem and options)");
+  t->add_flag("--overwrite", a.overwrite,
+              "replace the tune or front already in DIR (refused without it)")
+      ->excludes("--resume");
+  t->add_option("--front", a.front, "budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
+      ->delimiter(',');
+  t->add_option("--front-of", a.front_of,
+                "with --front: what the budgets are, peak (constraints.peak_u_relative, the "
+                "default) or settled (constraints.settled_rms_relative)")
+      ->check(CLI::IsMember({"peak", "settled"}))
+      ->needs("--front");
+  t->add_option("--from", a.from,
+                "with --front: a finished tune (DIR of `sltune tune`, same problem and "
+                "options), the front's point at the problem's own budget")
+      ->needs("--front");
+}
+
+void add_compare_and_verify(CLI::App& app, Commands& c) {
+  CheckArgs& ca = c.compare_args;
+  c.compare =
+      app.add_subcommand("compare", "Compare gain sets on the validation set and the true plant");
+  c.compare->add_option("problem", c.common.problem, "problem file (YAML)")->required();
+  c.compare->add_option("--gains", ca.gains, "gain file (repeatable)")->required();
+  c.compare->add_flag("--paper", ca.paper, "also the problem's own (the paper's) gains");
+  c.compare->add_option("--threads", ca.threads, "parallel rollouts (default: all cores)");
+  c.compare->add_option("--out", ca.out, "also write compare.md and compare.json here");
+  c.compare->add_flag("--overwrite", ca.overwrite, "replace a comparison already in --out");
+
+  CheckArgs& va = c.verify_args;
+  eval::VerifyOptions& o = va.options;
+  CLI::App* v = c.verify = app.add_subcommand(
+      "verify", "Worst plant of the uncertainty box per gain set, and a scenario certificate");
+  v->add_option("problem", c.common.problem, "problem file (YAML)")->required();
+  v->add_option("--gains", va.gains, "gain file (repeatable; the last set is the reference)");
+  v->add_flag("--paper", va.paper, "also the problem's own (the paper's) gains, the reference");
+  v->add_option("--out", va.out, "also write verify.md and verify.json here");
+  v->add_flag("--overwrite", va.overwrite, "replace a verification already in --out");
+  v->add_option("--points", o.search_points, "Sobol points of the search (after the box's corners)")
+      ->check(CLI::NonNegativeNumber);
+  v->add_option("--iterations", o.polish_iterations, "compass-search iterations per target")
+      ->check(CLI::NonNegativeNumber);
+  v->add_option("--epsilon", o.epsilon, "certificate: violation level (default 0.01)")
+      ->check(CLI::Range(1e-9, 0.999999));
+  v->add_option("--beta", o.beta, "certificate: 1 - confidence (default 1e-3)")
+      ->check(CLI::Range(1e-300, 0.999999));
+  v->add_option("--budget", o.budget,
+                "certificate: peak |u_i| allowed, x the reference's worst case (default: "
+                "peak_u_relative)")
+      ->check(CLI::PositiveNumber);
+  v->add_option("--seed", o.seed, "seed of the search and the certificate's plants");
+  v->add_option("--threads", o.threads, "parallel rollouts (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+void add_plot_and_bench(CLI::App& app, Commands& c) {
+  c.plot = app.add_subcommand("plot", "Figures and report.md/html from the outputs in DIR");
+  c.plot->add_option("dir", c.plot_dir, "folder with simulate/tune/compare outputs")->required();
+
+  cli::BenchArgs& b = c.bench_args;
+  c.bench = app.add_subcommand("bench", "Time rollouts, batches, gradients, threads and a tune");
+  c.bench->add_option("problem", b.problem, "problem file (default: the shipped ppr_robust.yaml)");
+  c.bench->add_option("--threads", b.threads, "threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  c.bench->add_flag("--json", b.json, "print one JSON object");
+  c.bench->add_flag("--skip-tune", b.skip_tune, "leave out the default tune");
+  c.bench->add_flag("--rollout-only", b.rollout_only,
+                    "only case1_rollout_us and case1_rollout_us_batch (a few seconds)");
+  c.bench->add_flag("--scaling", b.scaling, "also evaluations of 64..4096 plants, 35..140 s");
+}
+
+/// Runs the parsed subcommand; errors go to the caller.
+int dispatch(Commands& c) {
+  if (c.simulate->parsed()) return run_simulate(c.common, c.case_names, c.mode, c.out_dir);
+  if (c.tune->parsed()) return run_tune(c.common, c.tune_args);
+  if (c.compare->parsed()) return run_compare(c.common, c.compare_args);
+  if (c.verify->parsed()) return run_verify(c.common, c.verify_args);
+  if (c.plot->parsed()) return run_plot(c.plot_dir);
+  if (c.bench->parsed()) {
+    cli::BenchArgs& b = c.bench_args;
+    if (b.problem.empty()) b.problem = shipped("ppr_robust.yaml");
+    b.urdf_ppr = shipped("ppr_paper_urdf.yaml");
+    b.urdf6 = shipped("ur5e_robust.yaml");
+    return cli::run_bench(b);
+  }
+  return run_check(c.common);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const cluster::Session session(&argc, &argv);
   CLI::App app{"sltune: simulate and tune simple-learning robust tracking controllers"};
   app.require_subcommand(1);
-  Common common;
-
-  auto* sim_cmd = app.add_subcommand("simulate", "Simulate a problem's cases; write CSV + summary");
-  std::vector<std::string> case_names;
-  std::string mode, out_dir;
-  sim_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
-  sim_cmd->add_option("--case", case_names, "case to run (repeatable; default all)");
-  sim_cmd->add_option("--gains", common.gains, "gain file (overrides the problem's gains)");
-  sim_cmd->add_option("--mode", mode, "continuous or sampled (default: the problem's)")
-      ->check(CLI::IsMember({"continuous", "sampled"}));
-  sim_cmd->add_option("--out", out_dir, "output folder")->required();
-
-  auto* check_cmd = app.add_subcommand("check", "Check condition (21) for every case");
-  check_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
-  check_cmd->add_option("--gains", common.gains, "gain file (overrides the problem's gains)");
-
-  auto* tune_cmd =
-      app.add_subcommand("tune", "Tune the SL design parameters; write gains + report");
-  TuneArgs targs;
-  tune_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
-  tune_cmd->add_option("--out", targs.out, "output folder")->required();
-  tune_cmd->add_option("--optimizer", targs.optimizers,
-                       "stage(s): nlopt:ALGORITHM or ceres (repeat for a pipeline)");
-  tune_cmd->add_option("--threads", targs.threads, "parallel rollouts (default: all cores)");
-  tune_cmd->add_option("--seed", targs.seed, "seed of the optimiser")
-      ->check(CLI::NonNegativeNumber);
-  tune_cmd->add_option("--max-evals", targs.max_evals, "evaluations per stage")
-      ->check(CLI::PositiveNumber);
-  tune_cmd->add_option("--multistart", targs.multistart, "starts of local stages")
-      ->check(CLI::PositiveNumber);
-  tune_cmd
-      ->add_option("--restarts", targs.restarts,
-                   "seeded runs of the pipeline, the best on the held-out plants kept")
-      ->check(CLI::PositiveNumber);
-  tune_cmd->add_flag("--per-case", targs.per_case, "one gain set per case");
-  tune_cmd->add_flag("--resume", targs.resume,
-                     "continue the tune recorded in DIR/journal.jsonl (same problem and options)");
-  tune_cmd
-      ->add_option("--front", targs.front,
-                   "budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
-      ->delimiter(',');
-  tune_cmd
-      ->add_option("--front-of", targs.front_of,
-                   "with --front: what the budgets are, peak (constraints.peak_u_relative, the "
-                   "default) or settled (constraints.settled_rms_relative)")
-      ->check(CLI::IsMember({"peak", "settled"}))
-      ->needs("--front");
-  tune_cmd
-      ->add_option("--from", targs.from,
-                   "with --front: a finished tune (DIR of `sltune tune`, same problem and "
-                   "options), the front's point at the problem's own budget")
-      ->needs("--front");
-
-  auto* cmp_cmd =
-      app.add_subcommand("compare", "Compare gain sets on the validation set and the true plant");
-  std::vector<std::string> cmp_gains;
-  bool cmp_paper = false;
-  int cmp_threads = 0;
-  std::string cmp_out;
-  cmp_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
-  cmp_cmd->add_option("--gains", cmp_gains, "gain file (repeatable)")->required();
-  cmp_cmd->add_flag("--paper", cmp_paper, "also the problem's own (the paper's) gains");
-  cmp_cmd->add_option("--threads", cmp_threads, "parallel rollouts (default: all cores)");
-  cmp_cmd->add_option("--out", cmp_out, "also write compare.md and compare.json here");
-
-  auto* ver_cmd = app.add_subcommand(
-      "verify", "Worst plant of the uncertainty box per gain set, and a scenario certificate");
-  VerifyArgs vargs;
-  ver_cmd->add_option("problem", common.problem, "problem file (YAML)")->required();
-  ver_cmd->add_option("--gains", vargs.gains,
-                      "gain file (repeatable; the last set is the reference)");
-  ver_cmd->add_flag("--paper", vargs.paper,
-                    "also the problem's own (the paper's) gains, the reference");
-  ver_cmd->add_option("--out", vargs.out, "also write verify.md and verify.json here");
-  ver_cmd
-      ->add_option("--points", vargs.options.search_points,
-                   "Sobol points of the search (after the box's corners)")
-      ->check(CLI::NonNegativeNumber);
-  ver_cmd
-      ->add_option("--iterations", vargs.options.polish_iterations,
-                   "compass-search iterations per target")
-      ->check(CLI::NonNegativeNumber);
-  ver_cmd
-      ->add_option("--epsilon", vargs.options.epsilon,
-                   "certificate: violation level (default 0.01)")
-      ->check(CLI::Range(1e-9, 0.999999));
-  ver_cmd->add_option("--beta", vargs.options.beta, "certificate: 1 - confidence (default 1e-3)")
-      ->check(CLI::Range(1e-300, 0.999999));
-  ver_cmd
-      ->add_option("--budget", vargs.options.budget,
-                   "certificate: peak |u_i| allowed, x the reference's worst case (default: "
-                   "peak_u_relative)")
-      ->check(CLI::PositiveNumber);
-  ver_cmd->add_option("--seed", vargs.options.seed,
-                      "seed of the search and the certificate's plants");
-  ver_cmd->add_option("--threads", vargs.options.threads, "parallel rollouts (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
-
-  auto* plot_cmd = app.add_subcommand("plot", "Figures and report.md/html from the outputs in DIR");
-  std::string plot_dir;
-  plot_cmd->add_option("dir", plot_dir, "folder with simulate/tune/compare outputs")->required();
-
-  auto* bench_cmd =
-      app.add_subcommand("bench", "Time rollouts, batches, gradients, threads and a tune");
-  cli::BenchArgs bargs;
-  bench_cmd->add_option("problem", bargs.problem,
-                        "problem file (default: the shipped ppr_robust.yaml)");
-  bench_cmd->add_option("--threads", bargs.threads, "threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
-  bench_cmd->add_flag("--json", bargs.json, "print one JSON object");
-  bench_cmd->add_flag("--skip-tune", bargs.skip_tune, "leave out the default tune");
-  bench_cmd->add_flag("--rollout-only", bargs.rollout_only,
-                      "only case1_rollout_us and case1_rollout_us_batch (a few seconds)");
-  bench_cmd->add_flag("--scaling", bargs.scaling, "also evaluations of 64..4096 plants, 35..140 s");
-
+  Commands c;
+  add_simulate_and_check(app, c);
+  add_tune(app, c);
+  add_compare_and_verify(app, c);
+  add_plot_and_bench(app, c);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return leader() ? app.exit(e) : 0;
+    return app::leader() ? app.exit(e) : 0;
   } catch (const CLI::ParseError& e) {
-    if (leader()) app.exit(e);
+    if (app::leader()) app.exit(e);
     return kBadInput;
   }
   // Under mpirun, only tune and compare share their work; rank 0 runs the others alone.
-  if (!tune_cmd->parsed() && !cmp_cmd->parsed()) {
-    if (!leader()) return 0;
+  if (!c.tune->parsed() && !c.compare->parsed()) {
+    if (!app::leader()) return 0;
     cluster::go_local();
   }
   try {
-    if (sim_cmd->parsed()) return run_simulate(common, case_names, mode, out_dir);
-    if (tune_cmd->parsed()) return run_tune(common, targs);
-    if (cmp_cmd->parsed()) return run_compare(common, cmp_gains, cmp_paper, cmp_threads, cmp_out);
-    if (ver_cmd->parsed()) return run_verify(common, vargs);
-    if (plot_cmd->parsed()) return run_plot(plot_dir);
-    if (bench_cmd->parsed()) {
-      if (bargs.problem.empty()) bargs.problem = shipped("ppr_robust.yaml");
-      bargs.urdf_ppr = shipped("ppr_paper_urdf.yaml");
-      bargs.urdf6 = shipped("ur5e_robust.yaml");
-      return cli::run_bench(bargs);
-    }
-    return run_check(common);
+    return dispatch(c);
   } catch (const cluster::RankFailure& e) {  // every rank knows of it: rank 0 tells
-    if (leader())
+    if (app::leader())
       std::fprintf(stderr, "%s%s\n",
                    e.exit_code == cluster::kRankFailedExit ? "sltune: error: " : "", e.what());
     return e.exit_code;
   } catch (const ConfigError& e) {  // from the same inputs on every rank
-    if (leader()) std::fprintf(stderr, "%s\n", e.what());
+    if (app::leader()) std::fprintf(stderr, "%s\n", e.what());
     return kBadInput;
   } catch (const IoError& e) {
     std::fprintf(stderr, "%s\n", e.what());

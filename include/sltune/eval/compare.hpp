@@ -133,6 +133,14 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, double budget, dou
 /// reference's (or within settled_rms_unseen, else settled_rms_relative, when the problem sets
 /// one); and with joint limits, no converged run of `a` past them.
 Adoption adoption(const std::vector<Comparison>& cmps, int a, const Constraints& con);
+/// The verdict of a tuning run (app::verdict decides it): the tuned gains (set 0) against the
+/// problem's own (the last set) on the validation plants and the true plant, and whether to
+/// adopt them.
+struct Verdict {
+  std::vector<Comparison> comparisons;
+  Adoption adoption;
+};
+
 /// "adopt A over B (...): yes" or "...: no" and the reasons, as Markdown.
 std::string adoption_markdown(const Adoption& ad, const std::string& a, const std::string& b);
 

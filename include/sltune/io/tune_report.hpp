@@ -10,33 +10,25 @@
 
 namespace sltune::io {
 
-/// The verdict of a tuning run: the tuned gains (set 0) against the problem's own (the last
-/// set) on the validation plants and the true plant (eval::compare_standard), and whether to
-/// adopt them (peaks judged against the budget on the true plant, the allowance for unseen
-/// plants on the validation set).
-struct Verdict {
-  std::vector<eval::Comparison> comparisons;
-  eval::Adoption adoption;
-};
-Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& result, int threads = 0);
-/// The verdict in one line: adopt or not, the ranges of the ratios, divergences.
-std::string verdict_line(const Verdict& v);
+/// The verdict in one line: adopt or not, the ranges of the ratios, divergences, then every
+/// criterion on which the tuned gains are worse than the problem's own (eval::worse_line).
+std::string verdict_line(const eval::Verdict& v);
 
 /// report.json: the problem, the options, the verdict, per design its gains, objective,
 /// constraints, training and held-out peak ratios and the optimiser's history.
 std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneOptions& options,
-                             const tune::TuneResult& result, const Verdict& verdict);
+                             const tune::TuneResult& result, const eval::Verdict& verdict);
 /// report.md: the same for people: the verdict first (per case and mode the ratios against the
 /// problem's own gains on validation and the true plant, the peak ratio on training, held-out
 /// and validation plants side by side), then the tuned gains beside the problem's own.
 std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::TuneOptions& options,
-                                 const tune::TuneResult& result, const Verdict& verdict);
+                                 const tune::TuneResult& result, const eval::Verdict& verdict);
 /// front.json: what the budgets are (`of`), per budget its gains and the verdict summaries
 /// (eval::summarise) on validation and the true plant, and the problem's own gains as the point
 /// they are measured against.
 std::string front_json(const tune::TuneProblem& problem, tune::FrontOf of,
                        const std::vector<tune::FrontPoint>& front,
-                       const std::vector<Verdict>& verdicts);
+                       const std::vector<eval::Verdict>& verdicts);
 
 /// condition21_slice.csv: one row alpha_d,k1d,margin per grid point, alpha_d-major.
 std::string condition21_slice_csv(const tune::Condition21Slice& slice);
