@@ -361,19 +361,20 @@ TEST_F(TuneCli, FrontFromAFinishedTuneTakesItsPointAtTheProblemsBudget) {
   EXPECT_TRUE(fs::exists(f / "front" / "1.2" / "gains.yaml"));
   EXPECT_EQ(ReadFile(a / "journal.jsonl"), journal);
 
-  RunResult bad = Tune(f, " --seed 7 --front 1.2,1.5 --from " + Quote(a.string()));
+  // Into the same folder (--overwrite: it holds the front above): refused before it is touched.
+  RunResult bad = Tune(f, " --overwrite --seed 7 --front 1.2,1.5 --from " + Quote(a.string()));
   EXPECT_EQ(bad.code, 2);
   EXPECT_TRUE(OneErrorLine(bad.err, (a / "journal.jsonl").string() +
                                         ":1:1: the journal is of another run"))
       << bad.err;
-  bad = Tune(f, " --front 1.2,1.3 --from " + Quote(a.string()));
+  bad = Tune(f, " --overwrite --front 1.2,1.3 --from " + Quote(a.string()));
   EXPECT_EQ(bad.code, 2);
   EXPECT_TRUE(OneErrorLine(bad.err, a.string() + ": --from: the front has no point at the "
                                                  "problem's own peak budget 1.5"))
       << bad.err;
   // A front against settled error: the tiny problem sets no allowance, so none of its points
   // is that tune; written with what its budgets are.
-  bad = Tune(f, " --front-of settled --front 1.5,2 --from " + Quote(a.string()));
+  bad = Tune(f, " --overwrite --front-of settled --front 1.5,2 --from " + Quote(a.string()));
   EXPECT_EQ(bad.code, 2);
   EXPECT_TRUE(OneErrorLine(bad.err, a.string() + ": --from: the problem sets no "
                                                  "constraints.settled_rms_relative"))
