@@ -127,6 +127,9 @@ set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS
 target_include_directories(sltune PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# The internal headers one layer shares with another (eval/transport.hpp: tune's shared log sends
+# its records as the Evaluator sends its summaries), never installed.
+target_include_directories(sltune PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(sltune
   PUBLIC Eigen3::Eigen Ceres::ceres OpenMP::OpenMP_CXX
   PRIVATE yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt Boost::headers

@@ -492,15 +492,11 @@ void def_tune_problem(py::module_& m) {
       .def_readwrite("threads", &PyTuneProblem::threads)
       .def_property_readonly("options",
                              [](const PyTuneProblem& p) {
-                               const tune::TuneOptions& o = p.tp.options;
                                py::dict d;
-                               d["stages"] = o.stages;
-                               d["max_evals"] = o.max_evals;
-                               d["multistart"] = o.multistart;
-                               d["restarts"] = o.restarts;
-                               d["per_case"] = o.per_case;
-                               d["seed"] = o.seed;
-                               d["threads"] = o.threads;
+                               tune::option_fields(p.tp.options,
+                                                   [&](const char* name, const auto& v, bool) {
+                                                     d[name] = v;
+                                                   });
                                return d;
                              })
       .def("space", &PyTuneProblem::space)
@@ -594,6 +590,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("build_info") = sltune::build_info();
   m.attr("design_names") = std::vector<std::string>(Design::kNames.begin(), Design::kNames.end());
   m.attr("feasibility_tolerance") = tune::kFeasibilityTolerance;
+  m.attr("option_names") = tune::option_names();
   m.attr("plot_candidates") =
       std::vector<std::string>{SLTUNE_PLOT_SCRIPT_SOURCE, SLTUNE_PLOT_SCRIPT_INSTALLED};
 

@@ -26,6 +26,7 @@ add_executable(sltune_tests
   tune/stage_test.cpp
   tune/adversarial_test.cpp
   io/tune_file_test.cpp
+  io/tune_options_test.cpp
   cli/tune_cli_test.cpp
 )
 # KDL (double only) is the independent oracle of the URDF dynamics; urdfdom reads the URDFs.
@@ -33,6 +34,8 @@ find_package(orocos_kdl REQUIRED)
 target_link_libraries(sltune_tests PRIVATE sltune GTest::gtest_main NLopt::nlopt
                       urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES})
 target_include_directories(sltune_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+# Tests of internals name them from src/ ("tune/backend.hpp").
+target_include_directories(sltune_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(sltune_tests PRIVATE ${SLTUNE_WARNINGS})
 # Preloaded by the CLI tests to fail writes as a full disk would.
 add_library(sltune_fail_write MODULE fault/fail_write.cpp)

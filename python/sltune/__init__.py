@@ -235,8 +235,9 @@ class TuneProblem:
     cases = property(lambda self: self.problem.cases)
     modes = property(lambda self: list(self._core.modes))
     options = property(lambda self: dict(self._core.options),
-                       doc="The problem file's optimizer section: stages, max_evals (per stage), "
-                           "multistart, restarts, per_case, seed, threads.")
+                       doc="The problem file's optimizer section, every tune option: stages, "
+                           "max_evals (per stage), multistart, restarts, seed, xtol_rel, "
+                           "ftol_rel, time_limit, per_case, threads.")
     description = property(lambda self: self._core.description)
 
     @property

@@ -1,6 +1,7 @@
 #include "sltune/eval/cluster.hpp"
 
 #include <climits>
+#include <cmath>
 #include <cstdlib>
 
 #include "sltune/error.hpp"
@@ -28,11 +29,19 @@ void set_stop_request(const std::atomic<bool>* request) { g_request = request; }
 const std::atomic<bool>& stop_agreed() { return g_agreed; }
 long long bytes_received() { return g_received; }
 
-std::string injected_fault() {
+std::string inject_fault(double& x) {
+  static bool fired = false;
   const char* r = std::getenv("SLTUNE_FAULT_RANK");
-  if (r == nullptr || *r == '\0' || std::atoi(r) != g_rank) return "";
+  if (fired || r == nullptr || *r == '\0' || std::atoi(r) != g_rank) return "";
+  fired = true;
   const char* kind = std::getenv("SLTUNE_FAULT");
-  return kind != nullptr && *kind != '\0' ? kind : "error";
+  const std::string fault = kind != nullptr && *kind != '\0' ? kind : "error";
+  if (fault == "abort") std::abort();
+  if (fault == "point") {  // this rank's optimiser off rank 0's path by one ulp
+    x = std::nextafter(x, INFINITY);
+    return "";
+  }
+  return "injected fault (SLTUNE_FAULT_RANK=" + std::to_string(g_rank) + ")";
 }
 
 #ifdef SLTUNE_WITH_MPI

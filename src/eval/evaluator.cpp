@@ -78,16 +78,7 @@ struct SeededDesigns {
 
 /// Rank 0's `designs` on every rank; what makes this rank's evaluation fail, or "".
 std::string share_designs(Designs& designs) {
-  std::string failed;
-  static bool fault_fired = false;
-  if (const std::string fault = cluster::injected_fault(); !fault.empty() && !fault_fired) {
-    fault_fired = true;
-    if (fault == "abort") std::abort();
-    if (fault == "point")  // this rank's optimiser off rank 0's path by one ulp
-      designs[0].k1d = std::nextafter(designs[0].k1d, INFINITY);
-    else
-      failed = "injected fault (SLTUNE_FAULT_RANK=" + std::to_string(cluster::rank()) + ")";
-  }
+  std::string failed = cluster::inject_fault(designs[0].k1d);
   if (!cluster::distributed()) return failed;
   cluster::Buffer b;
   for (const auto& d : designs)

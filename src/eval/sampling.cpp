@@ -98,6 +98,25 @@ std::vector<PlantSample> holdout_plants(const sim::Problem& problem, const Uncer
   return draw_plants(problem, u, u.holdout, false, "holdout");
 }
 
+PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u,
+                      const std::vector<double>& unit, const std::string& label) {
+  if (static_cast<int>(unit.size()) != u.dims())
+    throw ArgumentError("box_plant: a point of " + std::to_string(unit.size()) +
+                        " coordinates, the box has " + std::to_string(u.dims()));
+  PlantSample s{problem.nominal, 1.0, label, true};
+  std::visit(
+      [&](auto& plant) {
+        for (size_t j = 0; j < u.params.size(); ++j) {
+          const ParamRange& r = u.params[j];
+          plant.p[r.index] = r.lo + (r.hi - r.lo) * unit[j];
+        }
+      },
+      s.plant);
+  if (u.disturbance_hi > u.disturbance_lo)
+    s.disturbance_scale = u.disturbance_lo + (u.disturbance_hi - u.disturbance_lo) * unit.back();
+  return s;
+}
+
 std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertainty& u,
                                      const std::vector<SampleSetSpec>& specs, bool with_include,
                                      const std::string& prefix) {
@@ -112,19 +131,10 @@ std::vector<PlantSample> draw_plants(const sim::Problem& problem, const Uncertai
     const int n = dims == 0 ? (spec.method == Sampling::kCorners ? 1 : spec.count)
                             : static_cast<int>(pts.size() / dims);
     for (int i = 0; i < n; ++i) {
-      PlantSample s{problem.nominal, 1.0, prefix + ":" + std::to_string(label++), spec.scored,
-                    spec.limited};
-      std::visit(
-          [&](auto& plant) {
-            for (size_t j = 0; j < u.params.size(); ++j) {
-              const ParamRange& r = u.params[j];
-              plant.p[r.index] = r.lo + (r.hi - r.lo) * pts[i * dims + j];
-            }
-          },
-          s.plant);
-      if (u.disturbance_hi > u.disturbance_lo)
-        s.disturbance_scale =
-            u.disturbance_lo + (u.disturbance_hi - u.disturbance_lo) * pts[i * dims + dims - 1];
+      PlantSample s = box_plant(problem, u, {pts.begin() + i * dims, pts.begin() + (i + 1) * dims},
+                                prefix + ":" + std::to_string(label++));
+      s.scored = spec.scored;
+      s.limited = spec.limited;
       out.push_back(std::move(s));
     }
   }

@@ -1,7 +1,7 @@
 // A struct's values through a cluster::Buffer, both ways from one list of its fields: a type
 // takes part by a `fields(s, f)` that calls f on each member in order (for `s` const when
 // packing, non-const when unpacking), so the two directions cannot drift apart. Internal to
-// src/eval.
+// the library (src/eval, and src/tune's shared log: #include "eval/transport.hpp").
 #pragma once
 
 #include <ceres/jet.h>

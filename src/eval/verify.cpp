@@ -145,25 +145,6 @@ double clopper_pearson_upper(int k, int n, double beta) {
   return hi;
 }
 
-PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u,
-                      const std::vector<double>& unit, const std::string& label) {
-  if (static_cast<int>(unit.size()) != u.dims())
-    throw ArgumentError("box_plant: a point of " + std::to_string(unit.size()) +
-                        " coordinates, the box has " + std::to_string(u.dims()));
-  PlantSample s{problem.nominal, 1.0, label, true};
-  std::visit(
-      [&](auto& plant) {
-        for (size_t j = 0; j < u.params.size(); ++j) {
-          const ParamRange& r = u.params[j];
-          plant.p[r.index] = r.lo + (r.hi - r.lo) * unit[j];
-        }
-      },
-      s.plant);
-  if (u.disturbance_hi > u.disturbance_lo)
-    s.disturbance_scale = u.disturbance_lo + (u.disturbance_hi - u.disturbance_lo) * unit.back();
-  return s;
-}
-
 namespace {
 
 /// The plants of the box at unit points `units`, labelled PREFIX:i.

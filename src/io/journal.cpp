@@ -284,12 +284,20 @@ std::string journal_fingerprint(const std::string& problem_file, const tune::Tun
   std::stringstream ss;
   ss << in.rdbuf();
   std::ostringstream s;
-  s << "problem " << hex64(fnv1a(ss.str())) << "; stages";
-  for (const auto& st : o.stages) s << " " << st;
-  s << "; max_evals " << o.max_evals << "; multistart " << o.multistart << "; restarts "
-    << o.restarts << "; seed " << o.seed << "; xtol_rel " << hexfloat(o.xtol_rel) << "; ftol_rel "
-    << hexfloat(o.ftol_rel) << "; time_limit " << hexfloat(o.time_limit) << "; per_case "
-    << o.per_case << "; sltune " << version();
+  s << "problem " << hex64(fnv1a(ss.str()));
+  tune::option_fields(o, [&](const char* name, const auto& v, bool changes_result) {
+    if (!changes_result) return;
+    s << "; " << name;
+    using V = std::decay_t<decltype(v)>;
+    if constexpr (std::is_same_v<V, std::vector<std::string>>) {
+      for (const auto& item : v) s << " " << item;
+    } else if constexpr (std::is_same_v<V, double>) {
+      s << " " << hexfloat(v);
+    } else {
+      s << " " << v;
+    }
+  });
+  s << "; sltune " << version();
   return s.str();
 }
 

@@ -399,8 +399,7 @@ tune::DesignSpace read_design_space(const YamlNode& dn, const eval::Constraints&
 }
 
 tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
-  on.expect_map({"stages", "max_evals", "time_limit", "xtol_rel", "ftol_rel", "multistart",
-                 "restarts", "seed", "threads", "per_case"});
+  on.expect_map(tune::option_names());
   tune::TuneOptions o;
   if (auto st = on.find("stages")) {
     o.stages.clear();

@@ -179,10 +179,11 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
   j["description"] = problem.description;
   j["problem_file"] = problem.sim.source;
   j["verdict"] = verdict_json(v);
-  j["optimizer"] = {
-      {"stages", o.stages},     {"max_evals", o.max_evals}, {"multistart", o.multistart},
-      {"xtol_rel", o.xtol_rel}, {"ftol_rel", o.ftol_rel},   {"time_limit", o.time_limit},
-      {"seed", o.seed},         {"per_case", o.per_case},   {"restarts", o.restarts}};
+  ordered_json options;
+  tune::option_fields(o, [&](const char* name, const auto& v, bool changes_result) {
+    if (changes_result) options[name] = v;
+  });
+  j["optimizer"] = options;
   const auto& u = problem.eval.uncertainty;
   j["training"] = sampling_text(u.training);
   j["validation"] = sampling_text(u.validation);

@@ -12,7 +12,7 @@
 #include "sltune/error.hpp"
 #include "sltune/sim/fast_rollout.hpp"
 #include "sltune/sim/rk4.hpp"
-#include "sltune/sim/rollout_stats.hpp"
+#include "rollout_stats.hpp"
 
 namespace sltune::sim {
 namespace {

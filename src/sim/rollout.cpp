@@ -2,7 +2,7 @@
 // here, the URDF trees in rollout_urdf.cpp.
 #include <ceres/jet.h>
 
-#include "sltune/sim/rollout_impl.hpp"
+#include "rollout_impl.hpp"
 
 namespace sltune::sim {
 

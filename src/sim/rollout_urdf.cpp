@@ -1,7 +1,7 @@
 // The reference rollout's instantiations for the URDF trees.
 #include <ceres/jet.h>
 
-#include "sltune/sim/rollout_impl.hpp"
+#include "rollout_impl.hpp"
 
 namespace sltune::sim {
 

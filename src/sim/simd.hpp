@@ -9,7 +9,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "sltune/scalar.hpp"
-#include "sltune/sim/rollout_stats.hpp"
+#include "rollout_stats.hpp"
 
 namespace sltune::sim {
 using Batch = xsimd::batch<double>;

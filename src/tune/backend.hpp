@@ -34,4 +34,13 @@ inline constexpr const Backend* kBackends[] = {&kCeresBackend, &kNloptBackend};
 /// The row of the back-end that runs `stage`.
 const Backend& backend(const Stage& stage);
 
+/// Whether `name` (e.g. "LN_COBYLA") is an NLopt algorithm.
+bool nlopt_known(const std::string& name);
+/// The NLopt algorithms the NLopt back-end runs, in NLopt's order: not AUGLAG or MLSL (they need
+/// a sub-optimiser of their own), LN_NEWUOA and LN_NEWUOA_BOUND (they leave the bounds),
+/// GD_STOGO* and GN_AGS (not in the NLopt library linked) or LD_LBFGS_NOCEDAL (not implemented
+/// by NLopt).
+const std::vector<std::string>& nlopt_supported();
+
+
 }  // namespace sltune::tune::detail

@@ -152,6 +152,22 @@ std::string syntax() { return "ceres"; }
 /// Ceres is one algorithm: the stage is "ceres" alone.
 bool knows(const std::string& algorithm) { return algorithm.empty(); }
 
+/// Why Ceres cannot minimise `spec`, or "": it minimises sums of squares (aggregate and combine
+/// `mean`) and keeps no constraint along the run.
+std::string ceres_error(const eval::EvalSpec& spec) {
+  const eval::Objective& o = spec.objective;
+  const std::string squares = "Ceres minimises sums of squares and supports only ";
+  if (!o.aggregation.is_sum_of_squares())
+    return squares + "objective.aggregate: mean, not " + o.aggregation.text() +
+           "; use an NLopt optimiser";
+  if (o.worst_case)
+    return squares + "objective.combine: mean, not " + (o.dominance ? "dominance" : "worst") +
+           "; use an NLopt optimiser";
+  if (spec.constraints.condition21_along_run)
+    return "Ceres does not support constraints.condition21_along_run; use an NLopt optimiser";
+  return "";
+}
+
 /// A trust region on exact Jacobians: a local search that follows the gradient.
 std::string classify(Stage& stage) {
   stage.uses_gradient = true;

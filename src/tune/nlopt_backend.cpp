@@ -192,10 +192,6 @@ std::string classify(Stage& stage) {
 
 const Backend kNloptBackend{"nlopt", syntax, nlopt_known, classify, nullptr, run_nlopt};
 
-}  // namespace sltune::tune::detail
-
-namespace sltune::tune {
-
 bool nlopt_known(const std::string& name) {
   return static_cast<int>(nlopt_algorithm_from_string(name.c_str())) >= 0;
 }
@@ -203,11 +199,11 @@ bool nlopt_known(const std::string& name) {
 const std::vector<std::string>& nlopt_supported() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> out;
-    for (const auto& entry : detail::algorithms())
+    for (const auto& entry : algorithms())
       out.emplace_back(nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(entry.first)));
     return out;
   }();
   return names;
 }
 
-}  // namespace sltune::tune
+}  // namespace sltune::tune::detail

@@ -2,7 +2,7 @@
 
 #include <exception>
 
-#include "../eval/transport.hpp"
+#include "eval/transport.hpp"
 #include "sltune/error.hpp"
 #include "sltune/eval/cluster.hpp"
 

@@ -55,18 +55,11 @@ std::string diverging_start_error(const std::vector<std::string>& stages,
          "derivative-free stage, e.g. stages: [nlopt:LN_SBPLX, " + first + "]";
 }
 
-std::string ceres_error(const eval::EvalSpec& spec) {
-  const eval::Objective& o = spec.objective;
-  const std::string squares = "Ceres minimises sums of squares and supports only ";
-  if (!o.aggregation.is_sum_of_squares())
-    return squares + "objective.aggregate: mean, not " + o.aggregation.text() +
-           "; use an NLopt optimiser";
-  if (o.worst_case)
-    return squares + "objective.combine: mean, not " + (o.dominance ? "dominance" : "worst") +
-           "; use an NLopt optimiser";
-  if (spec.constraints.condition21_along_run)
-    return "Ceres does not support constraints.condition21_along_run; use an NLopt optimiser";
-  return "";
+std::vector<std::string> option_names() {
+  std::vector<std::string> names;
+  const TuneOptions o;
+  option_fields(o, [&](const char* name, const auto&, bool) { names.emplace_back(name); });
+  return names;
 }
 
 std::string TuneOptions::restarts_error(const eval::EvalSpec& spec) const {

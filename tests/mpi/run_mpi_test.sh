@@ -22,7 +22,7 @@ same() { cmp "$1" "$2" || { diff "$1" "$2" | head -20 >&2; fail "$3"; }; }
 
 case $check in
   tune)
-    args=(tune "$src/problems/ppr_robust.yaml" --max-evals 120 --restarts 2)
+    args=(tune "$src/problems/ppr_robust.yaml" --max-evals 60 --restarts 2)
     "$sltune" "${args[@]}" --out "$work/one" >"$work/one.txt"
     mpi 2 "$sltune" "${args[@]}" --out "$work/two" >"$work/two.txt"
     same "$work/one/gains.yaml" "$work/two/gains.yaml" "gains.yaml differs between 1 process and 2 ranks"

@@ -120,3 +120,10 @@ def test_the_result_names_what_got_worse_as_the_report_does():
     for w in r.worse:
         assert w["ratio"] > 1 and w["where"] and w["criterion"] in r.verdict
     assert "worse on: " in r.verdict
+
+
+def test_options_are_the_one_list_of_tune_options(tmp_path):
+    tp = sltune.load_tune_problem(TINY)
+    assert list(tp.options) == list(sltune._core.option_names)
+    r = sltune.tune(tp, max_evals=2)
+    assert set(r.report["optimizer"]) == set(tp.options) - {"threads"}

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../test_util.hpp"
+#include "tune/backend.hpp"  // nlopt_known, nlopt_supported: internal to the back-ends
 #include "sltune/error.hpp"
 #include "sltune/io/tune_file.hpp"
 #include "sltune/tune/tuner.hpp"
@@ -57,7 +58,7 @@ TEST(Stage, KindOfSearch) {
 // NLopt describes each algorithm as "(local, ...)" or "(global, ...)" and "no-derivative" or
 // "derivative": the parsed kind agrees with that for every algorithm the back-end runs.
 TEST(Stage, AgreesWithNloptsDescriptionOfEveryAlgorithm) {
-  for (const std::string& name : sltune::tune::nlopt_supported()) {
+  for (const std::string& name : sltune::tune::detail::nlopt_supported()) {
     SCOPED_TRACE(name);
     const Stage s = Parse("nlopt:" + name);
     EXPECT_EQ(s.backend + ":" + s.algorithm, s.text);
@@ -82,7 +83,7 @@ TEST(Stage, UnknownStagesAreRefusedWithWhatIsExpected) {
     const std::string expected = "unknown optimiser '" + std::string(text) +
                                  "'; expected ceres or nlopt:NAME with NAME one of ";
     EXPECT_EQ(why.rfind(expected, 0), 0u) << why;
-    for (const std::string& supported : sltune::tune::nlopt_supported())
+    for (const std::string& supported : sltune::tune::detail::nlopt_supported())
       EXPECT_NE(why.find(supported, expected.size()), std::string::npos) << supported;
     EXPECT_EQ(why.find('\n'), std::string::npos);
     EXPECT_EQ(why, sltune::tune::stage_error(text));
@@ -98,7 +99,7 @@ TEST(Stage, KnownAlgorithmsTheBackEndCannotRunAreRefusedAsSuch) {
     EXPECT_EQ(why.rfind("NLopt algorithm 'nlopt:" + std::string(name) + "' is not supported", 0),
               0u)
         << why;
-    for (const std::string& supported : sltune::tune::nlopt_supported())
+    for (const std::string& supported : sltune::tune::detail::nlopt_supported())
       EXPECT_NE(why.find(supported), std::string::npos) << supported;
   }
 }

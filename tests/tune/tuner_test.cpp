@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../test_util.hpp"
+#include "tune/backend.hpp"  // nlopt_known, nlopt_supported: internal to the back-ends
 #include "sltune/error.hpp"
 #include "sltune/io/problem_file.hpp"
 #include "sltune/io/tune_file.hpp"
@@ -361,7 +362,7 @@ TEST_P(EveryNlopt, RunsAndIsNoWorseThanTheStart) {
   EXPECT_EQ(r.terminations[0].find("failed"), std::string::npos) << r.terminations[0];
 }
 
-INSTANTIATE_TEST_SUITE_P(Tune, EveryNlopt, ::testing::ValuesIn(sltune::tune::nlopt_supported()),
+INSTANTIATE_TEST_SUITE_P(Tune, EveryNlopt, ::testing::ValuesIn(sltune::tune::detail::nlopt_supported()),
                          [](const auto& info) { return info.param; });
 
 TEST(Tune, PipelineRunsEveryStage) {
@@ -478,8 +479,8 @@ TEST(TuneOptions, UnknownAlgorithmIsRejected) {
   EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "nlopt:LN_NOPE"));
   o.stages = {"LN_COBYLA"};
   EXPECT_TRUE(Rejects(o, Tiny().space, Tiny().eval, "unknown optimiser"));
-  EXPECT_FALSE(sltune::tune::nlopt_known("LN_NOPE"));
-  EXPECT_TRUE(sltune::tune::nlopt_known("LN_COBYLA"));
+  EXPECT_FALSE(sltune::tune::detail::nlopt_known("LN_NOPE"));
+  EXPECT_TRUE(sltune::tune::detail::nlopt_known("LN_COBYLA"));
 }
 
 // NLopt algorithms that the back-end cannot run: AUGLAG and MLSL need a sub-optimiser of their
@@ -491,7 +492,7 @@ TEST(TuneOptions, AlgorithmsTheBackEndCannotRunAreRejected) {
                            "GN_MLSL_LDS", "GD_MLSL_LDS", "LN_NEWUOA", "LN_NEWUOA_BOUND",
                            "GD_STOGO", "GD_STOGO_RAND", "GN_AGS", "LD_LBFGS_NOCEDAL"}) {
     SCOPED_TRACE(name);
-    ASSERT_TRUE(sltune::tune::nlopt_known(name));
+    ASSERT_TRUE(sltune::tune::detail::nlopt_known(name));
     TuneOptions o = Options();
     o.stages = {"nlopt:LN_COBYLA", std::string("nlopt:") + name};
     const std::string named = "optimizer: NLopt algorithm 'nlopt:" + std::string(name) + "'";

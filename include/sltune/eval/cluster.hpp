@@ -102,9 +102,10 @@ long long bytes_received();
 void set_stop_request(const std::atomic<bool>* request);
 const std::atomic<bool>& stop_agreed();
 
-/// The fault a test injects: SLTUNE_FAULT_RANK=R makes rank R's first evaluation fail
-/// ("error", the default), abort the process (SLTUNE_FAULT=abort) or ask for a point one ulp
-/// off rank 0's (SLTUNE_FAULT=point). "" when none here.
-std::string injected_fault();
+/// The fault a test injects, once per process, at the first evaluation whose first design value
+/// is `x`: SLTUNE_FAULT_RANK=R makes rank R's fail (returns why: "error", the default), abort
+/// the process (SLTUNE_FAULT=abort) or ask for a point one ulp off rank 0's (SLTUNE_FAULT=point:
+/// `x` moved). "" when none here (or already injected).
+std::string inject_fault(double& x);
 
 }  // namespace sltune::cluster

@@ -60,6 +60,12 @@ struct PlantSample {
   bool included = false;
 };
 
+/// The plant at unit point `unit` of the box of `u` (the nominal model elsewhere): every
+/// sampler's, verify's and the adversarial rounds' one map from [0,1)^dims to plants. Throws
+/// ArgumentError for a point of another dimension.
+PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u,
+                      const std::vector<double>& unit, const std::string& label);
+
 /// `count` points of [0,1)^dims (row-major: point i is [i*dims, (i+1)*dims)).
 /// Throws ArgumentError for a negative count or dimension.
 std::vector<double> unit_points(Sampling method, int count, int dims, std::uint64_t seed);

@@ -77,9 +77,6 @@ int certificate_size(double epsilon, double beta);
 /// The one-sided Clopper-Pearson upper limit: the p at which k or fewer violations among n
 /// occur with probability beta (for k = 0, 1 - beta^(1/n); 1 for k = n).
 double clopper_pearson_upper(int k, int n, double beta);
-/// The plant at unit point `unit` of the box of `u` (the nominal model elsewhere).
-PlantSample box_plant(const sim::Problem& problem, const Uncertainty& u,
-                      const std::vector<double>& unit, const std::string& label);
 
 /// A plant of the box worse for a design than any of a set of plants (adversarial training):
 /// where target `target` of (case, mode) reaches `excess` x its worst over the set (inf: the

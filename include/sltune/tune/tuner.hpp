@@ -3,11 +3,13 @@
 #pragma once
 
 #include <atomic>
+#include <concepts>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "sltune/eval/evaluator.hpp"
@@ -52,6 +54,29 @@ struct TuneOptions {
   void validate(const DesignSpace& space, const eval::EvalSpec& spec,
                 const std::string& where = "options") const;
 };
+
+/// Every tune option once: f(name, member, changes_result) for each, in the order the journal's
+/// fingerprint names them. The fingerprint (the options that change the result: a journal of
+/// other ones is refused by --resume), report.json's "optimizer", Python's TuneProblem.options
+/// and the keys the problem file's optimizer section accepts all follow this list, so a new
+/// option is one entry here plus its reader rule (read_options, src/io/tune_file.cpp) and, where
+/// the CLI and Python override it, their argument. `O` is TuneOptions or const TuneOptions.
+template <class O, class F>
+  requires std::same_as<std::remove_const_t<O>, TuneOptions>
+void option_fields(O& o, F&& f) {
+  f("stages", o.stages, true);
+  f("max_evals", o.max_evals, true);
+  f("multistart", o.multistart, true);
+  f("restarts", o.restarts, true);
+  f("seed", o.seed, true);
+  f("xtol_rel", o.xtol_rel, true);
+  f("ftol_rel", o.ftol_rel, true);
+  f("time_limit", o.time_limit, true);
+  f("per_case", o.per_case, true);
+  f("threads", o.threads, false);  // the same bits at any thread count
+}
+/// The names of option_fields, in its order.
+std::vector<std::string> option_names();
 
 /// Everything a tuning run needs, as loaded from a problem file.
 struct TuneProblem {
@@ -129,17 +154,10 @@ struct TuneResult {
   std::string brief() const;
 };
 
-/// Whether `name` (e.g. "LN_COBYLA") is an NLopt algorithm.
-bool nlopt_known(const std::string& name);
-/// The NLopt algorithms the NLopt back-end runs, in NLopt's order: not AUGLAG or MLSL (they need
-/// a sub-optimiser of their own), LN_NEWUOA and LN_NEWUOA_BOUND (they leave the bounds),
-/// GD_STOGO* and GN_AGS (not in the NLopt library linked) or LD_LBFGS_NOCEDAL (not implemented
-/// by NLopt).
-const std::vector<std::string>& nlopt_supported();
 /// Why `stage` ("ceres", "nlopt:NAME") cannot run, or "" when it can (as Stage::parse says).
 std::string stage_error(const std::string& stage);
-/// Why `stage` cannot optimise `spec`, or "": stage_error, then its back-end's rule (for Ceres
-/// ceres_error).
+/// Why `stage` cannot optimise `spec`, or "": stage_error, then its back-end's rule (Ceres keeps
+/// to sums of squares without constraints along the run).
 std::string stage_error(const std::string& stage, const eval::EvalSpec& spec);
 /// Why the pipeline `stages` cannot keep the peak limits of `spec`, or "": MMA and CCSAQ stall on
 /// a peak |u| (not smooth), and a global stage must not be the last (it ends off the limits).
@@ -149,9 +167,6 @@ std::string pipeline_error(const std::vector<std::string>& stages, const eval::E
 /// follow there. tune() checks it at the start's evaluation.
 std::string diverging_start_error(const std::vector<std::string>& stages,
                                   const eval::EvalSpec& spec, int diverged);
-/// Why Ceres cannot minimise `spec`, or "": it minimises sums of squares (aggregate and combine
-/// `mean`) and keeps no constraint along the run.
-std::string ceres_error(const eval::EvalSpec& spec);
 /// Why the (case, mode) costs of `objective` cannot be combined as asked, or "": `dominance`
 /// scores against the problem's own gains, so it needs normalise: problem_gains.
 std::string combine_error(const eval::Objective& objective);

@@ -1,13 +1,13 @@
-// Definition of sim::rollout, the reference implementation. Included by src/sim/rollout.cpp,
-// which instantiates it for the shipped plants with double and Jet8; include it yourself only
-// for another plant or scalar.
+// Internal: the definition of sim::rollout, the reference implementation. Included by
+// src/sim/rollout.cpp and rollout_urdf.cpp, which instantiate it for every plant of
+// SLTUNE_PLANTS with double and Jet8 (a new plant joins that list; nothing includes this).
 #pragma once
 
 #include <cmath>
 
 #include "sltune/sim/rk4.hpp"
 #include "sltune/sim/rollout.hpp"
-#include "sltune/sim/rollout_stats.hpp"
+#include "rollout_stats.hpp"
 
 namespace sltune::sim {
 namespace detail {
