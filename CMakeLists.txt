@@ -20,7 +20,10 @@ option(SLTUNE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 # Scale-out over MPI ranks (mpirun -np N sltune tune ...): Debian's libopenmpi-dev, openmpi-bin.
 option(SLTUNE_WITH_MPI "Distribute evaluations over MPI ranks" OFF)
 if(SLTUNE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # -O1 (after the build type's -O3, so it wins), as the sanitizers advise for a usable speed:
+  # measured here, clang with ASan + UBSan compiles the fast rollout of the 6-joint URDF tree
+  # in 72 s at -O1 and 103 s at -O3 (the seven sizes in one file took 829 s at -O3).
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -78,11 +81,28 @@ if(SLTUNE_ARCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   list(APPEND SLTUNE_WARNINGS -Wno-array-bounds -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 
+# The URDF trees' instantiations (SLTUNE_URDF_PLANTS: 1 to 7 joints) of the reference rollout
+# and, in two files, of the fast one, generated into the build folder so that they compile side
+# by side: a file per group of sizes.
+set(sltune_urdf_sources)
+foreach(group "reference;rollout_impl.hpp;ROLLOUT;1;2;3;4;5;6;7"
+              "fast;fast_rollout_impl.hpp;FAST;1;2;3;4" "fast;fast_rollout_impl.hpp;FAST;5;6;7")
+  list(POP_FRONT group KIND IMPL macro)
+  string(REPLACE ";" ", " SIZES "${group}")
+  set(INSTANCES "")
+  foreach(n IN LISTS group)
+    string(APPEND INSTANCES "SLTUNE_${macro}_TEMPLATES(UrdfRobot${n}, )\n")
+  endforeach()
+  list(GET group 0 first)
+  set(file ${CMAKE_CURRENT_BINARY_DIR}/generated/${KIND}_rollout_urdf${first}.cpp)
+  configure_file(src/sim/urdf_instances.cpp.in ${file} @ONLY)
+  list(APPEND sltune_urdf_sources ${file})
+endforeach()
+
 add_library(sltune
   src/sim/rollout.cpp
-  src/sim/rollout_urdf.cpp
   src/sim/fast_rollout.cpp
-  src/sim/fast_rollout_urdf.cpp
+  ${sltune_urdf_sources}
   src/sim/problem.cpp
   src/eval/sampling.cpp
   src/eval/objective.cpp

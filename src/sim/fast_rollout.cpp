@@ -1,5 +1,5 @@
 // The fast rollout (sltune/sim/fast_rollout.hpp): the case grids, and the instantiations for the
-// closed-form plants (the URDF trees: fast_rollout_urdf.cpp).
+// closed-form plants (the URDF trees: the files generated from urdf_instances.cpp.in).
 #include "fast_rollout_impl.hpp"
 
 namespace sltune::sim {

@@ -1,7 +1,8 @@
 // Internal: the definitions of the fast rollout (sltune/sim/fast_rollout.hpp), one kernel
 // templated on the scalar, for one plant (double, Jet) and for a SIMD batch of plants (Batch, one
 // plant per lane). Included by the files that instantiate it: fast_rollout.cpp (the closed-form
-// plants) and fast_rollout_urdf.cpp (the URDF trees), so the two compile in parallel.
+// plants) and the files generated from urdf_instances.cpp.in (groups of URDF sizes), so they
+// compile in parallel.
 #pragma once
 
 #include <ceres/jet.h>

@@ -1,5 +1,5 @@
 // Where the rollout template is instantiated (Ceres headers are heavy): the closed-form plants
-// here, the URDF trees in rollout_urdf.cpp.
+// here, the URDF trees in the files the build generates from urdf_instances.cpp.in.
 #include <ceres/jet.h>
 
 #include "rollout_impl.hpp"

@@ -1,6 +1,6 @@
 // Internal: the definition of sim::rollout, the reference implementation. Included by
-// src/sim/rollout.cpp and rollout_urdf.cpp, which instantiate it for every plant of
-// SLTUNE_PLANTS with double and Jet8 (a new plant joins that list; nothing includes this).
+// src/sim/rollout.cpp and the URDF files the build generates from urdf_instances.cpp.in, which
+// instantiate it for every plant of SLTUNE_PLANTS with double and Jet8.
 #pragma once
 
 #include <cmath>
