@@ -70,6 +70,9 @@ add_test(NAME consumer_find_package
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
 endif()
 
+# The layers (docs/ARCHITECTURE.md): no header or source includes a layer after its own.
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.sh ${PROJECT_SOURCE_DIR})
+
 # simulate + plot: every expected PNG exists, decodes and is 1600x1000; reports link only those.
 # Not in the sanitizer build: its time is matplotlib's, and the Release run covers the program.
 if(NOT SLTUNE_SANITIZE)

@@ -157,19 +157,26 @@ CompareCell tabulate(const RunMetrics* runs, int plants, const std::vector<int>&
 
 }  // namespace
 
+ResultAxes result_axes(const sim::Problem& problem, const EvalSpec& spec,
+                       const std::vector<LabelledGains>& sets) {
+  ResultAxes a;
+  for (const auto& s : sets) {
+    a.sets.push_back(s.label);
+    a.gains.push_back(s.per_case);
+  }
+  for (const auto& c : problem.cases) a.cases.push_back(c.name);
+  for (sim::Mode m : spec.objective.modes) a.modes.emplace_back(sim::to_string(m));
+  a.coordinates = problem.coordinates();
+  return a;
+}
+
 Comparison compare(const sim::Problem& problem, const EvalSpec& spec,
                    const std::vector<LabelledGains>& sets, const std::vector<PlantSample>& plants,
                    const std::string& plant_set, int threads) {
   Comparison cmp;
+  static_cast<ResultAxes&>(cmp) = result_axes(problem, spec, sets);
   cmp.plant_set = plant_set;
   cmp.plants = static_cast<int>(plants.size());
-  cmp.coordinates = problem.coordinates();
-  for (const auto& s : sets) {
-    cmp.sets.push_back(s.label);
-    cmp.gains.push_back(s.per_case);
-  }
-  for (const auto& c : problem.cases) cmp.cases.push_back(c.name);
-  for (sim::Mode m : spec.objective.modes) cmp.modes.emplace_back(sim::to_string(m));
   const int ns = static_cast<int>(sets.size()), nc = static_cast<int>(problem.cases.size());
   const int nm = static_cast<int>(spec.objective.modes.size()), np = cmp.plants;
   const std::vector<RunMetrics> runs = run_sets(problem, spec, sets, plants, threads);

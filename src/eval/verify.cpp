@@ -163,14 +163,8 @@ Verification frame(const sim::Problem& problem, const EvalSpec& spec,
                    const std::vector<LabelledGains>& sets, const VerifyOptions& options) {
   const Uncertainty& u = spec.uncertainty;
   Verification v;
+  static_cast<ResultAxes&>(v) = result_axes(problem, spec, sets);
   v.options = options;
-  v.coordinates = problem.coordinates();
-  for (const auto& s : sets) {
-    v.sets.push_back(s.label);
-    v.gains.push_back(s.per_case);
-  }
-  for (const auto& c : problem.cases) v.cases.push_back(c.name);
-  for (sim::Mode m : spec.objective.modes) v.modes.emplace_back(sim::to_string(m));
   std::visit(
       [&](const auto& plant) {
         for (const ParamRange& r : u.params) {

@@ -445,25 +445,20 @@ TEST_F(TuneCli, ASecondRunOverAFolderOfResultsIsRefusedWithoutOverwrite) {
   EXPECT_EQ(Tune(a, " --overwrite --resume").code, 2);  // one or the other
 
   const fs::path cmp = dir_ / "cmp", ver = dir_ / "ver";
-  const std::string compare = std::string("compare ") + kTiny + " --gains " +
-                              Quote((a / "gains.yaml").string()) + " --paper --out " +
-                              Quote(cmp.string());
-  ASSERT_EQ(Run(compare).code, 0);
-  r = Run(compare);
-  EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(OneErrorLine(r.err, cmp.string() + ": holds a comparison (compare.md, compare.json); "
-                                                 "--overwrite replaces it"))
-      << r.err;
-  EXPECT_EQ(Run(compare + " --overwrite").code, 0);
-  const std::string verify = std::string("verify ") + kTiny + " --paper --points 4 --iterations 1 "
-                             "--epsilon 0.5 --out " + Quote(ver.string());
-  ASSERT_EQ(Run(verify).code, 0);
-  r = Run(verify);
-  EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(OneErrorLine(r.err, ver.string() + ": holds a verification (verify.md, verify.json); "
-                                                 "--overwrite replaces it"))
-      << r.err;
-  EXPECT_EQ(Run(verify + " --overwrite").code, 0);
+  const std::string gains_file = Quote((a / "gains.yaml").string());
+  for (const auto& [command, refusal] :
+       {std::pair{std::string("compare ") + kTiny + " --gains " + gains_file + " --paper --out " +
+                      Quote(cmp.string()),
+                  cmp.string() + ": holds a comparison (compare.md, compare.json); "},
+        std::pair{std::string("verify ") + kTiny + " --paper --points 4 --iterations 1 " +
+                      "--epsilon 0.5 --out " + Quote(ver.string()),
+                  ver.string() + ": holds a verification (verify.md, verify.json); "}}) {
+    ASSERT_EQ(Run(command).code, 0);
+    r = Run(command);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_TRUE(OneErrorLine(r.err, refusal + "--overwrite replaces it")) << r.err;
+    EXPECT_EQ(Run(command + " --overwrite").code, 0);
+  }
 }
 
 TEST_F(TuneCli, SameSeedGivesByteIdenticalGains) {

@@ -40,13 +40,21 @@ struct CompareCell {
   std::vector<std::vector<double>> peak_per_plant;  ///< [plant][coordinate]; NaN ditto
 };
 
-struct Comparison {
-  std::string plant_set;  ///< "validation", "true plant", ...
-  int plants = 0;
+/// What compare's and verify's results are tables over: the gain sets (their labels and gains),
+/// the problem's cases, the objective's modes and the plant's coordinates.
+struct ResultAxes {
   std::vector<std::string> sets, cases, modes, coordinates;
   std::vector<std::vector<control::Design<double>>> gains;  ///< [set][case]
-  std::vector<int> common;                                  ///< per (case, mode)
-  std::vector<std::vector<CompareCell>> cells;              ///< [set][case * modes + mode]
+};
+/// The axes of `sets` on `problem`'s cases in `spec`'s modes.
+ResultAxes result_axes(const sim::Problem& problem, const EvalSpec& spec,
+                       const std::vector<LabelledGains>& sets);
+
+struct Comparison : ResultAxes {
+  std::string plant_set;  ///< "validation", "true plant", ...
+  int plants = 0;
+  std::vector<int> common;                      ///< per (case, mode)
+  std::vector<std::vector<CompareCell>> cells;  ///< [set][case * modes + mode]
   double recovery_tolerance = sim::kRecoveryTolerance;
 
   const CompareCell& at(int set, int c, int m) const { return cells[set][c * modes.size() + m]; }

@@ -55,12 +55,10 @@ struct VerifyCell {
   double cert_bound = 0;  ///< P(violation) <= this at confidence 1 - beta
 };
 
-struct Verification {
-  std::vector<std::string> sets, cases, modes, coordinates;
-  std::vector<std::string> parameters;  ///< the box's dimensions ("m1", ..., "disturbance")
-  std::vector<double> lower, upper;     ///< their ranges
-  std::vector<std::vector<control::Design<double>>> gains;  ///< [set][case]
-  std::vector<std::vector<VerifyCell>> cells;               ///< [set][case * modes + mode]
+struct Verification : ResultAxes {
+  std::vector<std::string> parameters;         ///< the box's dimensions ("m1", ..., "disturbance")
+  std::vector<double> lower, upper;            ///< their ranges
+  std::vector<std::vector<VerifyCell>> cells;  ///< [set][case * modes + mode]
   VerifyOptions options;
   double budget = 1;               ///< the certificate's peak budget
   std::vector<double> peak_limit;  ///< per coordinate, absolute (0: none)
