@@ -379,13 +379,25 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, const Constraints&
   return out;
 }
 
+namespace {
+
+/// A ratio above 1 in three significant digits, or more where three would round it to "1".
+std::string worse_ratio(double r) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", r);
+  if (std::string(b) == "1") std::snprintf(b, sizeof b, "%.6g", r);
+  return b;
+}
+
+}  // namespace
+
 std::string worse_line(const std::vector<Worse>& worse) {
   std::string s = "worse on:";
   for (size_t i = 0; i < worse.size(); ++i)
     s += (i ? ", " : " ") +
          (worse[i].criterion == "divergence"
               ? "divergence on " + ratio(worse[i].ratio) + " more plant(s)"
-              : worse[i].criterion + " " + ratio(worse[i].ratio) + "x") +
+              : worse[i].criterion + " " + worse_ratio(worse[i].ratio) + "x") +
          " (" + worse[i].where + ")";
   return worse.empty() ? s + " nothing" : s;
 }

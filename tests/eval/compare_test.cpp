@@ -176,6 +176,9 @@ TEST(Adoption, NamesEveryCriterionThatGotWorseWithItsLargestRatioAndWhere) {
       0, eval::Constraints{});
   EXPECT_TRUE(better.worse.empty());
   EXPECT_EQ(eval::worse_line(better.worse), "worse on: nothing");
+  // A ratio just above 1 keeps the digits that show it is above.
+  EXPECT_EQ(eval::worse_line({{"settled RMS", 1.0004, "A continuous, validation"}}),
+            "worse on: settled RMS 1.0004x (A continuous, validation)");
 }
 
 }  // namespace
