@@ -97,6 +97,12 @@ foreach(group "reference;rollout_impl.hpp;ROLLOUT;1;2;3;4;5;6;7"
   set(file ${CMAKE_CURRENT_BINARY_DIR}/generated/${KIND}_rollout_urdf${first}.cpp)
   configure_file(src/sim/urdf_instances.cpp.in ${file} @ONLY)
   list(APPEND sltune_urdf_sources ${file})
+  if(KIND STREQUAL "fast" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # A file of several sizes x four scalars outgrows GCC's unit-growth budget (40 %), which then
+    # stops inlining the tree's recursions into the time loop: the 6-joint batch measured 30 %
+    # slower (1070 against 780 us a plant, AVX-512), and slower still with a second kernel.
+    set_source_files_properties(${file} PROPERTIES COMPILE_OPTIONS --param=inline-unit-growth=100)
+  endif()
 endforeach()
 
 add_library(sltune
@@ -104,6 +110,7 @@ add_library(sltune
   src/sim/fast_rollout.cpp
   ${sltune_urdf_sources}
   src/sim/problem.cpp
+  src/sim/path.cpp
   src/eval/sampling.cpp
   src/eval/objective.cpp
   src/eval/plan.cpp
@@ -131,6 +138,7 @@ add_library(sltune
   src/io/compare_report.cpp
   src/io/verify_report.cpp
   src/io/urdf_file.cpp
+  src/io/task_reference.cpp
   src/app/verdict.cpp
   src/app/run_tune.cpp
   src/app/checks.cpp

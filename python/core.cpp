@@ -449,9 +449,17 @@ void raise(const py::object& type, const std::string& what, bool positioned) {
   PyErr_SetObject(type.ptr(), e.ptr());
 }
 
+/// `p`, with what its loader warns of raised as Python warnings (UserWarning).
+const sim::Problem& warned(const sim::Problem& p) {
+  for (const std::string& w : p.warnings)
+    if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) != 0) throw py::error_already_set();
+  return p;
+}
+
 void def_problem(py::module_& m) {
   py::class_<PyProblem>(m, "Problem")
-      .def_static("load", [](const std::string& path) { return PyProblem{io::load_problem(path)}; })
+      .def_static("load",
+                  [](const std::string& path) { return PyProblem{warned(io::load_problem(path))}; })
       .def_property_readonly("name", [](const PyProblem& p) { return p.p.name; })
       .def_property_readonly("source", [](const PyProblem& p) { return p.p.source; })
       .def_property_readonly("cases", [](const PyProblem& p) { return case_names(p.p); })
@@ -483,6 +491,7 @@ void def_tune_problem(py::module_& m) {
                   [](const std::string& path) {
                     auto p = std::make_unique<PyTuneProblem>();
                     p->tp = io::load_tune_problem(path);
+                    warned(p->tp.sim);
                     return p;
                   })
       .def_property_readonly("problem", [](const PyTuneProblem& p) { return PyProblem{p.tp.sim}; })

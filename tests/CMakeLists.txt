@@ -12,6 +12,8 @@ add_executable(sltune_tests
   sim/fast_rollout_test.cpp
   alloc_count.cpp
   sim/jet_rollout_test.cpp
+  sim/substeps_test.cpp
+  sim/task_reference_test.cpp
   io/problem_file_test.cpp
   io/gains_file_test.cpp
   cli/cli_test.cpp

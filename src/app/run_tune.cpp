@@ -114,7 +114,7 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
   on_all_ranks([&] {
     options.validate(problem.space, problem.eval, problem.sim.source);
     if (!leader()) return;
-    const std::string fingerprint = io::journal_fingerprint(problem.sim.source, options);
+    const std::string fingerprint = io::journal_fingerprint(problem.sim.source, options, problem.sim.reference_files);
     if (run.resume && (front || !files))
       throw ConfigError(files ? run.out : problem.sim.source,
                         front ? "--resume: a --front run keeps no journal to resume"

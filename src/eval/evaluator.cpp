@@ -413,6 +413,7 @@ const std::vector<int>& Evaluator::cases() const { return state_->cases; }
 int Evaluator::jobs() const { return state_->jobs(); }
 int Evaluator::threads() const { return state_->threads; }
 long Evaluator::rollouts() const { return state_->rollouts.load(); }
+int Evaluator::substeps(int c, sim::Mode mode) const { return state_->in.grid(c, mode).substeps; }
 double Evaluator::peak_limit(int job, int i) const { return state_->limit(job, i); }
 
 void Evaluator::set_gradient_parameters(std::vector<int> free) {

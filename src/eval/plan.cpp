@@ -4,6 +4,7 @@
 
 #include "sltune/error.hpp"
 #include "sltune/eval/cluster.hpp"
+#include "sltune/sim/substeps.hpp"
 
 namespace sltune::eval::detail {
 
@@ -70,7 +71,22 @@ void Plan::balance(const std::vector<double>& seconds) const {
 
 RolloutInputs::RolloutInputs(const sim::Problem& problem_in, std::vector<PlantSample> plants_in)
     : problem(problem_in), plants(std::move(plants_in)) {
-  for (const auto& c : problem.cases) grids.push_back(sim::make_grid(c, problem.settings));
+  const sim::SimSettings& set = problem.settings;
+  for (const auto& c : problem.cases) {
+    double rate = 0;  // the fastest plant mode of the set
+    if (set.substeps == 0) {
+      rate = sim::stiffness(problem.truth, c, set, sim::Mode::kSampled).rate;
+      for (const PlantSample& p : plants)
+        rate = std::max(rate, sim::stiffness(p.plant, c, set, sim::Mode::kSampled).rate);
+    }
+    for (const sim::Mode mode : {sim::Mode::kContinuous, sim::Mode::kSampled}) {
+      const int n = set.substeps > 0 ? set.substeps
+                                     : sim::substeps_for(sim::with_mode({rate}, c, mode).rate, set.step);
+      if (mode == sim::Mode::kContinuous || grids.back().substeps != n)
+        grids.push_back(sim::make_grid(c, set, n));
+      grid_of.push_back(static_cast<int>(grids.size()) - 1);
+    }
+  }
   scaled = std::any_of(plants.begin(), plants.end(),
                        [](const PlantSample& p) { return p.disturbance_scale != 1.0; });
 }

@@ -55,16 +55,24 @@ struct Plan {
 };
 
 /// What every rollout of a plan reads: the problem, the true plants and a time grid per problem
-/// case. A plant's disturbance scale is applied as its batch is formed (no scenario is held per
-/// plant: at 10^6 plants they would outweigh everything else).
+/// case and mode. A plant's disturbance scale is applied as its batch is formed (no scenario is
+/// held per plant: at 10^6 plants they would outweigh everything else).
 struct RolloutInputs {
   RolloutInputs(const sim::Problem& problem, std::vector<PlantSample> plants);
   int size() const { return static_cast<int>(plants.size()); }
+  /// The grid of case c in `mode`, with the substeps of the set: the problem's, or with `auto`
+  /// the most any of its plants (or the problem's true plant) needs there, so that a plant's
+  /// result does not depend on the batch it is in.
+  const sim::CaseGrid& grid(int c, sim::Mode mode) const {
+    return grids[grid_of[2 * c + (mode == sim::Mode::kSampled ? 1 : 0)]];
+  }
 
   const sim::Problem& problem;
   std::vector<PlantSample> plants;
   std::vector<sim::CaseGrid> grids;
-  bool scaled = false;  ///< some plant scales the disturbance
+  std::vector<int> grid_of;  ///< per case, continuous then sampled: its grid (shared by the
+                             ///< two modes when their substeps agree)
+  bool scaled = false;       ///< some plant scales the disturbance
 };
 
 /// `into` (a copy of `base`) with base's disturbance times `factor`, without allocating; the
@@ -132,7 +140,7 @@ void run_items(const RolloutInputs& in, const Plan& plan, const Share& share, in
               b.scenarios[l] = &mine;
             }
             b.nominal = &nominal;
-            b.grid = &in.grids[place.c];
+            b.grid = &in.grid(place.c, place.mode);
             b.settings = in.problem.settings;
             b.settings.mode = place.mode;
             const auto t0 = std::chrono::steady_clock::now();

@@ -279,12 +279,17 @@ void Journal::record(int index, int stage, const std::vector<double>& x, bool gr
   write_line(j.dump());
 }
 
-std::string journal_fingerprint(const std::string& problem_file, const tune::TuneOptions& o) {
-  std::ifstream in(problem_file, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
+std::string journal_fingerprint(const std::string& problem_file, const tune::TuneOptions& o,
+                                const std::vector<std::string>& reference_files) {
+  auto hash = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return hex64(fnv1a(ss.str()));
+  };
   std::ostringstream s;
-  s << "problem " << hex64(fnv1a(ss.str()));
+  s << "problem " << hash(problem_file);
+  for (const std::string& f : reference_files) s << "; reference " << hash(f);
   tune::option_fields(o, [&](const char* name, const auto& v, bool changes_result) {
     if (!changes_result) return;
     s << "; " << name;

@@ -15,6 +15,7 @@
 #include "posix_io.hpp"
 #include "text.hpp"
 #include "sltune/error.hpp"
+#include "sltune/sim/substeps.hpp"
 
 namespace sltune::io {
 
@@ -144,6 +145,7 @@ std::string summary_json(const sim::Problem& problem, const std::vector<CaseRun>
     c["case"] = run.scenario->name;
     c["description"] = run.scenario->description;
     c["mode"] = std::string(sim::to_string(run.mode));
+    c["substeps"] = sim::substeps(problem.truth, *run.scenario, problem.settings, run.mode);
     c["gains"] = detail::design_json(d);
     c["diverged"] = r.diverged;
     c["t_fail"] = json_number(r.t_fail);

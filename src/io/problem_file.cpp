@@ -4,13 +4,16 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <tuple>
 #include <utility>
 
 #include "design_yaml.hpp"
 #include "problem_yaml.hpp"
+#include "task_reference.hpp"
 #include "sltune/error.hpp"
 #include "sltune/io/tune_file.hpp"
 #include "sltune/io/urdf_file.hpp"
+#include "sltune/sim/substeps.hpp"
 #include "text.hpp"
 
 namespace sltune::io {
@@ -172,7 +175,7 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
 }
 
 sim::SimSettings read_settings(const YamlNode& sim) {
-  sim.expect_map({"step", "horizon", "mode", "settling_time", "divergence_bound"});
+  sim.expect_map({"step", "horizon", "mode", "settling_time", "divergence_bound", "substeps"});
   sim::SimSettings set;
   set.step = sim.at("step", "the RK4 step and sampling time in s").positive();
   const YamlNode horizon = sim.at("horizon", "the simulated time in s");
@@ -193,12 +196,50 @@ sim::SimSettings read_settings(const YamlNode& sim) {
       s->fail("settling_time is after the horizon; expected a time in [0, horizon]");
   }
   if (auto b = sim.find("divergence_bound")) set.max_abs_state = b->positive();
+  set.substeps = 0;  // auto
+  if (auto n = sim.find("substeps"); n && n->string() != "auto") {
+    char* end = nullptr;
+    const std::string text = n->string();
+    const double v = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0' || !(v >= 1 && v <= 1000 && v == std::round(v)))
+      n->fail("expected auto or a whole number of RK4 steps per sample in [1, 1000], got '" +
+              text + "'");
+    set.substeps = static_cast<int>(v);
+    if (static_cast<double>(set.steps) * set.substeps > kMaxSteps)
+      n->fail("expected at most 1e8 RK4 steps in all; horizon / step x substeps is " +
+              format_number(static_cast<double>(set.steps) * set.substeps));
+  }
   return set;
+}
+
+/// Where a fixed simulation.substeps is too few for RK4 to stay stable on the true plant: the
+/// warning for the case and mode that need the most, or "".
+std::string substeps_warning(const sim::Problem& p) {
+  sim::Stiffness worst;
+  int need = p.settings.substeps;
+  const sim::Scenario* where = nullptr;
+  sim::Mode mode = sim::Mode::kContinuous;
+  const sim::Mode other = p.settings.mode == sim::Mode::kSampled ? sim::Mode::kContinuous
+                                                                  : sim::Mode::kSampled;
+  for (const sim::Scenario& c : p.cases)
+    for (const sim::Mode m : {p.settings.mode, other}) {  // the problem's own mode first
+      const sim::Stiffness s = sim::stiffness(p.truth, c, p.settings, m);
+      const int n = sim::substeps_for(s.rate, p.settings.step);
+      if (n > need) std::tie(worst, need, where, mode) = std::tuple(s, n, &c, m);
+    }
+  if (where == nullptr) return "";
+  const std::string on = worst.coord < 0 ? "the closed loop's gains k1, k2 (every coordinate)"
+                                         : "'" + p.coordinates()[worst.coord] + "'";
+  return std::to_string(p.settings.substeps) + " RK4 steps per sample are too few for case '" +
+         where->name + "' (" + std::string(sim::to_string(mode)) + "): a mode at " +
+         detail::short_number(worst.rate) + " /s on " + on + " needs h lambda <= " +
+         format_number(sim::kStableRate) + " per step; substeps: " + std::to_string(need) +
+         " (or auto) keeps RK4 stable";
 }
 
 /// A case of `p` (whose cases so far it must not repeat); `default_dist` and `default_init`
 /// stand where the case gives no disturbance or initial state.
-sim::Scenario read_case(const YamlNode& c, const sim::Problem& p, const Coords& coords,
+sim::Scenario read_case(const YamlNode& c, sim::Problem& p, const Coords& coords,
                         const std::optional<YamlNode>& default_dist,
                         const std::optional<YamlNode>& default_init) {
   c.expect_map({"name", "description", "reference", "disturbance", "initial", "gains", "dhat_0"});
@@ -210,11 +251,17 @@ sim::Scenario read_case(const YamlNode& c, const sim::Problem& p, const Coords& 
     name.fail("expected a case name without spaces or slashes (it names a CSV file)");
   if (p.find_case(s.name) >= 0) name.fail("duplicate case name '" + s.name + "'");
   if (auto d = c.find("description")) s.description = d->string();
-  const YamlNode ref = c.at("reference", "a reference per coordinate");
-  ref.expect_map(coords.names);
-  for (size_t i = 0; i < n; ++i)
-    s.reference.push_back(
-        read_reference(ref.at(coords.names[i], "its reference"), coords.angular[i]));
+  const YamlNode ref = c.at("reference", "a reference per coordinate, waypoints or a file");
+  if (detail::is_task_reference(ref)) {
+    std::string file;
+    s.reference = detail::read_task_reference(ref, coords.names, p.settings.horizon(), file);
+    if (!file.empty()) p.reference_files.push_back(file);
+  } else {
+    ref.expect_map(coords.names);
+    for (size_t i = 0; i < n; ++i)
+      s.reference.push_back(
+          read_reference(ref.at(coords.names[i], "its reference"), coords.angular[i]));
+  }
   const auto dist = c.has("disturbance") ? c.find("disturbance") : default_dist;
   s.disturbance.constant.assign(n, 0.0);
   if (dist) s.disturbance = read_disturbance(*dist, coords);
@@ -262,6 +309,9 @@ sim::Problem detail::read_problem(const YamlNode& root) {
   for (const YamlNode& c : cases.items("cases"))
     p.cases.push_back(read_case(c, p, coords, default_dist, default_init));
   if (p.cases.empty()) cases.fail("expected at least one case");
+  if (auto n = root.at("simulation", "").find("substeps"); n && p.settings.substeps > 0)
+    if (std::string w = substeps_warning(p); !w.empty())
+      p.warnings.push_back(n->position() + ": warning: simulation.substeps: " + w);
   return p;
 }
 

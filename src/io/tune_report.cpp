@@ -192,6 +192,15 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
   std::vector<std::string> modes;
   for (sim::Mode m : problem.eval.objective.modes) modes.emplace_back(sim::to_string(m));
   j["modes"] = modes;
+  ordered_json steps = ordered_json::object();
+  for (size_t c = 0; c < problem.sim.cases.size() && 2 * c + 1 < r.substeps.size(); ++c)
+    if (r.substeps[2 * c] > 0)
+      steps[problem.sim.cases[c].name] = {{"continuous", r.substeps[2 * c]},
+                                          {"sampled", r.substeps[2 * c + 1]}};
+  j["substeps"] = {{"setting", problem.sim.settings.substeps == 0
+                                   ? ordered_json("auto")
+                                   : ordered_json(problem.sim.settings.substeps)},
+                   {"training", steps}};
   j["evaluations"] = r.evals;
   j["seconds"] = r.seconds;
   j["rollouts"] = r.rollouts;

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -65,6 +66,7 @@ class Reader {
     if (m->dof() > 7)
       fail(std::to_string(m->dof()) + " moving joints; expected at most 7 (a fixed-size plant)");
     check_bodies();
+    read_armature();
     if (!settings_.payload_link.empty() && m->payload_body < 0)
       fail("no link '" + settings_.payload_link + "' for the payload");
     name_params();
@@ -270,6 +272,54 @@ class Reader {
     }
   }
 
+  /// Drake's reflected rotor inertia: <transmission><actuator> with <drake:rotor_inertia
+  /// value=.../> and <drake:gear_ratio value=.../> (1 when absent), armature = rotor inertia x
+  /// ratio^2 on the transmission's <joint>.
+  void read_armature() {
+    armature_.assign(model_->dof(), 0.0);
+    std::vector<bool> given(model_->dof(), false);
+    const TiXmlElement* robot = doc_.RootElement();
+    for (const TiXmlElement* t = robot->FirstChildElement("transmission"); t != nullptr;
+         t = t->NextSiblingElement("transmission")) {
+      const TiXmlElement* actuator = t->FirstChildElement("actuator");
+      const TiXmlElement* rotor =
+          actuator != nullptr ? actuator->FirstChildElement("drake:rotor_inertia") : nullptr;
+      const TiXmlElement* gear =
+          actuator != nullptr ? actuator->FirstChildElement("drake:gear_ratio") : nullptr;
+      if (rotor == nullptr && gear == nullptr) continue;  // nothing of the motor's inertia
+      const TiXmlElement* joint = t->FirstChildElement("joint");
+      const char* name = joint != nullptr ? joint->Attribute("name") : nullptr;
+      const auto at = std::find(model_->joints.begin(), model_->joints.end(),
+                                name != nullptr ? name : "");
+      if (at == model_->joints.end())
+        throw ConfigError(path_, t->Row(), t->Column(),
+                          "a <transmission> with drake:rotor_inertia or drake:gear_ratio names " +
+                              (name != nullptr ? "joint '" + std::string(name) + "'"
+                                               : std::string("no <joint name=...>")) +
+                              "; expected a revolute, continuous or prismatic joint of the tree");
+      const size_t j = static_cast<size_t>(at - model_->joints.begin());
+      if (given[j])
+        throw ConfigError(path_, t->Row(), t->Column(),
+                          "joint '" + *at + "' has a second <transmission> with a rotor inertia; "
+                          "expected one per joint");
+      given[j] = true;
+      auto value = [&](const TiXmlElement* e, double fallback) {
+        if (e == nullptr) return fallback;
+        const char* v = e->Attribute("value");
+        char* end = nullptr;
+        const double x = v != nullptr ? std::strtod(v, &end) : NAN;
+        if (v == nullptr || end == v || *end != '\0' || !std::isfinite(x) || x < 0 || x > 1e6)
+          throw ConfigError(path_, e->Row(), e->Column(),
+                            "<" + std::string(e->Value()) + "> has value '" +
+                                (v != nullptr ? v : "") +
+                                "'; expected value=\"X\" with X a number in [0, 1e6]");
+        return x;
+      };
+      const double ratio = value(gear, 1.0);
+      armature_[j] = value(rotor, 0.0) * ratio * ratio;
+    }
+  }
+
   void name_params() {
     model::UrdfModel& m = *model_;
     auto add = [&](std::string name, double value) {
@@ -304,6 +354,10 @@ class Reader {
       kinds.insert(kinds.end(), {{pr ? "N s/m" : "N m s/rad", model::Domain::kNonNegative},
                                  {pr ? "N" : "N m", model::Domain::kNonNegative}});
     }
+    for (int j = 0; j < m.dof(); ++j) {
+      add("joints." + m.joints[j] + ".armature", armature_[j]);
+      kinds.push_back({m.bodies[j].prismatic ? "kg" : "kg m^2", model::Domain::kNonNegative});
+    }
     for (size_t i = 0; i < m.param_names.size(); ++i)
       m.params.push_back({m.param_names[i], kinds[i].first, kinds[i].second});
   }
@@ -317,6 +371,7 @@ class Reader {
   std::vector<double> mass_;
   std::vector<V3> com_;
   std::vector<std::array<double, 2>> friction_;
+  std::vector<double> armature_;
 };
 
 }  // namespace

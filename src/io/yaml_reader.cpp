@@ -71,6 +71,11 @@ void YamlNode::fail(const std::string& message) const {
   throw ConfigError(*file_, line_ + 1, col_ + 1, where + message);
 }
 
+std::string YamlNode::position() const {
+  if (line_ < 0) return *file_;
+  return *file_ + ":" + std::to_string(line_ + 1) + ":" + std::to_string(col_ + 1);
+}
+
 bool YamlNode::is_map() const { return node_->IsMap(); }
 bool YamlNode::is_sequence() const { return node_->IsSequence(); }
 

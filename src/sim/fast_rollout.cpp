@@ -4,17 +4,22 @@
 
 namespace sltune::sim {
 
-void build_grid(const Scenario& sc, const SimSettings& set, CaseGrid& g) {
-  const int n = static_cast<int>(sc.reference.size()), points = 2 * set.steps + 1;
+void build_grid(const Scenario& sc, const SimSettings& set, CaseGrid& g, int substeps) {
+  SLTUNE_DEMAND(substeps >= 1 && static_cast<double>(set.steps) * substeps < 1e9);
+  const int n = static_cast<int>(sc.reference.size()), points = 2 * set.steps * substeps + 1;
   constexpr int W = Lanes<Batch>::kWidth;
   g.dof = n;
+  g.substeps = substeps;
   g.t.resize(points);
   g.r.resize(static_cast<size_t>(points) * n);
   g.rd.resize(g.r.size());
   g.rdd.resize(g.r.size());
-  for (int p = 0; p < points; ++p) {
-    const int k = p / 2;
-    g.t[p] = p % 2 == 0 ? k * set.step : k * set.step + 0.5 * set.step;  // as sim::rollout
+  const double hs = set.step / substeps;
+  for (int p = 0; p < points; ++p) {  // the times of sim::rollout
+    const int k = p / (2 * substeps), j = (p / 2) % substeps;
+    // k h + (j [+ 1/2]) hs with one rounding, as the compiler's FMA contraction of sim::rollout's
+    // t_k + h/2 gives it (and std::fma without FMA hardware).
+    g.t[p] = p % 2 == 0 && j == 0 ? k * set.step : std::fma(k, set.step, (j + 0.5 * (p % 2)) * hs);
   }
   // CoordReference::eval on W grid points at once (vector sin and cos).
   for (int first = 0; first < points; first += W) {
@@ -42,11 +47,23 @@ void build_grid(const Scenario& sc, const SimSettings& set, CaseGrid& g) {
       }
     }
   }
+  for (int i = 0; i < n; ++i) {  // paths, as CoordReference::eval adds them
+    const Path& path = sc.reference[i].path;
+    if (path.t.empty()) continue;
+    for (int p = 0; p < points; ++p) {
+      const size_t at = static_cast<size_t>(p) * n + i;
+      double r, rd, rdd;
+      path.eval(g.t[p], r, rd, rdd);
+      g.r[at] += r;
+      g.rd[at] += rd;
+      g.rdd[at] += rdd;
+    }
+  }
 }
 
-CaseGrid make_grid(const Scenario& sc, const SimSettings& set) {
+CaseGrid make_grid(const Scenario& sc, const SimSettings& set, int substeps) {
   CaseGrid g;
-  build_grid(sc, set, g);
+  build_grid(sc, set, g, substeps);
   return g;
 }
 

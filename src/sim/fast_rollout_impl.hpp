@@ -52,7 +52,7 @@ typename Lanes<T>::Mask still_alive(typename Lanes<T>::Mask alive, const Vec<T, 
 
 /// The closed loop of sim::rollout, with the reference read from the grid and the trigonometry
 /// of q computed once per stage. `truth` has lane parameters P, the design scalar D.
-template <class Plant, typename T, typename P, typename D>
+template <class Plant, typename T, typename P, typename D, bool kSubsteps>
 void run(const typename Plant::template With<P>& truth, const Plant& nominal,
          const LaneDisturbance<P, Plant::kDof>& dist, const Scenario& sc, const CaseGrid& g,
          const SimSettings& set, const control::Design<D>& d, Accumulator<T, Plant::kDof>& acc) {
@@ -62,6 +62,10 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
   using Vd = Vec<double, N>;
   const double h = set.step;
   const int K = set.steps;
+  // kSubsteps false: one step per sample, the code the loop had before substeps, so that its
+  // FMA contractions (the choice of product to fuse in a Jet's derivatives) and bits stay.
+  const int n_sub = kSubsteps ? g.substeps : 1;
+  const double hs = kSubsteps ? h / n_sub : h;
   typename L::Mask alive(true);
 
   V q, qd, dhat;
@@ -107,14 +111,18 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
     };
     for (int k = 0;; ++k) {
       V u;
-      const Z s1 = f(2 * k, z, &u);
+      const int gk = 2 * k * n_sub;
+      const Z s1 = f(gk, z, &u);
       const T k1 = z(2 * N), k2 = z(2 * N + 1);
       const V qk = z.template segment<N>(0);
-      acc.add(alive, k, qk, grid_at<N>(g.r, 2 * k).template cast<T>() - qk, u, k1, k2,
+      acc.add(alive, k, qk, grid_at<N>(g.r, gk).template cast<T>() - qk, u, k1, k2,
               z.template segment<N>(2 * N + 2), control::condition21_margin(d, k1, k2));
       if (k == K) return;
-      const Z next =
-          rk4_step([&](int gi, const Z& zs) { return f(gi, zs); }, 2 * k + 1, 2 * k + 2, z, h, s1);
+      auto fz = [&](int gi, const Z& zs) { return f(gi, zs); };
+      Z next = rk4_step(fz, gk + 1, gk + 2, z, hs, s1);
+      if constexpr (kSubsteps)
+        for (int j = 1; j < n_sub; ++j)
+          next = rk4_step(fz, gk + 2 * j + 1, gk + 2 * j + 2, next, hs, f(gk + 2 * j, next));
       if (!advance(z, next, k, 2 * N)) return;
     }
   }
@@ -130,9 +138,10 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
     const V qk = x.template segment<N>(0), qdk = x.template segment<N>(N);
     const V dh = x.template segment<N>(2 * N + 2);
     const T k1 = x(2 * N), k2 = x(2 * N + 1);
-    const Vd rdd = grid_at<N>(g.rdd, 2 * k);
-    const V e1 = grid_at<N>(g.r, 2 * k).template cast<T>() - qk;
-    const V e2 = grid_at<N>(g.rd, 2 * k).template cast<T>() - qdk;
+    const int gk = 2 * k * n_sub;
+    const Vd rdd = grid_at<N>(g.rdd, gk);
+    const V e1 = grid_at<N>(g.r, gk).template cast<T>() - qk;
+    const V e2 = grid_at<N>(g.rd, gk).template cast<T>() - qdk;
     const V e2dot = k == 0 ? V::Zero().eval() : ((e2 - e2_prev) / h).eval();
     const auto config = nominal.config(qk);
     const V u = control::sl_control(nominal, config, qdk, e1, e2, rdd, k1, k2, dh);
@@ -147,9 +156,15 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
       return dx;
     };
     Xp xp = x.template segment<2 * N>(0), s1;
-    s1 << qdk, model::acceleration(truth, config, qdk, u, dist.at(g.t[2 * k]));
+    s1 << qdk, model::acceleration(truth, config, qdk, u, dist.at(g.t[gk]));
+    if constexpr (kSubsteps)
+      for (int j = 1; j < n_sub; ++j) {  // all but the last substep
+        xp = rk4_step(f, gk + 2 * j - 1, gk + 2 * j, xp, hs, s1);
+        s1 = f(gk + 2 * j, xp);
+      }
+    const int last = gk + 2 * (n_sub - 1);
     X next;
-    next << rk4_step(f, 2 * k + 1, 2 * k + 2, xp, h, s1), T(k1 + h * rates.k1dot),
+    next << rk4_step(f, last + 1, last + 2, xp, hs, s1), T(k1 + h * rates.k1dot),
         T(k2 + h * rates.k2dot), V(dh + h * rates.dhatdot);
     if (!advance(x, next, k, 2 * N)) return;
   }
@@ -159,14 +174,14 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
 /// what does not depend on the state (the plant's constant inertia terms, their pivots) leaves
 /// the chain of dependent operations each stage waits on. For the closed-form plants; a URDF
 /// tree's recursions are too large for it (GCC 12 fails on them) and gain less.
-template <class Plant, typename T, typename P, typename D>
+template <class Plant, typename T, typename P, typename D, bool kSubsteps>
 __attribute__((flatten)) void run_flat(const typename Plant::template With<P>& truth,
                                        const Plant& nominal,
                                        const LaneDisturbance<P, Plant::kDof>& dist,
                                        const Scenario& sc, const CaseGrid& g,
                                        const SimSettings& set, const control::Design<D>& d,
                                        Accumulator<T, Plant::kDof>& acc) {
-  run<Plant, T, P, D>(truth, nominal, dist, sc, g, set, d, acc);
+  run<Plant, T, P, D, kSubsteps>(truth, nominal, dist, sc, g, set, d, acc);
 }
 
 template <class Plant, typename T, typename P, typename D>
@@ -174,10 +189,16 @@ void run_closed_loop(const typename Plant::template With<P>& truth, const Plant&
                      const LaneDisturbance<P, Plant::kDof>& dist, const Scenario& sc,
                      const CaseGrid& g, const SimSettings& set, const control::Design<D>& d,
                      Accumulator<T, Plant::kDof>& acc) {
-  if constexpr (Plant::kName == "urdf")
-    run<Plant, T, P, D>(truth, nominal, dist, sc, g, set, d, acc);
+  auto go = [&]<bool kSubsteps>() {
+    if constexpr (Plant::kName == "urdf")
+      run<Plant, T, P, D, kSubsteps>(truth, nominal, dist, sc, g, set, d, acc);
+    else
+      run_flat<Plant, T, P, D, kSubsteps>(truth, nominal, dist, sc, g, set, d, acc);
+  };
+  if (g.substeps == 1)
+    go.template operator()<false>();
   else
-    run_flat<Plant, T, P, D>(truth, nominal, dist, sc, g, set, d, acc);
+    go.template operator()<true>();
 }
 
 template <int N>

@@ -7,6 +7,7 @@
 
 #include "sltune/sim/rk4.hpp"
 #include "sltune/sim/rollout.hpp"
+#include "sltune/sim/substeps.hpp"
 #include "rollout_stats.hpp"
 
 namespace sltune::sim {
@@ -51,6 +52,10 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
   using Vd = Vec<double, N>;
   const double h = set.step;
   const int K = set.steps;
+  const int n_sub = substeps(truth, sc, set, set.mode);
+  const double hs = h / n_sub;
+  // Substep j of sample k starts at t_k + j hs and ends at t_{k+1} when it is the last.
+  auto sub_end = [&](int k, int j) { return j + 1 == n_sub ? (k + 1) * h : k * h + (j + 1) * hs; };
 
   Accumulator<T, N> acc(set, sc, true);
   auto observe = [&](int k, const V& q, const V& qd, const Vd& r, const V& u, const T& k1,
@@ -104,8 +109,11 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
       observe(k, z.template segment<N>(0), z.template segment<N>(N), r, u, z(2 * N), z(2 * N + 1),
               z.template segment<N>(2 * N + 2));
       if (k == K) return finish(-1);
-      z = rk4_step([&](double ts, const Z& zs) { return f(ts, zs); }, t + 0.5 * h, (k + 1) * h, z,
-                   h, s1);
+      for (int j = 0; j < n_sub; ++j) {
+        const double ts = t + j * hs;
+        z = rk4_step([&](double tx, const Z& zs) { return f(tx, zs); }, ts + 0.5 * hs,
+                     sub_end(k, j), z, hs, j == 0 ? s1 : f(ts, z));
+      }
       if (!detail::state_ok(z, 2 * N, set.max_abs_state)) return finish(k);
     }
   }
@@ -139,7 +147,10 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
     };
     X s1;
     s1 << qdk, model::acceleration(truth, config, qdk, u, sc.disturbance.at<N>(t));
-    x = rk4_step(f, t + 0.5 * h, (k + 1) * h, x, h, s1);
+    for (int j = 0; j < n_sub; ++j) {
+      const double ts = t + j * hs;
+      x = rk4_step(f, ts + 0.5 * hs, sub_end(k, j), x, hs, j == 0 ? s1 : f(ts, x));
+    }
     Vec<T, 2 * N + 2 + N> all;
     all << x, k1, k2, dhat;
     if (!detail::state_ok(all, 2 * N, set.max_abs_state)) return finish(k);

@@ -349,6 +349,10 @@ void DesignTuner::add_to(TuneResult& result) const {
   result.objectives.push_back(best_->best_value);
   result.evaluations.push_back(best_->best_eval);
   result.training_peak_ratio.push_back(training_->peak_ratios(best_->best_eval));
+  result.substeps.resize(2 * c_.problem.sim.cases.size(), 0);
+  for (const int c : training_->cases())
+    for (const sim::Mode m : {sim::Mode::kContinuous, sim::Mode::kSampled})
+      result.substeps[2 * c + (m == sim::Mode::kSampled)] = training_->substeps(c, m);
   result.history.push_back(history_);
   if (held_out_) result.holdout.push_back(holdout_);
   result.interrupted = result.interrupted || best_->stopped();

@@ -322,7 +322,7 @@ TEST(CaseScale, ConstantReferenceFromRestIsWeightedSquareTimesHorizon) {
   p.settings.steps = 120;
   sltune::sim::Scenario s;
   const std::vector<double> r{1.0, 2.0, M_PI / 2};
-  for (double x : r) s.reference.push_back({x, {}});
+  for (double x : r) s.reference.push_back({x, {}, {}});
   s.q0 = {0, 0, 0};
   const std::vector<double> w{1.0, 0.5, 3.0};
   const double T = p.settings.horizon();
@@ -343,7 +343,7 @@ TEST(CaseScale, SinusoidIsIntegratedByTheTrapezoidRule) {
   p.settings.step = 2 * M_PI / 1000;
   p.settings.steps = 2000;
   sltune::sim::Scenario s;
-  s.reference = {{0, {{1.0, 1.0, 0.0}}}, {0, {}}, {0, {}}};
+  s.reference = {{0, {{1.0, 1.0, 0.0}}, {}}, {0, {}, {}}, {0, {}, {}}};
   s.q0 = {0, 0, 0};
   EXPECT_NEAR(sltune::eval::case_scale(p, s, {2.0, 1.0, 1.0}), 2.0 * 2 * M_PI, 1e-9);
 }

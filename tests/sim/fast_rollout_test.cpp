@@ -18,6 +18,7 @@
 #include "sltune/io/problem_file.hpp"
 #include "sltune/io/tune_file.hpp"
 #include "sltune/sim/problem.hpp"
+#include "wrist.hpp"
 
 namespace {
 
@@ -302,6 +303,56 @@ TEST(FastRollout, TimeLoopDoesNotAllocate) {
         EXPECT_EQ(counts[1], 0) << c.name;
       }
     }
+}
+
+
+// With substeps (the stiff wrist at 100 Hz, four RK4 steps per sample, an armature on the
+// shoulder and wrists of more damping than the nominal model's in the batch; less would be
+// over-compensated by the held u, a sampled loop that is unstable in fact) the fast path, its batch and its Jets
+// still compute what the reference rollout computes.
+class FastRolloutSubsteps : public test::TempDirTest {
+ protected:
+  FastRolloutSubsteps() : TempDirTest("sltune_fast_substeps_") {}
+};
+
+TEST_F(FastRolloutSubsteps, MatchTheReferenceRollout) {
+  const std::string urdf = Write("wrist.urdf", test::WristUrdf());
+  const sim::Problem p = io::load_problem(Write("wrist.yaml", test::WristProblem(urdf, "4")));
+  const auto& nominal = std::get<model::UrdfRobot2>(p.nominal);
+  const sim::Scenario& c = p.cases[0];
+  const sim::CaseGrid grid = sim::make_grid(c, p.settings, 4);
+  std::vector<model::UrdfRobot2> truths;
+  for (double damping : {0.5, 0.6, 0.7}) {  // h lambda <= 1.76 at 4 steps
+    model::UrdfRobot2 t = nominal;
+    t.p[nominal.model->friction_index() + 2] = damping;      // the wrist's viscous friction
+    t.p[nominal.model->armature_index()] = 0.05 * damping;   // the shoulder's armature
+    truths.push_back(t);
+  }
+  for (sim::Mode mode : {sim::Mode::kContinuous, sim::Mode::kSampled}) {
+    sim::SimSettings set = p.settings;
+    set.mode = mode;
+    const std::string what(sim::to_string(mode));
+    std::vector<sim::RolloutResult<double>> batched(truths.size());
+    std::vector<const model::UrdfRobot2*> ptrs;
+    std::vector<const sim::Scenario*> scs;
+    for (const auto& t : truths) {
+      ptrs.push_back(&t);
+      scs.push_back(&c);
+    }
+    sim::rollout_batch(ptrs.data(), scs.data(), static_cast<int>(truths.size()), nominal, grid,
+                       set, c.design, true, batched.data());
+    for (size_t k = 0; k < truths.size(); ++k) {
+      const auto oracle = sim::rollout(truths[k], nominal, c, set, c.design);
+      ASSERT_FALSE(oracle.diverged) << what;
+      ExpectSameRun(sim::rollout_fast(truths[k], nominal, c, grid, set, c.design, true), oracle,
+                    kTol, what + " scalar");
+      ExpectSameRun(batched[k], oracle, kTol, what + " batch");
+    }
+    control::Design<sim::Jet8> d = c.design.cast<sim::Jet8>();
+    for (int k = 0; k < 7; ++k) d[k].v[k] = 1.0;
+    ExpectSameRun(sim::rollout_fast(truths[0], nominal, c, grid, set, d, true),
+                  sim::rollout(truths[0], nominal, c, set, d), kTol, what + " Jet");
+  }
 }
 
 }  // namespace

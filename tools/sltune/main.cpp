@@ -24,8 +24,21 @@ struct Common {
   std::string problem, gains;
 };
 
+/// Prints what the loader warns of in `p` (once, on the leader).
+void print_warnings(const sim::Problem& p) {
+  if (app::leader())
+    for (const std::string& w : p.warnings) std::fprintf(stderr, "%s\n", w.c_str());
+}
+
+tune::TuneProblem load_tune(const std::string& path) {
+  tune::TuneProblem tp = io::load_tune_problem(path);
+  print_warnings(tp.sim);
+  return tp;
+}
+
 sim::Problem load_with_gains(const Common& c) {
   sim::Problem p = io::load_problem(c.problem);
+  print_warnings(p);
   if (!c.gains.empty()) io::apply_gains(p, io::load_gains(c.gains, p));
   return p;
 }
@@ -82,7 +95,7 @@ struct TuneArgs {
 
 int run_tune(const Common& c, const TuneArgs& a) {
   tune::TuneProblem tp;
-  app::on_all_ranks([&] { tp = io::load_tune_problem(c.problem); });
+  app::on_all_ranks([&] { tp = load_tune(c.problem); });
   tune::TuneOptions o = tp.options;
   if (!a.optimizers.empty()) o.stages = a.optimizers;
   if (a.threads >= 0) o.threads = a.threads;
@@ -136,7 +149,7 @@ int run_compare(const Common& c, const CheckArgs& a) {
   tune::TuneProblem tp;
   std::vector<eval::LabelledGains> sets;
   app::on_all_ranks([&] {
-    tp = io::load_tune_problem(c.problem);
+    tp = load_tune(c.problem);
     sets = load_sets(tp, a.gains, a.paper);
     if (sets.size() < 2)
       throw ConfigError(c.problem,
@@ -148,7 +161,7 @@ int run_compare(const Common& c, const CheckArgs& a) {
 }
 
 int run_verify(const Common& c, const CheckArgs& a) {
-  const tune::TuneProblem tp = io::load_tune_problem(c.problem);
+  const tune::TuneProblem tp = load_tune(c.problem);
   const std::vector<eval::LabelledGains> sets = load_sets(tp, a.gains, a.paper);
   if (sets.empty())
     throw ConfigError(c.problem, "verify needs a gain set: --gains A, --paper, or both");

@@ -130,6 +130,9 @@ class Evaluator {
   int threads() const;
   /// Rollouts run so far by evaluate, evaluate_per_case, residuals and set_reference.
   long rollouts() const;
+  /// The RK4 steps per sample of problem case c in `mode` on this set (sim::SimSettings::
+  /// substeps; with `auto`, the most any of its plants needs).
+  int substeps(int c, sim::Mode mode) const;
   /// Peak-|u| limit of job `job` (as in Evaluation::jobs) on coordinate i; 0 = none.
   double peak_limit(int job, int i) const;
   /// Per (case, mode, coordinate), case-major: the largest peak |u| of `e` over the limited plants

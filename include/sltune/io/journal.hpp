@@ -61,10 +61,12 @@ class Journal : public tune::EvaluationLog {
   std::chrono::steady_clock::time_point last_sync_;
 };
 
-/// What makes a journal's records valid for a run: the problem file's bytes, the options that
+/// What makes a journal's records valid for a run: the problem file's bytes (and those of the
+/// trajectory files its cases read), the options that
 /// change the result (stages, budgets, restarts, seed, tolerances, per-case; not the threads),
 /// the program's version (not its build: a journal of another build is confirmed instead).
-std::string journal_fingerprint(const std::string& problem_file, const tune::TuneOptions& options);
+std::string journal_fingerprint(const std::string& problem_file, const tune::TuneOptions& options,
+                                const std::vector<std::string>& reference_files = {});
 
 /// DIR/.sltune.lock held (flock) while the object lives: a second tune into DIR is refused with
 /// ConfigError. The kernel drops the lock when the process ends, even by kill -9.

@@ -29,6 +29,8 @@ class YamlNode {
 
   /// Throws ConfigError at this node's position.
   [[noreturn]] void fail(const std::string& message) const;
+  /// "FILE:LINE:COL" of this node (for a warning there).
+  std::string position() const;
 
   const std::string& path() const { return path_; }
   const std::string& file() const { return *file_; }

@@ -50,7 +50,9 @@ struct UrdfLimit {
 /// `.inertia` (a scale of its rotational inertia about the centre of mass, nominal 1); the
 /// payload's `payload.mass`, `payload.com.x/y/z` (a point mass in the frame of `payload_link`);
 /// per joint `joints.J.viscous` [N m s/rad or N s/m] and `joints.J.coulomb` [N m or N], the
-/// Coulomb torque smoothed as coulomb * v / sqrt(v^2 + coulomb_velocity^2).
+/// Coulomb torque smoothed as coulomb * v / sqrt(v^2 + coulomb_velocity^2); then per joint
+/// `joints.J.armature` [kg m^2 or kg], the motor's rotor inertia reflected through its gear
+/// (rotor inertia x ratio^2), added to M(q)'s diagonal.
 struct UrdfModel {
   std::string file;
   std::vector<std::string> joints;  ///< coordinate names, in tree order (parents first)
@@ -70,6 +72,7 @@ struct UrdfModel {
   int dof() const { return static_cast<int>(joints.size()); }
   int payload_index() const { return 5 * static_cast<int>(links.size()); }
   int friction_index() const { return payload_index() + (payload_body < 0 ? 0 : 4); }
+  int armature_index() const { return friction_index() + 2 * dof(); }
 };
 
 /// The kinematics of one configuration, shared by the controller's model and the plant: per
@@ -220,7 +223,8 @@ struct UrdfRobotT {
     return out;
   }
 
-  /// Recursive Newton-Euler (RBDA table 5.1): M(q) qdd + C(q, q') q' + g(q) + friction(q').
+  /// Recursive Newton-Euler (RBDA table 5.1): M(q) qdd + C(q, q') q' + g(q) + friction(q'),
+  /// M with the armature on its diagonal.
   template <typename T>
   Vec<T, N> inverse_dynamics(const Config<T>& k, const Vec<T, N>& qd, const Vec<T, N>& qdd) const {
     return inverse_dynamics(k, qd, qdd, inertias());
@@ -260,9 +264,10 @@ struct UrdfRobotT {
       f[i] = {Ia.ang + vi.ang.cross(Iv.ang) + vi.lin.cross(Iv.lin), Ia.lin + vi.ang.cross(Iv.lin)};
     }
     Vec<T, N> tau;
+    const P* armature = &p[model->armature_index()];
     for (int i = N - 1; i >= 0; --i) {
       const UrdfBody& b = model->bodies[i];
-      tau(i) = b.prismatic ? f[i].lin(2) : f[i].ang(2);
+      tau(i) = (b.prismatic ? f[i].lin(2) : f[i].ang(2)) + armature[i] * qdd(i);
       if (b.parent >= 0) {
         const S fp = urdf::transform_force_back(k.E[i], k.r[i], f[i]);
         f[b.parent].ang += fp.ang;
@@ -285,7 +290,8 @@ struct UrdfRobotT {
     return out;
   }
 
-  /// Composite-rigid-body algorithm (RBDA table 6.2) for M(q), Newton-Euler with q'' = 0 for F.
+  /// Composite-rigid-body algorithm (RBDA table 6.2) for M(q) (plus the armature on its
+  /// diagonal), Newton-Euler with q'' = 0 for F.
   template <typename T>
   void dynamics(const Config<T>& k, const Vec<T, N>& qd, Mat<T, N>& M, Vec<T, N>& F) const {
     const std::array<urdf::Inertia<P>, N> I = inertias();
@@ -302,16 +308,17 @@ struct UrdfRobotT {
       Ic[parent].h += up.h;
       Ic[parent].I += up.I;
     }
+    const P* armature = &p[model->armature_index()];
     for (int i = 0; i < N; ++i) {
       // F = Ic S, with S = (e_z, 0): (Ibar e_z, -h x e_z); S = (0, e_z): (h x e_z, m e_z)
       const urdf::Inertia<T>& C = Ic[i];
       urdf::Spatial<T> F6;
       if (model->bodies[i].prismatic) {
         F6 = {urdf::V3<T>(C.h(1), -C.h(0), T(0.0)), urdf::V3<T>(T(0.0), T(0.0), C.m)};
-        M(i, i) = C.m;
+        M(i, i) = C.m + armature[i];
       } else {
         F6 = {C.I.col(2), urdf::V3<T>(-C.h(1), C.h(0), T(0.0))};
-        M(i, i) = C.I(2, 2);
+        M(i, i) = C.I(2, 2) + armature[i];
       }
       for (int j = i; model->bodies[j].parent >= 0;) {
         F6 = urdf::transform_force_back(k.E[j], k.r[j], F6);

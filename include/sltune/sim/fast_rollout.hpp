@@ -12,17 +12,20 @@ namespace sltune::sim {
 
 using Jet4 = ceres::Jet<double, 4>;
 
-/// r, r' and r'' of every coordinate on the RK4 time grid of a case: index 2k is the sample
-/// t_k = k h, 2k + 1 is t_k + h/2 (2 steps + 1 points), by the formulas of CoordReference::eval
-/// with vector sin and cos.
+/// r, r' and r'' of every coordinate on the RK4 time grid of a case run with `substeps` RK4
+/// steps of hs = h / substeps per sample: index 2m is the start of step m = k substeps + j,
+/// t_k + j hs, and 2m + 1 its midpoint (2 steps substeps + 1 points; the sample t_k = k h is at
+/// 2 k substeps), by the formulas of CoordReference::eval (sinusoids with vector sin and cos).
 struct CaseGrid {
   int dof = 0;
+  int substeps = 1;
   std::vector<double> t;          ///< [g]
   std::vector<double> r, rd, rdd; ///< [g * dof + i]
 };
-CaseGrid make_grid(const Scenario& scenario, const SimSettings& settings);
+CaseGrid make_grid(const Scenario& scenario, const SimSettings& settings, int substeps = 1);
 /// make_grid into `grid`, reusing its storage.
-void build_grid(const Scenario& scenario, const SimSettings& settings, CaseGrid& grid);
+void build_grid(const Scenario& scenario, const SimSettings& settings, CaseGrid& grid,
+                int substeps = 1);
 
 /// Plants one rollout_batch advances together: the SIMD width of this build (8 with AVX-512,
 /// 4 with AVX, 2 with SSE2), at most kMaxBatchWidth.

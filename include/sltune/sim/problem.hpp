@@ -20,6 +20,8 @@ struct Problem {
   model::AnyPlant nominal; ///< the model inside the controller (same plant type as truth)
   SimSettings settings;
   std::vector<Scenario> cases;
+  std::vector<std::string> warnings;  ///< what the loader warns of (front ends print them)
+  std::vector<std::string> reference_files;  ///< the CSV trajectories its cases read
 
   int dof() const;
   std::vector<std::string> coordinates() const;

@@ -37,6 +37,10 @@ struct SimSettings {
   double settling_time = 0;    ///< start of the "settled" statistics window [s]
   double max_abs_state = 1e3;  ///< a run diverges when any |q_i| or |q'_i| exceeds this
   Mode mode = Mode::kContinuous;
+  /// RK4 steps per sample (sampled: of the plant under the held u; continuous: of the whole
+  /// closed loop), each of step / substeps; 0 (a problem file's `auto`): as many as the plant
+  /// simulated needs (sim::substeps). The fast rollout takes its count from its CaseGrid.
+  int substeps = 1;
 
   double horizon() const { return step * steps; }
 };
@@ -86,7 +90,7 @@ struct Trace {
 
 /// Runs one case: the reference implementation (plain, one plant at a time, every stage
 /// evaluated from the scenario). `truth` is the plant simulated, `nominal` the model inside the
-/// controller. Never throws, never allocates inside the time loop; `trace` (if given) needs
+/// controller; settings.substeps 0 is resolved by sim::substeps on `truth`. Never throws, never allocates inside the time loop; `trace` (if given) needs
 /// settings.steps + 1 rows. Fills pulse_peak and recovery.
 template <class Plant, typename T>
 RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenario& scenario,

@@ -1,8 +1,10 @@
 // What one simulated case is made of: a reference trajectory per coordinate (constant plus
-// sinusoids, with analytic derivatives), an acceleration-level disturbance (constant plus
+// sinusoids, with analytic derivatives, or a piecewise polynomial through waypoints or samples), an acceleration-level disturbance (constant plus
 // rectangular pulses), the initial state and the controller's design parameters.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -17,10 +19,57 @@ struct Sinusoid {
   double amplitude = 0, omega = 0, phase = 0;
 };
 
-/// r(t) = offset + sum of sinusoids, with r' and r'' in closed form.
+/// A piecewise polynomial of degree <= 5: on [t[i], t[i+1]) the polynomial c[i] in (t - t[i]);
+/// before t[0] its value there, from the last knot on its value, velocity and acceleration
+/// there, and after it that value held (velocity and acceleration 0).
+struct Path {
+  std::vector<double> t;                 ///< knots, strictly increasing (empty: no path)
+  std::vector<std::array<double, 6>> c;  ///< one per segment (t.size() - 1)
+  std::array<double, 3> end{};           ///< value, velocity, acceleration at the last knot
+
+  /// The quintic on [0, T] with value, velocity and acceleration a at 0 and b at T (the
+  /// minimum-jerk segment when both velocities and accelerations are 0).
+  static std::array<double, 6> quintic(const std::array<double, 3>& a,
+                                       const std::array<double, 3>& b, double T) {
+    const double d = b[0] - a[0], T2 = T * T;
+    return {a[0],
+            a[1],
+            0.5 * a[2],
+            (20 * d - (8 * b[1] + 12 * a[1]) * T - (3 * a[2] - b[2]) * T2) / (2 * T2 * T),
+            (-30 * d + (14 * b[1] + 16 * a[1]) * T + (3 * a[2] - 2 * b[2]) * T2) / (2 * T2 * T2),
+            (12 * d - 6 * (b[1] + a[1]) * T - (a[2] - b[2]) * T2) / (2 * T2 * T2 * T)};
+  }
+
+  void eval(double x, double& r, double& rd, double& rdd) const {
+    if (x >= t.back()) {
+      r = end[0];
+      rd = x == t.back() ? end[1] : 0.0;
+      rdd = x == t.back() ? end[2] : 0.0;
+      return;
+    }
+    const size_t i = x <= t.front() ? 0 : std::upper_bound(t.begin(), t.end(), x) - t.begin() - 1;
+    const std::array<double, 6>& k = c[i];
+    const double u = std::max(x - t[i], 0.0);
+    r = k[0] + u * (k[1] + u * (k[2] + u * (k[3] + u * (k[4] + u * k[5]))));
+    rd = k[1] + u * (2 * k[2] + u * (3 * k[3] + u * (4 * k[4] + u * 5 * k[5])));
+    rdd = 2 * k[2] + u * (6 * k[3] + u * (12 * k[4] + u * 20 * k[5]));
+  }
+};
+
+/// Through knots t (strictly increasing) with value y, velocity v and acceleration a at each:
+/// a quintic per segment, so r, r' and r'' are continuous and take the given values at the knots.
+Path quintic_path(const std::vector<double>& t, const std::vector<double>& y,
+                  const std::vector<double>& v, const std::vector<double>& a);
+/// The not-a-knot cubic spline through (t, y) (C^2; a parabola through 3 points, a line
+/// through 2), for samples that give positions only.
+Path spline_path(const std::vector<double>& t, const std::vector<double>& y);
+
+/// r(t) = offset + sum of sinusoids (r' and r'' in closed form) + a path (waypoints or a
+/// recorded trajectory), when it has one.
 struct CoordReference {
   double offset = 0;
   std::vector<Sinusoid> terms;
+  Path path;
 
   void eval(double t, double& r, double& rd, double& rdd) const {
     r = offset;
@@ -33,6 +82,12 @@ struct CoordReference {
       rd += s.amplitude * s.omega * cs;
       rdd -= s.amplitude * s.omega * s.omega * sn;
     }
+    if (path.t.empty()) return;
+    double p, pd, pdd;
+    path.eval(t, p, pd, pdd);
+    r += p;
+    rd += pd;
+    rdd += pdd;
   }
 };
 

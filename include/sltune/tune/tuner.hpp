@@ -144,6 +144,9 @@ struct TuneResult {
   /// Per design and (case, mode, coordinate), case-major: the training peak ratio (as
   /// Evaluator::peak_ratios) at the final design.
   std::vector<std::vector<double>> training_peak_ratio;
+  /// Per problem case and mode (case-major, continuous then sampled): the RK4 steps per sample
+  /// of the training set (Evaluator::substeps); 0 for a case not tuned.
+  std::vector<int> substeps;
   int evals = 0;
   long rollouts = 0;  ///< every rollout run, values and gradients
   double seconds = 0;
