@@ -6,6 +6,7 @@ add_executable(sltune_tests
   model/inertia_box_test.cpp
   model/urdf_test.cpp
   model/urdf_kdl_test.cpp
+  model/urdf_kdl_random_test.cpp
   control/sl_controller_test.cpp
   sim/reference_test.cpp
   sim/rollout_test.cpp

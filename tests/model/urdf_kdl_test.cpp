@@ -3,10 +3,8 @@
 // g(q) and the inverse dynamics at random states, with the URDF's parameters and with
 // perturbed ones (through the parameter vector on our side, the inertias on KDL's).
 #include <gtest/gtest.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
-#include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <memory>
@@ -15,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../../tools/sltune/kdl_model.hpp"
 #include "sltune/io/urdf_file.hpp"
 #include "sltune/model/urdf_robot.hpp"
 
@@ -22,80 +21,8 @@ namespace {
 
 using namespace sltune;
 
-/// Changes applied to every link's inertial values.
-struct Perturbation {
-  double mass = 1;                        ///< factor
-  KDL::Vector com = KDL::Vector::Zero();  ///< added, link frame
-  double inertia = 1;                     ///< factor of the rotational inertia about the COM
-};
-
-KDL::Frame frame(const urdf::Pose& pose) {
-  const urdf::Rotation& r = pose.rotation;
-  const urdf::Vector3& p = pose.position;
-  return {KDL::Rotation::Quaternion(r.x, r.y, r.z, r.w), KDL::Vector(p.x, p.y, p.z)};
-}
-
-/// The segment's inertia in the child link's frame. KDL's RigidBodyInertia(m, c, Ic) takes Ic
-/// about the centre of mass (it adds m (|c|^2 1 - c c^T) itself), in the link's axes: the URDF
-/// tensor is in the inertial frame, so rotate it by the inertial rpy first.
-KDL::RigidBodyInertia inertia(const urdf::Link& link, const Perturbation& d) {
-  if (!link.inertial) return KDL::RigidBodyInertia::Zero();
-  const urdf::Inertial& in = *link.inertial;
-  const KDL::Frame at = frame(in.origin);
-  const KDL::RotationalInertia I(in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz);
-  const KDL::RotationalInertia Ic =
-      (at.M * KDL::RigidBodyInertia(0, KDL::Vector::Zero(), I)).getRotationalInertia();
-  return KDL::RigidBodyInertia(d.mass * in.mass, at.p + d.com, d.inertia * Ic);
-}
-
-/// Root to tip, one segment per URDF joint (the robots here are chains).
-KDL::Chain chain_of(const std::string& path, const Perturbation& d) {
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDFFile(path);
-  KDL::Chain chain;
-  if (!urdf) {
-    ADD_FAILURE() << "urdfdom cannot read " << path;
-    return chain;
-  }
-  for (urdf::LinkConstSharedPtr link = urdf->getRoot(); !link->child_joints.empty();) {
-    EXPECT_EQ(link->child_joints.size(), 1u) << link->name << " branches";
-    const urdf::Joint& j = *link->child_joints.front();
-    const KDL::Frame F = frame(j.parent_to_joint_origin_transform);
-    const KDL::Vector axis(j.axis.x, j.axis.y, j.axis.z);
-    // KDL's Joint(origin, axis, type) wants both in the parent's frame; Segment(joint, F)
-    // wants the child's frame in the parent's at q = 0.
-    const KDL::Joint joint =
-        j.type == urdf::Joint::FIXED
-            ? KDL::Joint(KDL::Joint::Fixed)
-            : KDL::Joint(
-                  F.p, F.M * axis,
-                  j.type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
-    link = urdf->getLink(j.child_link_name);
-    chain.addSegment(KDL::Segment(link->name, joint, F, inertia(*link, d)));
-  }
-  return chain;
-}
-
-// KDL's arrays are read element by element through its own (out-of-line) accessors: it was
-// built without -march=native, so its Eigen buffers lack the alignment our Eigen assumes.
-template <int N>
-Vec<double, N> ours(const KDL::JntArray& a) {
-  Vec<double, N> v;
-  for (int i = 0; i < N; ++i) v(i) = a(i);
-  return v;
-}
-template <int N>
-Mat<double, N> ours(const KDL::JntSpaceInertiaMatrix& a) {
-  Mat<double, N> m;
-  for (int i = 0; i < N; ++i)
-    for (int j = 0; j < N; ++j) m(i, j) = a(i, j);
-  return m;
-}
-
-/// |a - b|_inf / max(1, |b|_inf).
-template <class A>
-double relative(const A& a, const A& b) {
-  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
-}
+using kdl::Perturbation;
+using kdl::relative;
 
 /// The largest relative error over 20 random states.
 template <int N>
@@ -128,16 +55,18 @@ double compare(const std::shared_ptr<const model::UrdfModel>& model, const KDL::
     EXPECT_EQ(dyn.JntToGravity(q, gravity), 0);
     EXPECT_EQ(rne.CartToJnt(q, qd, qdd, no_wrenches, tau), 0);
 
-    const Vec<double, N> qv = ours<N>(q), qdv = ours<N>(qd), qddv = ours<N>(qdd);
+    const Vec<double, N> qv = kdl::from_kdl<N>(q), qdv = kdl::from_kdl<N>(qd),
+                         qddv = kdl::from_kdl<N>(qdd);
     Mat<double, N> M, M0;
     Vec<double, N> F, F0;
     plant.dynamics(qv, qdv, M, F);
     plant.dynamics(qv, Vec<double, N>::Zero().eval(), M0, F0);
     const Vec<double, N> id = plant.inverse_dynamics(plant.config(qv), qdv, qddv);
 
-    const double errors[] = {relative(M, ours<N>(H)),
-                             relative<Vec<double, N>>(F - F0, ours<N>(coriolis)),
-                             relative(F0, ours<N>(gravity)), relative(id, ours<N>(tau))};
+    const double errors[] = {relative(M, kdl::from_kdl<N>(H)),
+                             relative<Vec<double, N>>(F - F0, kdl::from_kdl<N>(coriolis)),
+                             relative(F0, kdl::from_kdl<N>(gravity)),
+                             relative(id, kdl::from_kdl<N>(tau))};
     const char* what[] = {"M", "C qd", "g", "inverse dynamics"};
     for (int k = 0; k < 4; ++k) {
       EXPECT_LE(errors[k], 1e-12) << what[k] << " at trial " << trial;
@@ -152,7 +81,7 @@ double compare(const std::string& robot, const Perturbation& d, const Vec<double
   io::UrdfSettings settings;
   settings.gravity = gravity;
   const auto model = io::load_urdf(path, settings);
-  const KDL::Chain chain = chain_of(path, d);
+  const KDL::Chain chain = kdl::chain_of(path, d);
   switch (model->dof()) {
     case 2:
       return compare<2>(model, chain, d);
