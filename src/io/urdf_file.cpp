@@ -7,6 +7,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <charconv>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -209,10 +211,9 @@ class Reader {
 
   void add_inertia(const urdf::Link& link, const Frame& frame) {
     if (!link.inertial || frame.body < 0) return;  // the base never moves
+    check_inertial(link);
     const urdf::Inertial& in = *link.inertial;
     const std::string what = "link '" + link.name + "'";
-    if (!(in.mass >= 0))
-      fail_at("link", link.name, what + " has mass " + format_number(in.mass) + "; expected >= 0");
     if (in.mass == 0) return;  // a frame's placeholder <inertial>: no inertia
     M3 I;
     I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
@@ -234,6 +235,63 @@ class Reader {
     model_->links.push_back(li);
     mass_.push_back(in.mass);
     com_.push_back(vec(in.origin.position));
+  }
+
+  /// A link's <inertial> holds a mass in [0, 1e6] kg, inertia components of magnitude at most
+  /// 1e6 kg m^2 (a body far heavier than any robot's: a typo or an overflow) and a finite origin.
+  /// Checked as written: urdfdom drops an <inertial> with a number it cannot read ("inf", "nan",
+  /// 1e400) and leaves mass 0, saying so only in a log line.
+  void check_inertial(const urdf::Link& link) const {
+    constexpr double kMaxMass = 1e6, kMaxInertia = 1e6;
+    const urdf::Inertial& in = *link.inertial;
+    const TiXmlElement* xml = nullptr;
+    for (const TiXmlElement* e = doc_.RootElement()->FirstChildElement("link"); e != nullptr;
+         e = e->NextSiblingElement("link"))
+      if (const char* n = e->Attribute("name"); n != nullptr && link.name == n)
+        xml = e->FirstChildElement("inertial");
+    // The numbers of attribute `attr` of <inertial>'s `child` as written (strtod reads "inf",
+    // "nan" and, as inf, an overflow), or urdfdom's `read` when they are not as many.
+    auto written = [&](const char* child, const char* attr, std::vector<double> read) {
+      const TiXmlElement* e = xml != nullptr ? xml->FirstChildElement(child) : nullptr;
+      const char* text = e != nullptr ? e->Attribute(attr) : nullptr;
+      if (text == nullptr) return read;
+      std::vector<double> out;
+      for (char* end = nullptr;; text = end) {
+        const double v = std::strtod(text, &end);
+        if (end == text) break;
+        out.push_back(v);
+      }
+      return out.size() == read.size() ? out : read;
+    };
+    auto number = [](double x) {
+      char buf[32];
+      return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
+    };
+    const std::string what = "link '" + link.name + "' has ";
+    const double m = written("mass", "value", {in.mass})[0];
+    if (!(m >= 0 && m <= kMaxMass))
+      fail_at("link", link.name,
+              what + "mass " + number(m) + "; expected a finite mass in [0, 1e6] kg");
+    const char* names[] = {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
+    const double read[] = {in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz};
+    for (int i = 0; i < 6; ++i)
+      if (const double v = written("inertia", names[i], {read[i]})[0];
+          !(std::abs(v) <= kMaxInertia))
+        fail_at("link", link.name,
+                what + "inertia " + names[i] + " " + number(v) +
+                    "; expected finite components of magnitude at most 1e6 kg m^2");
+    auto finite = [&](const char* attr, const std::vector<double>& as_read) {
+      const std::vector<double> v = written("origin", attr, as_read);
+      if (!std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
+        fail_at("link", link.name,
+                what + "an inertial origin " + attr + " \"" + number(v[0]) + " " + number(v[1]) +
+                    " " + number(v[2]) + "\"; expected finite numbers");
+    };
+    const urdf::Vector3& c = in.origin.position;
+    double roll = 0, pitch = 0, yaw = 0;
+    in.origin.rotation.getRPY(roll, pitch, yaw);
+    finite("xyz", {c.x, c.y, c.z});
+    finite("rpy", {roll, pitch, yaw});
   }
 
   /// Every moving body needs a positive mass and a positive definite rotational inertia about

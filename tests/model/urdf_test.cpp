@@ -266,6 +266,41 @@ TEST_F(UrdfFile, InertiaBreakingTheTriangleInequality) {
 </robot>)",
                 "link 'a' has an inertia tensor with principal moments 1, 1, 3");
 }
+// Numbers no robot has, each refused at its <link> in words of its own: urdfdom drops an
+// <inertial> it cannot read (inf, nan) to mass 0, and 1e300 kg overflowed the inertia check.
+TEST_F(UrdfFile, LinkInertialNumbersOutOfRange) {
+  struct Case {
+    const char *from, *to, *message;
+  };
+  const char* mass = "<mass value=\"1\"/>";
+  const Case cases[] = {
+      {mass, "<mass value=\"inf\"/>",
+       "link 'a' has mass inf; expected a finite mass in [0, 1e6] kg"},
+      {mass, "<mass value=\"nan\"/>",
+       "link 'a' has mass nan; expected a finite mass in [0, 1e6] kg"},
+      {mass, "<mass value=\"1e300\"/>", "link 'a' has mass 1e+300; expected a finite mass"},
+      {mass, "<mass value=\"-2\"/>", "link 'a' has mass -2; expected a finite mass"},
+      {"iyz=\"0\"", "iyz=\"-inf\"",
+       "link 'a' has inertia iyz -inf; expected finite components of magnitude at most 1e6 kg m^2"},
+      {"izz=\"1\"", "izz=\"2e6\"", "link 'a' has inertia izz 2e+06; expected finite components"},
+      {"<inertial>", "<inertial><origin xyz=\"0 nan 0.1\"/>",
+       "link 'a' has an inertial origin xyz \"0 nan 0.1\"; expected finite numbers"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.to);
+    ExpectRefused(test::Replace(Robot("revolute"), c.from, c.to),
+                  std::string(":4:1: ") + c.message);
+  }
+}
+// The bounds hold: 1e6 kg and 1e6 kg m^2 are read.
+TEST_F(UrdfFile, LinkAtTheBoundsIsRead) {
+  std::string urdf =
+      test::Replace(Robot("revolute"), "<mass value=\"1\"/>", "<mass value=\"1e6\"/>");
+  for (const char* i : {"ixx", "iyy", "izz"})
+    urdf = test::Replace(urdf, std::string(i) + "=\"1\"", std::string(i) + "=\"1e6\"");
+  const auto m = io::load_urdf(Write("robot.urdf", urdf));
+  EXPECT_EQ(m->nominal[0], 1e6);
+}
 TEST_F(UrdfFile, SecondRoot) {
   ExpectRefused(Robot("revolute", R"(<link name="other"/>)"), "not a valid URDF");
 }

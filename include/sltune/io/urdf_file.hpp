@@ -24,8 +24,10 @@ struct UrdfSettings {
 /// Refused (ConfigError naming the file): XML or URDF errors (urdfdom's message), floating,
 /// planar and mimic joints, an axis of zero length, a moving body without positive mass and a
 /// positive definite rotational inertia (a link without inertia that carries a moving child is
-/// one), an inertia tensor that breaks the triangle inequality, an unknown payload link, a
-/// tree with more than 7 coordinates or none.
+/// one), an inertia tensor that breaks the triangle inequality, a moving link's mass outside
+/// [0, 1e6] kg, inertia component beyond 1e6 kg m^2 in magnitude or non-finite inertial origin
+/// (inf and nan included, as written), an unknown payload link, a tree with more than 7
+/// coordinates or none.
 std::shared_ptr<const model::UrdfModel> load_urdf(const std::string& path,
                                                   const UrdfSettings& settings = {});
 
