@@ -1,6 +1,6 @@
-// libFuzzer target over every reader of user files: the simulation problem, the tuning sections
-// and the gain file. Each may only return a value or throw ConfigError; anything else (another
-// exception, a crash, a sanitizer report) is a finding, kept under tests/data/bad/.
+// libFuzzer target over every reader of user files: the simulation problem, the tuning sections,
+// the gain file and the URDF. Each may only return a value or throw ConfigError; anything else
+// (another exception, a crash, a sanitizer report) is a finding, kept under tests/data/bad/.
 // The first byte picks the reader, the rest is the file.
 #include <unistd.h>
 
@@ -13,17 +13,23 @@
 #include "sltune/io/gains_file.hpp"
 #include "sltune/io/problem_file.hpp"
 #include "sltune/io/tune_file.hpp"
+#include "sltune/io/urdf_file.hpp"
 
 namespace {
 
-// The gain-file reader takes a path: the input goes to a file of this process's own.
-const std::string& gains_path() {
-  static const std::string path = "/tmp/sltune_fuzz_gains." + std::to_string(::getpid()) + ".yaml";
+// The gain-file and URDF readers take a path: the input goes to a file of this process's own.
+std::string write_input(const std::string& text, const char* extension) {
+  const std::string path = "/tmp/sltune_fuzz_input." + std::to_string(::getpid()) + extension;
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) std::abort();
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fclose(f);
   return path;
 }
 
 const sltune::sim::Problem& paper_problem() {
-  static const sltune::sim::Problem p = sltune::io::load_problem(SLTUNE_SOURCE_DIR "/problems/ppr_paper.yaml");
+  static const sltune::sim::Problem p =
+      sltune::io::load_problem(SLTUNE_SOURCE_DIR "/problems/ppr_paper.yaml");
   return p;
 }
 
@@ -33,16 +39,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size == 0) return 0;
   const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
   try {
-    switch (data[0] % 3) {
-      case 0: sltune::io::load_problem_text(text, "fuzz.yaml"); break;
-      case 1: sltune::io::load_tune_problem_text(text, "fuzz.yaml"); break;
-      default: {
-        std::FILE* f = std::fopen(gains_path().c_str(), "wb");
-        if (f == nullptr) std::abort();
-        std::fwrite(text.data(), 1, text.size(), f);
-        std::fclose(f);
-        sltune::io::load_gains(gains_path(), paper_problem());
-      }
+    switch (data[0] % 4) {
+      case 0:
+        sltune::io::load_problem_text(text, "fuzz.yaml");
+        break;
+      case 1:
+        sltune::io::load_tune_problem_text(text, "fuzz.yaml");
+        break;
+      case 2:
+        sltune::io::load_gains(write_input(text, ".yaml"), paper_problem());
+        break;
+      default:
+        sltune::io::load_urdf(write_input(text, ".urdf"));
     }
   } catch (const sltune::ConfigError&) {
     // the one way a reader may refuse its input

@@ -1,0 +1,4 @@
+<robot name="r">
+  <link name="base"/>
+  <link name="a"
+</robot>
