@@ -181,7 +181,14 @@ target_compile_options(sltune PUBLIC $<$<CXX_COMPILER_ID:GNU>:--param=avoid-fma-
 
 add_executable(sltune_cli tools/sltune/main.cpp tools/sltune/bench.cpp)
 set_target_properties(sltune_cli PROPERTIES OUTPUT_NAME sltune RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(sltune_cli PRIVATE sltune CLI11::CLI11 nlohmann_json::nlohmann_json)
+# `sltune bench` times a URDF stage against KDL 1.5 (double only, never in the library) and the
+# library's SIMD batch (src/sim/simd.hpp, xsimd).
+find_package(orocos_kdl REQUIRED)
+target_link_libraries(sltune_cli PRIVATE sltune CLI11::CLI11 nlohmann_json::nlohmann_json
+                      urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES})
+target_include_directories(sltune_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(sltune_cli SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS}
+                           $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 include(GNUInstallDirs)
 target_compile_definitions(sltune_cli PRIVATE
   SLTUNE_PLOT_SCRIPT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/tools/plot"

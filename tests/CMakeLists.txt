@@ -30,8 +30,8 @@ add_executable(sltune_tests
   io/tune_options_test.cpp
   cli/tune_cli_test.cpp
 )
-# KDL (double only) is the independent oracle of the URDF dynamics; urdfdom reads the URDFs.
-find_package(orocos_kdl REQUIRED)
+# KDL (double only, found by the top level for `sltune bench`) is the independent oracle of the
+# URDF dynamics; urdfdom reads the URDFs.
 target_link_libraries(sltune_tests PRIVATE sltune GTest::gtest_main NLopt::nlopt
                       urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES})
 target_include_directories(sltune_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})

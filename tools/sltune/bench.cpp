@@ -11,9 +11,14 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <vector>
 
+#include "kdl_model.hpp"
+#include "sim/simd.hpp"
 #include "sltune/sim/fast_rollout.hpp"
 #include "sltune/sltune.hpp"
 
@@ -21,6 +26,9 @@ namespace sltune::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// Where timed results go, so that the work producing them is not optimised away.
+volatile double sink;
 
 /// Median wall time of f() in seconds over repeats after `warmup` calls: at least `min_reps`
 /// repeats and about `budget` seconds in all.
@@ -100,6 +108,105 @@ std::pair<double, double> first_case_us(const std::string& path) {
     });
     return std::pair(one, batch);
   });
+}
+
+/// One closed-loop RK4 stage of the 6-axis arm of `path` (a problem): the controller's
+/// u = M v + C q' + g on the nominal model, the plant's M and C q' + g, and the solve of
+/// M q'' = u - C q' - g. In sltune's scalar path (double), its batched one (a SIMD lane per
+/// plant, as the batched rollout) and with KDL 1.5 (ChainDynParam for the plant,
+/// ChainIdSolver_RNE for the controller, sltune's solve), over 64 states so nothing is hoisted.
+void bench_urdf_stage(nlohmann::ordered_json& j, const std::string& path) {
+  using Arm = model::UrdfRobotT<6>;
+  using V = Vec<double, 6>;
+  using sim::Batch;
+  constexpr int kStates = 64, W = static_cast<int>(Batch::size);
+  const sim::Problem p = io::load_problem(path);
+  const Arm& truth = std::get<Arm>(p.truth);
+  const Arm& nominal = std::get<Arm>(p.nominal);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), rate(-2, 2), accel(-5, 5);
+  std::vector<V> q(kStates), qd(kStates), v(kStates);
+  for (int s = 0; s < kStates; ++s)
+    for (int i = 0; i < 6; ++i) q[s](i) = angle(rng), qd[s](i) = rate(rng), v[s](i) = accel(rng);
+
+  auto stage = [&](const Arm& plant, int s) {
+    const auto k = nominal.config(q[s]);
+    const V u = nominal.inverse_dynamics(k, qd[s], v[s]);
+    Mat<double, 6> M;
+    V F;
+    plant.dynamics(k, qd[s], M, F);
+    return model::solve_spd<double, 6>(M, u - F);
+  };
+  const double scalar = median_s([&] {
+    double sum = 0;
+    for (int s = 0; s < kStates; ++s) sum += stage(truth, s).sum();
+    sink = sum;
+  });
+
+  using VB = Vec<Batch, 6>;
+  auto batch_truth = nominal.template with<Batch>();
+  for (size_t i = 0; i < truth.p.size(); ++i) batch_truth.p[i] = Batch(truth.p[i]);
+  std::vector<VB> qb(kStates), qdb(kStates), vb(kStates);  // lane l: state s + l
+  for (int s = 0; s < kStates; ++s)
+    for (int i = 0; i < 6; ++i) {
+      alignas(64) double a[3][W];
+      for (int l = 0; l < W; ++l) {
+        const int at = (s + l) % kStates;
+        a[0][l] = q[at](i), a[1][l] = qd[at](i), a[2][l] = v[at](i);
+      }
+      qb[s](i) = Batch::load_aligned(a[0]), qdb[s](i) = Batch::load_aligned(a[1]);
+      vb[s](i) = Batch::load_aligned(a[2]);
+    }
+  const double batch = median_s([&] {
+    Batch sum(0.0);
+    for (int s = 0; s < kStates; ++s) {
+      const auto k = nominal.config(qb[s]);
+      const VB u = nominal.inverse_dynamics(k, qdb[s], vb[s]);
+      Mat<Batch, 6> M;
+      VB F;
+      batch_truth.dynamics(k, qdb[s], M, F);
+      sum += model::solve_spd<Batch, 6>(M, VB(u - F)).sum();
+    }
+    sink = xsimd::hadd(sum);
+  });
+
+  // KDL's arrays are set and read through its own accessors (see kdl::from_kdl).
+  const KDL::Chain chain = kdl::chain_of(nominal.model->file);
+  const Vec<double, 3>& g = nominal.model->gravity;
+  KDL::ChainDynParam dyn(chain, KDL::Vector(g(0), g(1), g(2)));
+  KDL::ChainIdSolver_RNE rne(chain, KDL::Vector(g(0), g(1), g(2)));
+  const KDL::Wrenches no_wrenches(chain.getNrOfSegments(), KDL::Wrench::Zero());
+  std::vector<KDL::JntArray> kq(kStates, KDL::JntArray(6)), kqd = kq, kv = kq;
+  for (int s = 0; s < kStates; ++s)
+    for (int i = 0; i < 6; ++i) kq[s](i) = q[s](i), kqd[s](i) = qd[s](i), kv[s](i) = v[s](i);
+  KDL::JntArray u(6), coriolis(6), gravity(6);
+  KDL::JntSpaceInertiaMatrix H(6);
+  auto kdl_stage = [&](int s) {
+    rne.CartToJnt(kq[s], kqd[s], kv[s], no_wrenches, u);
+    dyn.JntToMass(kq[s], H);
+    dyn.JntToCoriolis(kq[s], kqd[s], coriolis);
+    dyn.JntToGravity(kq[s], gravity);
+    const V b = kdl::from_kdl<6>(u) - kdl::from_kdl<6>(coriolis) - kdl::from_kdl<6>(gravity);
+    return model::solve_spd<double, 6>(kdl::from_kdl<6>(H), b);
+  };
+  const double with_kdl = median_s([&] {
+    double sum = 0;
+    for (int s = 0; s < kStates; ++s) sum += kdl_stage(s).sum();
+    sink = sum;
+  });
+  // Both compute the same q'' on the nominal plant (KDL has no payload or friction).
+  double difference = 0;
+  for (int s = 0; s < kStates; ++s)
+    difference = std::max(difference, kdl::relative<V>(stage(nominal, s), kdl_stage(s)));
+
+  const double us_scalar = 1e6 * scalar / kStates, us_batch = 1e6 * batch / (kStates * W),
+               us_kdl = 1e6 * with_kdl / kStates;
+  j["urdf6_stage_us_scalar"] = us_scalar;
+  j["urdf6_stage_us_batch_per_plant"] = us_batch;
+  j["urdf6_stage_us_kdl"] = us_kdl;
+  j["urdf6_stage_over_kdl"] = us_kdl / us_batch;
+  j["urdf6_stage_scalar_over_kdl"] = us_kdl / us_scalar;
+  j["urdf6_stage_kdl_difference"] = difference;
 }
 
 /// The measurements as one JSON object, or a line each.
@@ -185,6 +292,8 @@ void bench_evaluations(nlohmann::ordered_json& j, const tune::TuneProblem& tp,
     j["urdf6_rollout_us"] = arm_one;
     j["urdf6_rollout_us_batch"] = arm_batch;
   }
+  note(quiet, "one RK4 stage of the 6-axis arm: sltune, one and a batch, against KDL");
+  bench_urdf_stage(j, args.urdf6);
 
   note(quiet, "a 256-plant evaluation, 1 thread and all");
   {
