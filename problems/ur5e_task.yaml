@@ -3,8 +3,8 @@
 # push on the shoulder while the part is carried, and a recorded welding path (a CSV of joint
 # positions at 100 Hz, as a robot logs them: ur5e_weld_path.csv, the seam from a pose left of
 # the part to one right of it with a 1.5 Hz weave of the wrist across the seam; its velocities
-# and accelerations come from the cubic spline through the samples). Same arms, payload,
-# friction, limits and baseline gains as ur5e_robust.yaml.
+# and accelerations come from the cubic spline through the samples). The arms, payload,
+# friction, limits and baseline gains of ur5e_robust.yaml, with the motors' inertia added.
 name: ur5e_task
 description: UR5e, a waypoint pick-and-place and a recorded weld path, 0-5 kg payload, +-20 % links, friction
 
@@ -12,6 +12,15 @@ plant:
   model: urdf
   file: ../robots/ur5e.urdf
   payload: {link: tool0, mass: 0, com: [0, 0, 0.05]}   # the controller knows no payload
+  nominal:                  # the motors' reflected inertia (rotor x gear ratio^2), which the
+                            # URDF cannot hold: an assumption typical of harmonic-drive arms of
+                            # this size (Universal Robots publishes none); the true arm has it too
+    joints.shoulder_pan_joint.armature: 0.5
+    joints.shoulder_lift_joint.armature: 0.5
+    joints.elbow_joint.armature: 0.5
+    joints.wrist_1_joint.armature: 0.1
+    joints.wrist_2_joint.armature: 0.1
+    joints.wrist_3_joint.armature: 0.1
   true:                     # the arm of `sltune simulate`: 3 kg at the tool, some friction
     payload.mass: 3
     joints.shoulder_pan_joint.viscous: 3

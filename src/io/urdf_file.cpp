@@ -61,6 +61,9 @@ class Reader {
     model_ = m.get();
     urdf_ = urdf.get();
     walk(urdf->getRoot(), Frame{});
+    // urdfdom logs some values it cannot read (a number that is not one, say) and goes on with
+    // a default: what walk's checks did not refuse in their own words is refused here.
+    if (!recovered_.empty()) fail("not a valid URDF: " + recovered_);
     if (seen_.size() != urdf->links_.size())
       fail("link '" + unreached(*urdf) + "' is not connected to the root link '" +
            urdf->getRoot()->name + "'; expected one tree");
@@ -108,6 +111,7 @@ class Reader {
     console_bridge::restorePreviousOutputHandler();
     if (!urdf)
       fail("not a valid URDF: " + (errors.first.empty() ? "urdfdom refused it" : errors.first));
+    recovered_ = errors.first;
     return urdf;
   }
 
@@ -430,6 +434,7 @@ class Reader {
   std::vector<V3> com_;
   std::vector<std::array<double, 2>> friction_;
   std::vector<double> armature_;
+  std::string recovered_;  ///< urdfdom's first error on a model it still returned
 };
 
 }  // namespace

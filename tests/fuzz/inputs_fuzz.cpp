@@ -1,5 +1,5 @@
 // libFuzzer target over every reader of user files: the simulation problem, the tuning sections,
-// the gain file and the URDF. Each may only return a value or throw ConfigError; anything else
+// the gain file, the URDF and a case's trajectory CSV. Each may only return a value or throw ConfigError; anything else
 // (another exception, a crash, a sanitizer report) is a finding, kept under tests/data/bad/.
 // The first byte picks the reader, the rest is the file.
 #include <unistd.h>
@@ -33,13 +33,25 @@ const sltune::sim::Problem& paper_problem() {
   return p;
 }
 
+/// A problem whose one case follows the trajectory file `csv` (the PPR robot's x, y, theta).
+std::string trajectory_problem(const std::string& csv) {
+  return "name: f\n"
+         "plant: {model: ppr, true: {m1: 5, m2: 10, m3: 15, J3: 1.5, l: 0.5},\n"
+         "        nominal: {m1: 4, m2: 8, m3: 12, J3: 1.7, l: 0.8}}\n"
+         "simulation: {step: 0.05, horizon: 1}\n"
+         "cases:\n"
+         "  - name: c\n"
+         "    reference: {file: " + csv + "}\n"
+         "    gains: {k1d: 1, k2d: 2, alpha1: 1, alpha2: 0.2, alpha_d: 1, k1_0: 1, k2_0: 1}\n";
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
   try {
-    switch (data[0] % 4) {
+    switch (data[0] % 8) {  // the seeds' selectors are the digits '0'..'4
       case 0:
         sltune::io::load_problem_text(text, "fuzz.yaml");
         break;
@@ -48,6 +60,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         break;
       case 2:
         sltune::io::load_gains(write_input(text, ".yaml"), paper_problem());
+        break;
+      case 4:
+        sltune::io::load_problem_text(trajectory_problem(write_input(text, ".csv")), "fuzz.yaml");
         break;
       default:
         sltune::io::load_urdf(write_input(text, ".urdf"));

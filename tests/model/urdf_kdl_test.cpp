@@ -25,9 +25,11 @@ using kdl::Perturbation;
 using kdl::relative;
 
 /// The largest relative error over 20 random states.
+/// With `armature`, joint i carries a rotor of (i + 1) armature [kg m^2 or kg], which KDL has no
+/// notion of: ours must be KDL's M plus that diagonal, and KDL's torques plus its a_i q''_i.
 template <int N>
 double compare(const std::shared_ptr<const model::UrdfModel>& model, const KDL::Chain& chain,
-               const Perturbation& d) {
+               const Perturbation& d, double armature) {
   EXPECT_EQ(static_cast<int>(chain.getNrOfJoints()), N);
   std::vector<double> p = model->nominal;
   for (size_t l = 0; l < model->links.size(); ++l) {
@@ -35,6 +37,8 @@ double compare(const std::shared_ptr<const model::UrdfModel>& model, const KDL::
     for (int i = 0; i < 3; ++i) p[5 * l + 1 + i] += d.com(i);
     p[5 * l + 4] *= d.inertia;
   }
+  Vec<double, N> a;
+  for (int i = 0; i < N; ++i) p[model->armature_index() + i] = a(i) = armature * (i + 1);
   const model::UrdfRobotT<N> plant{model, p};
 
   const Vec<double, 3>& g = model->gravity;
@@ -63,10 +67,11 @@ double compare(const std::shared_ptr<const model::UrdfModel>& model, const KDL::
     plant.dynamics(qv, Vec<double, N>::Zero().eval(), M0, F0);
     const Vec<double, N> id = plant.inverse_dynamics(plant.config(qv), qdv, qddv);
 
-    const double errors[] = {relative(M, kdl::from_kdl<N>(H)),
+    const Mat<double, N> H_rotors = kdl::from_kdl<N>(H) + Mat<double, N>(a.asDiagonal());
+    const Vec<double, N> tau_rotors = kdl::from_kdl<N>(tau) + a.cwiseProduct(qddv);
+    const double errors[] = {relative(M, H_rotors),
                              relative<Vec<double, N>>(F - F0, kdl::from_kdl<N>(coriolis)),
-                             relative(F0, kdl::from_kdl<N>(gravity)),
-                             relative(id, kdl::from_kdl<N>(tau))};
+                             relative(F0, kdl::from_kdl<N>(gravity)), relative(id, tau_rotors)};
     const char* what[] = {"M", "C qd", "g", "inverse dynamics"};
     for (int k = 0; k < 4; ++k) {
       EXPECT_LE(errors[k], 1e-12) << what[k] << " at trial " << trial;
@@ -76,7 +81,8 @@ double compare(const std::shared_ptr<const model::UrdfModel>& model, const KDL::
   return worst;
 }
 
-double compare(const std::string& robot, const Perturbation& d, const Vec<double, 3>& gravity) {
+double compare(const std::string& robot, const Perturbation& d, const Vec<double, 3>& gravity,
+               double armature = 0) {
   const std::string path = std::string(SLTUNE_SOURCE_DIR) + "/robots/" + robot + ".urdf";
   io::UrdfSettings settings;
   settings.gravity = gravity;
@@ -84,11 +90,11 @@ double compare(const std::string& robot, const Perturbation& d, const Vec<double
   const KDL::Chain chain = kdl::chain_of(path, d);
   switch (model->dof()) {
     case 2:
-      return compare<2>(model, chain, d);
+      return compare<2>(model, chain, d, armature);
     case 3:
-      return compare<3>(model, chain, d);
+      return compare<3>(model, chain, d, armature);
     case 6:
-      return compare<6>(model, chain, d);
+      return compare<6>(model, chain, d, armature);
   }
   ADD_FAILURE() << robot << " has " << model->dof() << " coordinates";
   return 0;
@@ -110,6 +116,15 @@ TEST(UrdfKdl, PerturbedParametersMatchKdl) {
   for (const char* robot : kRobots) {
     SCOPED_TRACE(robot);
     compare(robot, d, {1.5, -2.5, -9.81});
+  }
+}
+
+// The motors' reflected inertia is M's diagonal and nothing else: the Coriolis and gravity terms
+// stay KDL's, M and the inverse dynamics gain a_i on the diagonal.
+TEST(UrdfKdl, ArmatureAddsToTheDiagonal) {
+  for (const char* robot : kRobots) {
+    SCOPED_TRACE(robot);
+    compare(robot, {}, {0.0, 0.0, -9.81}, 0.2);
   }
 }
 

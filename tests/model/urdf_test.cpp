@@ -292,6 +292,42 @@ TEST_F(UrdfFile, LinkInertialNumbersOutOfRange) {
                   std::string(":4:1: ") + c.message);
   }
 }
+// What urdfdom cannot read but recovers from with a default (a mass that is not a number, a
+// joint origin of words) is refused with urdfdom's own words, not read as the default.
+TEST_F(UrdfFile, ValuesUrdfdomRecoversFromAreRefused) {
+  ExpectRefused(test::Replace(Robot("revolute"), "<mass value=\"1\"/>", "<mass value=\"abc\"/>"),
+                "not a valid URDF");
+  ExpectRefused(test::Replace(Robot("revolute"), "<axis", "<origin xyz=\"one two three\"/><axis"),
+                "not a valid URDF");
+}
+// Drake's reflected rotor inertia: armature = drake:rotor_inertia x drake:gear_ratio^2 (the
+// ratio 1 when absent), on joints.J.armature; refused at its element when it is not a number in
+// [0, 1e6], names no moving joint, or comes twice.
+TEST_F(UrdfFile, ArmatureFromDrakeTransmissions) {
+  auto transmission = [](const std::string& joint, const std::string& actuator) {
+    return "<transmission name=\"t_" + joint + "\"><joint name=\"" + joint + "\"/><actuator name=\"m\">" +
+           actuator + "</actuator></transmission>\n";
+  };
+  const auto m = io::load_urdf(Write(
+      "robot.urdf", Robot("revolute", transmission("j1", R"(<drake:rotor_inertia value="2e-5"/>
+<drake:gear_ratio value="100"/>)"))));
+  const auto at = std::find(m->param_names.begin(), m->param_names.end(), "joints.j1.armature");
+  ASSERT_NE(at, m->param_names.end());
+  EXPECT_NEAR(m->nominal[at - m->param_names.begin()], 2e-5 * 100 * 100, 1e-15);
+  EXPECT_EQ(m->params[at - m->param_names.begin()].unit, "kg m^2");
+  const auto plain = io::load_urdf(Write(
+      "robot.urdf", Robot("revolute", transmission("j1", R"(<drake:rotor_inertia value="0.3"/>)"))));
+  EXPECT_EQ(plain->nominal[at - m->param_names.begin()], 0.3);
+  ExpectRefused(Robot("revolute", transmission("j1", R"(<drake:gear_ratio value="-3"/>)")),
+                ":5:");  // the element's line
+  ExpectRefused(Robot("revolute", transmission("j1", R"(<drake:rotor_inertia value="x"/>)")),
+                "expected value=\"X\" with X a number in [0, 1e6]");
+  ExpectRefused(Robot("revolute", transmission("j9", R"(<drake:rotor_inertia value="1"/>)")),
+                "names joint 'j9'; expected a revolute, continuous or prismatic joint");
+  ExpectRefused(Robot("revolute", transmission("j1", R"(<drake:rotor_inertia value="1"/>)") +
+                                      transmission("j1", R"(<drake:rotor_inertia value="1"/>)")),
+                "a second <transmission>");
+}
 // The bounds hold: 1e6 kg and 1e6 kg m^2 are read.
 TEST_F(UrdfFile, LinkAtTheBoundsIsRead) {
   std::string urdf =
