@@ -2,12 +2,14 @@
 // the files `simulate` writes and the one-line FILE:LINE:COL message for bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "../sim/wrist.hpp"
 #include "cli_util.hpp"
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/io/gains_file.hpp"
@@ -118,6 +120,35 @@ TEST_F(Cli, SimulateSampledMode) {
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
   ASSERT_EQ(summary.at("cases").size(), 1u);
   EXPECT_EQ(summary.at("cases")[0].at("mode"), "sampled");
+}
+
+// The UR5e's tasks from the command line: the waypoint pick-and-place and the recorded weld path
+// run, each run's RK4 steps per sample in summary.json (auto: one, the arm has its motors'
+// inertia); a fixed count too small for a stiff wrist is one warning line on stderr.
+TEST_F(Cli, SimulateTaskReferencesAndSubsteps) {
+  const fs::path out = dir_ / "out";
+  const RunResult r = Run("simulate " + Quote(sltune::test::source_path("problems/ur5e_task.yaml")) +
+                          " --mode sampled --out " + Quote(out.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(FilesIn(out), (std::set<std::string>{"pick_place.csv", "weld.csv", "summary.json"}));
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out / "summary.json"));
+  for (const auto& c : summary.at("cases")) {
+    EXPECT_FALSE(c.at("diverged").get<bool>()) << c.at("case");
+    EXPECT_EQ(c.at("substeps").get<int>(), 1) << c.at("case");
+  }
+  const std::string urdf = (dir_ / "wrist.urdf").string();
+  WriteFile(urdf, sltune::test::WristUrdf());
+  const std::string problem = (dir_ / "wrist.yaml").string();
+  WriteFile(problem, sltune::test::WristProblem(urdf, "1"));
+  const RunResult w = Run("simulate " + Quote(problem) + " --out " + Quote((dir_ / "w").string()));
+  EXPECT_EQ(w.code, 0) << w.err;
+  EXPECT_EQ(std::count(w.err.begin(), w.err.end(), '\n'), 1) << w.err;
+  EXPECT_NE(w.err.find(problem + ":3:"), std::string::npos) << w.err;
+  EXPECT_NE(w.err.find("warning: simulation.substeps: 1 RK4 steps per sample are too few"),
+            std::string::npos)
+      << w.err;
+  EXPECT_NE(w.out.find("DIVERGED"), std::string::npos) << "one step: RK4 blows up";
 }
 
 TEST_F(Cli, BadProblemFileIsOneLineAndExitCode2) {

@@ -125,6 +125,10 @@ TEST_F(TuneCli, TuneWritesGainsAndReports) {
   EXPECT_EQ(res.at("case_mode_cost").size(),
             tiny.sim.cases.size() * tiny.eval.objective.modes.size());
   EXPECT_EQ(ReadFile(out / "report.md").rfind("# ", 0), 0u);
+  EXPECT_EQ(rep.at("substeps").at("setting"), "auto");
+  for (const auto& c : tiny.sim.cases)
+    for (const char* m : {"continuous", "sampled"})
+      EXPECT_EQ(rep.at("substeps").at("training").at(c.name).at(m).get<int>(), 1) << c.name << m;
 
   // The gain file works with simulate and check.
   const fs::path sim = dir_ / "sim";
