@@ -83,7 +83,9 @@ TEST_F(Substeps, RefusesWhatIsNotACount) {
 // pulse. The sampled reading integrates the stiff wrist under the held u; the continuous one
 // integrates the closed loop, whose nominal model cancels the damping: fewer steps suffice.)
 TEST_F(Substeps, ConvergeToAFineStepRunAtFourthOrder) {
-  for (const auto& [mode, first] : {std::pair<std::string, int>{"sampled", 16}, {"continuous", 1}}) {
+  for (const auto& run : {std::pair<std::string, int>{"sampled", 16}, {"continuous", 1}}) {
+    const std::string mode = run.first;  // (no structured binding: lambdas capture it below)
+    const int first = run.second;
     SCOPED_TRACE(mode);
     auto final_state = [&](int n) {
       const sim::Problem p = Load(std::to_string(n), 0, mode);
