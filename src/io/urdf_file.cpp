@@ -72,6 +72,7 @@ class Reader {
       fail(std::to_string(m->dof()) + " moving joints; expected at most 7 (a fixed-size plant)");
     check_bodies();
     read_armature();
+    read_sigmoid_friction();
     if (!settings_.payload_link.empty() && m->payload_body < 0)
       fail("no link '" + settings_.payload_link + "' for the payload");
     name_params();
@@ -382,6 +383,40 @@ class Reader {
     }
   }
 
+  /// Gaz et al.'s friction law on a joint: <sltune:sigmoid_friction amplitude="phi1"
+  /// slope="phi2" offset="phi3"/>; every joint of a URDF with one gets the law's parameters
+  /// (0 where it has none).
+  void read_sigmoid_friction() {
+    sigmoid_.assign(model_->dof(), {0.0, 0.0, 0.0});
+    for (const TiXmlElement* j = doc_.RootElement()->FirstChildElement("joint"); j != nullptr;
+         j = j->NextSiblingElement("joint")) {
+      const TiXmlElement* e = j->FirstChildElement("sltune:sigmoid_friction");
+      if (e == nullptr) continue;
+      const char* name = j->Attribute("name");
+      const auto at = std::find(model_->joints.begin(), model_->joints.end(),
+                                name != nullptr ? name : "");
+      if (at == model_->joints.end())
+        throw ConfigError(path_, e->Row(), e->Column(),
+                          "<sltune:sigmoid_friction> on a joint that is not a coordinate; "
+                          "expected it on a revolute, continuous or prismatic joint");
+      model_->sigmoid_friction = true;
+      std::array<double, 3>& phi = sigmoid_[static_cast<size_t>(at - model_->joints.begin())];
+      const char* keys[] = {"amplitude", "slope", "offset"};
+      for (int k = 0; k < 3; ++k) {
+        const char* v = e->Attribute(keys[k]);
+        char* end = nullptr;
+        const double x = v != nullptr ? std::strtod(v, &end) : NAN;
+        const double least = k == 2 ? -1e6 : 0.0;
+        if (v == nullptr || end == v || *end != '\0' || !(x >= least && x <= 1e6))
+          throw ConfigError(path_, e->Row(), e->Column(),
+                            "<sltune:sigmoid_friction> has " + std::string(keys[k]) + "='" +
+                                (v != nullptr ? v : "") + "'; expected a number in [" +
+                                (k == 2 ? "-1e6" : "0") + ", 1e6]");
+        phi[static_cast<size_t>(k)] = x;
+      }
+    }
+  }
+
   void name_params() {
     model::UrdfModel& m = *model_;
     auto add = [&](std::string name, double value) {
@@ -420,6 +455,16 @@ class Reader {
       add("joints." + m.joints[j] + ".armature", armature_[j]);
       kinds.push_back({m.bodies[j].prismatic ? "kg" : "kg m^2", model::Domain::kNonNegative});
     }
+    for (int j = 0; m.sigmoid_friction && j < m.dof(); ++j) {
+      const bool pr = m.bodies[j].prismatic;
+      const std::array<double, 3>& phi = sigmoid_[static_cast<size_t>(j)];
+      add("joints." + m.joints[j] + ".sigmoid_amplitude", phi[0]);
+      add("joints." + m.joints[j] + ".sigmoid_slope", phi[1]);
+      add("joints." + m.joints[j] + ".sigmoid_offset", phi[2]);
+      kinds.insert(kinds.end(), {{pr ? "N" : "N m", model::Domain::kNonNegative},
+                                 {pr ? "s/m" : "s/rad", model::Domain::kNonNegative},
+                                 {pr ? "m/s" : "rad/s", model::Domain::kAny}});
+    }
     for (size_t i = 0; i < m.param_names.size(); ++i)
       m.params.push_back({m.param_names[i], kinds[i].first, kinds[i].second});
   }
@@ -434,6 +479,7 @@ class Reader {
   std::vector<V3> com_;
   std::vector<std::array<double, 2>> friction_;
   std::vector<double> armature_;
+  std::vector<std::array<double, 3>> sigmoid_;
   std::string recovered_;  ///< urdfdom's first error on a model it still returned
 };
 

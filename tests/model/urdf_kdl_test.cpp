@@ -1,10 +1,13 @@
 // The URDF plant against KDL 1.5 (ChainDynParam, ChainIdSolver_RNE) on a chain built straight
 // from the URDF with urdfdom, sharing nothing with our reader or dynamics: M(q), C(q, q') q',
 // g(q) and the inverse dynamics at random states, with the URDF's parameters and with
-// perturbed ones (through the parameter vector on our side, the inertias on KDL's).
+// perturbed ones (through the parameter vector on our side, the inertias on KDL's). KDL has no
+// friction: for the Panda (robots/panda.urdf, Gaz et al.'s sigmoid law on every joint) KDL's
+// C q' and inverse dynamics gain the law written here from the paper's formula.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <memory>
@@ -40,6 +43,16 @@ double compare(const std::shared_ptr<const model::UrdfModel>& model, const KDL::
   Vec<double, N> a;
   for (int i = 0; i < N; ++i) p[model->armature_index() + i] = a(i) = armature * (i + 1);
   const model::UrdfRobotT<N> plant{model, p};
+  // Gaz et al. 2019: tau_f = phi1 / (1 + e^(-phi2 (qd + phi3))) - phi1 / (1 + e^(-phi2 phi3))
+  auto friction = [&](const Vec<double, N>& v) {
+    Vec<double, N> out = Vec<double, N>::Zero();
+    for (int i = 0; model->sigmoid_friction && i < N; ++i) {
+      const double* phi = &p[model->sigmoid_index() + 3 * i];
+      out(i) = phi[0] / (1 + std::exp(-phi[1] * (v(i) + phi[2]))) -
+               phi[0] / (1 + std::exp(-phi[1] * phi[2]));
+    }
+    return out;
+  };
 
   const Vec<double, 3>& g = model->gravity;
   KDL::ChainDynParam dyn(chain, KDL::Vector(g(0), g(1), g(2)));
@@ -68,9 +81,10 @@ double compare(const std::shared_ptr<const model::UrdfModel>& model, const KDL::
     const Vec<double, N> id = plant.inverse_dynamics(plant.config(qv), qdv, qddv);
 
     const Mat<double, N> H_rotors = kdl::from_kdl<N>(H) + Mat<double, N>(a.asDiagonal());
-    const Vec<double, N> tau_rotors = kdl::from_kdl<N>(tau) + a.cwiseProduct(qddv);
+    const Vec<double, N> tau_rotors = kdl::from_kdl<N>(tau) + a.cwiseProduct(qddv) + friction(qdv);
     const double errors[] = {relative(M, H_rotors),
-                             relative<Vec<double, N>>(F - F0, kdl::from_kdl<N>(coriolis)),
+                             relative<Vec<double, N>>(F - F0, kdl::from_kdl<N>(coriolis) +
+                                                                  friction(qdv)),
                              relative(F0, kdl::from_kdl<N>(gravity)), relative(id, tau_rotors)};
     const char* what[] = {"M", "C qd", "g", "inverse dynamics"};
     for (int k = 0; k < 4; ++k) {
@@ -95,12 +109,14 @@ double compare(const std::string& robot, const Perturbation& d, const Vec<double
       return compare<3>(model, chain, d, armature);
     case 6:
       return compare<6>(model, chain, d, armature);
+    case 7:
+      return compare<7>(model, chain, d, armature);
   }
   ADD_FAILURE() << robot << " has " << model->dof() << " coordinates";
   return 0;
 }
 
-const char* const kRobots[] = {"ppr", "arm2", "ur5e"};
+const char* const kRobots[] = {"ppr", "arm2", "ur5e", "panda"};
 
 TEST(UrdfKdl, NominalParametersMatchKdl) {
   for (const char* robot : kRobots) {

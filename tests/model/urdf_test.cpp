@@ -328,6 +328,52 @@ TEST_F(UrdfFile, ArmatureFromDrakeTransmissions) {
                                       transmission("j1", R"(<drake:rotor_inertia value="1"/>)")),
                 "a second <transmission>");
 }
+// Gaz et al.'s sigmoid friction (robots/panda.urdf): phi1 / (1 + e^(-phi2 (v + phi3))) -
+// phi1 / (1 + e^(-phi2 phi3)). Zero at rest, phi1 (1 - s) and -phi1 s at speed (s the sigmoid
+// at rest), slope phi1 phi2 s (1 - s) there (through ceres::Jet), the paper's values on the
+// joints' parameters; a URDF without the law has none of its parameters; a bad attribute is
+// refused at its element.
+TEST_F(UrdfFile, SigmoidFrictionLaw) {
+  const auto m = io::load_urdf(source_path("robots/panda.urdf"));
+  ASSERT_TRUE(m->sigmoid_friction);
+  const int at = m->sigmoid_index();
+  EXPECT_EQ(m->param_names[at], "joints.panda_joint1.sigmoid_amplitude");
+  EXPECT_EQ(m->param_names[at + 20], "joints.panda_joint7.sigmoid_offset");
+  EXPECT_EQ(m->params[at + 1].unit, "s/rad");
+  EXPECT_EQ(m->nominal[at + 15], 0.30301);  // joint 6's phi1 as published
+  EXPECT_EQ(m->nominal[at + 17], -0.021047);
+  std::vector<double> p(m->nominal.size(), 0.0);  // no viscous or Coulomb friction
+  std::copy(m->nominal.begin() + at, m->nominal.end(), p.begin() + at);
+  const model::UrdfRobotT<7> arm{m, p};
+  using V = Vec<double, 7>;
+  const V rest = arm.friction(V::Zero().eval());
+  EXPECT_EQ(rest.cwiseAbs().maxCoeff(), 0.0);
+  const V fast = arm.friction(V::Constant(1e3).eval()), back = arm.friction(V::Constant(-1e3).eval());
+  using J = ceres::Jet<double, 1>;
+  Vec<J, 7> v;
+  for (int i = 0; i < 7; ++i) v(i) = J(0.4 * (i - 3), 0);
+  const Vec<J, 7> f = arm.friction(v);
+  for (int i = 0; i < 7; ++i) {
+    const double a = p[at + 3 * i], b = p[at + 3 * i + 1], c = p[at + 3 * i + 2];
+    const double s = 1 / (1 + std::exp(-b * c));
+    EXPECT_NEAR(fast(i), a * (1 - s), 1e-12);
+    EXPECT_NEAR(back(i), -a * s, 1e-12);
+    const double x = v(i).a, sx = 1 / (1 + std::exp(-b * (x + c)));
+    EXPECT_NEAR(f(i).a, a * sx - a * s, 1e-14);
+    EXPECT_NEAR(f(i).v[0], a * b * sx * (1 - sx), 1e-13);
+  }
+  const auto ur5e = io::load_urdf(source_path("robots/ur5e.urdf"));
+  EXPECT_FALSE(ur5e->sigmoid_friction);
+  EXPECT_EQ(static_cast<int>(ur5e->nominal.size()), ur5e->sigmoid_index());
+  auto with = [&](const std::string& element) {
+    return test::Replace(Robot("revolute"), "</joint>", element + "</joint>");
+  };
+  EXPECT_TRUE(io::load_urdf(Write("robot.urdf", with(R"(<sltune:sigmoid_friction amplitude="1" slope="2" offset="-0.1"/>)")))->sigmoid_friction);
+  ExpectRefused(with(R"(<sltune:sigmoid_friction amplitude="-1" slope="2" offset="0"/>)"),
+                ":3:");  // the element's line
+  ExpectRefused(with(R"(<sltune:sigmoid_friction amplitude="1" offset="0"/>)"),
+                "has slope=''; expected a number in [0, 1e6]");
+}
 // The bounds hold: 1e6 kg and 1e6 kg m^2 are read.
 TEST_F(UrdfFile, LinkAtTheBoundsIsRead) {
   std::string urdf =

@@ -52,7 +52,10 @@ struct UrdfLimit {
 /// per joint `joints.J.viscous` [N m s/rad or N s/m] and `joints.J.coulomb` [N m or N], the
 /// Coulomb torque smoothed as coulomb * v / sqrt(v^2 + coulomb_velocity^2); then per joint
 /// `joints.J.armature` [kg m^2 or kg], the motor's rotor inertia reflected through its gear
-/// (rotor inertia x ratio^2), added to M(q)'s diagonal.
+/// (rotor inertia x ratio^2), added to M(q)'s diagonal; last, only when the URDF gives the
+/// law (`<sltune:sigmoid_friction>` on a joint), per joint `joints.J.sigmoid_amplitude` phi1
+/// [N m or N], `.sigmoid_slope` phi2 [s/rad or s/m] and `.sigmoid_offset` phi3 [rad/s or m/s]
+/// of Gaz et al.'s friction phi1 / (1 + exp(-phi2 (v + phi3))) - phi1 / (1 + exp(-phi2 phi3)).
 struct UrdfModel {
   std::string file;
   std::vector<std::string> joints;  ///< coordinate names, in tree order (parents first)
@@ -65,6 +68,7 @@ struct UrdfModel {
   Vec<double, 3> payload_origin = Vec<double, 3>::Zero();
   Vec<double, 3> gravity{0.0, 0.0, -9.81};  ///< in the root link's frame
   double coulomb_velocity = 0.1;
+  bool sigmoid_friction = false;  ///< the parameters of the sigmoid friction law exist
   std::vector<std::string> param_names;  ///< storage of the names in `params` (never copied:
   std::vector<ParamSpec> params;         ///< a model is shared as a pointer to const)
   std::vector<double> nominal;           ///< the URDF's values of the parameters
@@ -73,6 +77,7 @@ struct UrdfModel {
   int payload_index() const { return 5 * static_cast<int>(links.size()); }
   int friction_index() const { return payload_index() + (payload_body < 0 ? 0 : 4); }
   int armature_index() const { return friction_index() + 2 * dof(); }
+  int sigmoid_index() const { return armature_index() + dof(); }
 };
 
 /// The kinematics of one configuration, shared by the controller's model and the plant: per
@@ -277,7 +282,7 @@ struct UrdfRobotT {
     return tau + friction(qd);
   }
 
-  /// Joint friction the URDF does not have: viscous plus smoothed Coulomb.
+  /// Joint friction: viscous plus smoothed Coulomb, plus the sigmoid law where the URDF has it.
   template <typename T>
   Vec<T, N> friction(const Vec<T, N>& qd) const {
     Vec<T, N> out;
@@ -286,6 +291,15 @@ struct UrdfRobotT {
     for (int i = 0; i < N; ++i) {
       using std::sqrt;
       out(i) = p[at + 2 * i] * qd(i) + p[at + 2 * i + 1] * qd(i) / sqrt(qd(i) * qd(i) + eps2);
+    }
+    if (model->sigmoid_friction) {
+      const P* phi = &p[model->sigmoid_index()];
+      for (int i = 0; i < N; ++i) {
+        using std::exp;
+        const P &amplitude = phi[3 * i], &slope = phi[3 * i + 1], &offset = phi[3 * i + 2];
+        const P at_rest = amplitude / (P(1.0) + exp(-slope * offset));
+        out(i) += amplitude / (T(1.0) + exp(-slope * (qd(i) + offset))) - at_rest;
+      }
     }
     return out;
   }
