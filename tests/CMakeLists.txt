@@ -8,6 +8,7 @@ add_executable(sltune_tests
   model/urdf_kdl_test.cpp
   model/urdf_kdl_random_test.cpp
   control/sl_controller_test.cpp
+  control/sampled_controller_test.cpp
   sim/reference_test.cpp
   sim/rollout_test.cpp
   sim/fast_rollout_test.cpp
