@@ -132,6 +132,8 @@ add_library(sltune
   src/io/problem_file.cpp
   src/io/tune_file.cpp
   src/io/gains_file.cpp
+  src/io/controller_file.cpp
+  src/io/sha256.cpp
   src/io/outputs.cpp
   src/io/journal.cpp
   src/io/tune_report.cpp

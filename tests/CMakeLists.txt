@@ -19,6 +19,7 @@ add_executable(sltune_tests
   sim/task_reference_test.cpp
   io/problem_file_test.cpp
   io/gains_file_test.cpp
+  io/controller_file_test.cpp
   cli/cli_test.cpp
   eval/sampling_test.cpp
   eval/objective_test.cpp

@@ -71,9 +71,11 @@ std::unique_ptr<io::Journal> open_journal(const std::string& dir, const std::str
   return journal;
 }
 
-void write_set(const TunedSet& s, const tune::TuneOptions& options) {
+void write_set(const TunedSet& s, const tune::TuneOptions& options, const std::string& node) {
   io::make_output_dir(s.dir);
-  io::write_gains(s.dir + "/gains.yaml", io::gains_from_result(s.problem, options, s.result));
+  io::GainSet gains = io::gains_from_result(s.problem, options, s.result);
+  gains.node = node;
+  io::write_gains(s.dir + "/gains.yaml", gains);
   io::write_file_atomic(s.dir + "/report.json",
                         io::tune_report_json(s.problem, options, s.result, s.verdict));
   io::write_file_atomic(s.dir + "/report.md",
@@ -113,6 +115,7 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
   std::unique_ptr<io::Journal> journal;
   on_all_ranks([&] {
     options.validate(problem.space, problem.eval, problem.sim.source);
+    io::check_node_name(run.node_name, "--node-name");
     if (!leader()) return;
     const std::string fingerprint = io::journal_fingerprint(problem.sim.source, options, problem.sim.reference_files);
     if (run.resume && (front || !files))
@@ -161,7 +164,7 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
   if (!files) return out;
   on_all_ranks([&] {
     if (!leader()) return;
-    for (const TunedSet& s : out.sets) write_set(s, options);
+    for (const TunedSet& s : out.sets) write_set(s, options, run.node_name);
     if (!front) return;
     std::vector<tune::FrontPoint> points;
     std::vector<eval::Verdict> verdicts;

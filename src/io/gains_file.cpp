@@ -3,9 +3,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 
 #include "design_yaml.hpp"
 #include "sltune/error.hpp"
+#include "sltune/io/controller_file.hpp"
 #include "sltune/io/outputs.hpp"
 #include "sltune/io/yaml_reader.hpp"
 #include "text.hpp"
@@ -35,7 +37,10 @@ const control::Design<double>* GainSet::for_case(const std::string& case_name) c
   return all ? &*all : nullptr;
 }
 
-GainSet load_gains(const std::string& path, const sim::Problem& problem) {
+namespace {
+
+/// Reads a gain file; with `problem`, checks it against it.
+GainSet read_gains(const std::string& path, const sim::Problem* problem) {
   const YamlNode root = load_yaml_file(path);
   const auto top = root.is_map() ? root.entries() : decltype(root.entries()){};
   if (top.size() != 1)
@@ -54,10 +59,10 @@ GainSet load_gains(const std::string& path, const sim::Problem& problem) {
   if (auto cases = params.find("cases")) {
     cases->expect_unique_keys();
     for (const auto& [name, design] : cases->entries()) {
-      if (problem.find_case(name) < 0) {
+      if (problem != nullptr && problem->find_case(name) < 0) {
         std::vector<std::string> known;
-        for (const auto& c : problem.cases) known.push_back(c.name);
-        design.fail("case '" + name + "' is not in problem " + problem.name +
+        for (const auto& c : problem->cases) known.push_back(c.name);
+        design.fail("case '" + name + "' is not in problem " + problem->name +
                     suggestion(name, known));
       }
       design.expect_map(names);
@@ -66,14 +71,40 @@ GainSet load_gains(const std::string& path, const sim::Problem& problem) {
   }
   if (auto meta = params.find("sltune"))
     for (const auto& [k, v] : meta->entries()) g.metadata[k] = v.string();  // entries() checks keys
-  for (const auto& c : problem.cases)
+  if (problem == nullptr) {
+    if (!g.all && g.per_case.empty())
+      params.fail("no gains; expected k1d ... k2_0, for all cases or under cases.NAME");
+    return g;
+  }
+  for (const auto& c : problem->cases)
     if (g.for_case(c.name) == nullptr)
       params.fail("no gains for case '" + c.name +
                   "'; expected k1d ... k2_0 for all cases or under cases." + c.name);
   return g;
 }
 
+}  // namespace
+
+GainSet load_gains(const std::string& path, const sim::Problem& problem) {
+  return read_gains(path, &problem);
+}
+
+GainSet load_gains(const std::string& path) { return read_gains(path, nullptr); }
+
+void check_node_name(const std::string& name, const std::string& where) {
+  const bool ok =
+      !name.empty() && name.size() <= 255 &&
+      std::all_of(name.begin(), name.end(),
+                  [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }) &&
+      !std::isdigit(static_cast<unsigned char>(name[0]));
+  if (!ok)
+    throw ConfigError(where, "'" + name +
+                                 "' is not a ROS 2 node name; expected letters, digits and "
+                                 "underscores (at most 255), not starting with a digit");
+}
+
 void write_gains(const std::string& path, const GainSet& g) {
+  check_node_name(g.node, path);
   YAML::Emitter out;
   out << YAML::Comment("SL controller gains written by sltune; a ROS 2 parameters file.");
   out << YAML::BeginMap << YAML::Key << g.node << YAML::Value << YAML::BeginMap;
@@ -121,6 +152,7 @@ GainSet gains_from_result(const tune::TuneProblem& problem, const tune::TuneOpti
   g.metadata["objective"] = detail::join(obj, " ");
   g.metadata["condition21_margin"] = detail::join(margin, " ");
   g.metadata["feasible"] = result.feasible() ? "true" : "false";
+  g.metadata.merge(deployment_metadata(problem.sim, problem.eval.objective.modes));
   return g;
 }
 

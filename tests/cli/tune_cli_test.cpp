@@ -25,6 +25,7 @@
 
 #include "cli_util.hpp"
 #include "sltune/control/sl_controller.hpp"
+#include "sltune/io/controller_file.hpp"
 #include "sltune/io/gains_file.hpp"
 #include "sltune/io/problem_file.hpp"
 #include "sltune/io/tune_file.hpp"
@@ -390,6 +391,52 @@ TEST_F(TuneCli, FrontFromAFinishedTuneTakesItsPointAtTheProblemsBudget) {
   bad = Tune(s, " --front-of force --front 1.5");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--front-of"), std::string::npos) << bad.err;
+}
+
+// A tune of a URDF problem writes the gain file of its controller: under the node named, with
+// what the controller needs of the problem, which io::load_controller builds back into the
+// controller whose u is the sampled rollout's.
+TEST_F(TuneCli, GainsOfAUrdfProblemNameTheirNodeAndBuildTheirController) {
+  const fs::path out = dir_ / "tuned";
+  const std::string problem = source_path("tests/data/tiny_urdf_tune.yaml");
+  const RunResult r = Run("tune " + Quote(problem) + " --out " + Quote(out.string()) +
+                          " --max-evals 4 --threads 2 --no-box --node-name arm_controller");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const std::string gains = (out / "gains.yaml").string();
+  EXPECT_EQ(Lines(ReadFile(gains)).at(1), "arm_controller:");
+  const sim::Problem p = io::load_problem(problem);
+  const io::GainSet g = io::load_gains(gains, p);
+  EXPECT_EQ(g.node, "arm_controller");
+  EXPECT_EQ(g.metadata.at("sample_time"), "0.01");
+  EXPECT_EQ(g.metadata.at("modes"), "continuous, sampled");
+  EXPECT_EQ(g.metadata.at("urdf"),
+            fs::absolute(source_path("robots/arm2.urdf")).lexically_normal().string());
+  EXPECT_EQ(g.metadata.at("nominal.links.link2.mass"), "1.2");
+  ASSERT_TRUE(g.all.has_value());
+  control::AnySampledController c = io::load_controller(gains);
+  sim::Trace trace(2, 0);
+  sim::simulate(p, p.cases.front(), *g.all, sim::Mode::kSampled, &trace);
+  ASSERT_GT(trace.used, 1);
+  for (int k = 0; k < trace.used; ++k) {
+    const auto row = trace.rows.row(k);
+    double ref[3][2];
+    for (int i = 0; i < 2; ++i)
+      p.cases.front().reference[i].eval(k * p.settings.step, ref[0][i], ref[1][i], ref[2][i]);
+    const VecX<double> u = c.step({&row(1), 2}, {&row(3), 2}, ref[0], ref[1], ref[2]);
+    ASSERT_EQ(Bits(u(0)), Bits(row(7))) << "sample " << k;
+    ASSERT_EQ(Bits(u(1)), Bits(row(8))) << "sample " << k;
+  }
+}
+
+TEST_F(TuneCli, ANodeNameRosRefusesExitCode2) {
+  const fs::path out = dir_ / "tuned";
+  const RunResult r = Tune(out, " --node-name 2arm");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(OneErrorLine(r.err,
+                           "--node-name: '2arm' is not a ROS 2 node name; expected "
+                           "letters, digits and underscores"))
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 // Two tunes into one folder: the second is refused while the first holds the folder's lock.

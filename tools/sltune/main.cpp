@@ -89,7 +89,7 @@ struct TuneArgs {
   int threads = -1, max_evals = -1, multistart = -1, restarts = -1;
   long long seed = -1;
   bool per_case = false, resume = false, overwrite = false, no_box = false;
-  std::string out, from, front_of = "peak";
+  std::string out, from, front_of = "peak", node_name = "sl_controller";
   std::vector<double> front;
 };
 
@@ -112,6 +112,7 @@ int run_tune(const Common& c, const TuneArgs& a) {
   run.resume = a.resume;
   run.overwrite = a.overwrite;
   run.box = !a.no_box;
+  run.node_name = a.node_name;
   run.front = a.front;
   run.front_from = a.from;
   run.front_of = *tune::front_of(a.front_of);  // CLI11 admits only the two names
@@ -269,6 +270,8 @@ void add_tune(CLI::App& app, Commands& c) {
   t->add_flag("--no-box", a.no_box,
               "a quick look: the verdict judges the validation plants alone, without the box "
               "search, the certificate and the neighbourhood of the gains");
+  t->add_option("--node-name", a.node_name,
+                "the ROS 2 node of gains.yaml (its top key; default sl_controller)");
   t->add_option("--front", a.front, "budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
       ->delimiter(',');
   t->add_option("--front-of", a.front_of,

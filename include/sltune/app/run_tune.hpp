@@ -37,6 +37,8 @@ struct RunOptions {
   /// The verdict also runs the uncertainty box and the gains' neighbourhood (app::verdict);
   /// false: the validation plants alone, for a quick look (the verdict line says so).
   bool box = true;
+  /// The ROS 2 node the gain files are for (their top key; io::check_node_name).
+  std::string node_name = "sl_controller";
 };
 
 /// One tuned gain set and where its files went.

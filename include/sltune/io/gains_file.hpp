@@ -25,13 +25,22 @@ struct GainSet {
 
 /// Reads a gain file and checks it against `problem` (known cases, every case covered).
 GainSet load_gains(const std::string& path, const sim::Problem& problem);
+/// Reads a gain file without a problem to check it against: per-case designs as they are named.
+GainSet load_gains(const std::string& path);
 /// Writes `gains` atomically (temporary file, then rename). Numbers keep full precision and
 /// always have a decimal point so that ROS 2 reads them as doubles; every text (case names,
-/// metadata) is a double-quoted YAML string, whatever characters it holds.
+/// metadata) is a double-quoted YAML string, whatever characters it holds. ConfigError
+/// naming `path` when gains.node is not a ROS 2 node name.
 void write_gains(const std::string& path, const GainSet& gains);
 
+/// Refuses (ConfigError blaming `where`, e.g. "--node-name") a name ROS 2 does not take for a
+/// node: empty, longer than 255, a character other than a letter, digit or underscore, or a
+/// digit first.
+void check_node_name(const std::string& name, const std::string& where);
+
 /// The gain file of a tuning result, with its metadata (problem, description, optimiser,
-/// objective, condition (21) margin, seed, feasibility).
+/// objective, condition (21) margin, seed, feasibility) and the controller's (sample time,
+/// modes, the URDF and the nominal model's overrides: io::deployment_metadata).
 GainSet gains_from_result(const tune::TuneProblem& problem, const tune::TuneOptions& options,
                           const tune::TuneResult& result);
 
