@@ -15,7 +15,9 @@
 #include <optional>
 #include <regex>
 
+#include "sltune/control/sampled_controller.hpp"
 #include "sltune/eval/sampling.hpp"
+#include "sltune/io/controller_file.hpp"
 #include "sltune/sltune.hpp"
 
 namespace py = pybind11;
@@ -100,6 +102,20 @@ struct PyProblem {
         {static_cast<py::ssize_t>(trace.used), static_cast<py::ssize_t>(trace.rows.cols())});
     std::copy_n(trace.rows.data(), trace.used * trace.rows.cols(), rows.mutable_data());
     return py::make_tuple(rows, summary);
+  }
+
+  /// The reference r, r', r'' of case `c` at the times `t`, each (len(t), dof).
+  py::tuple reference(int c, const Array& t) const {
+    if (c < 0 || c >= static_cast<int>(p.cases.size())) throw py::index_error("no such case");
+    if (t.ndim() != 1) throw py::value_error("t: expected a 1-D array of times");
+    const py::ssize_t n = t.shape(0), dof = p.dof();
+    py::array_t<double> r({n, dof}), rd({n, dof}), rdd({n, dof});
+    for (py::ssize_t k = 0; k < n; ++k)
+      for (py::ssize_t i = 0; i < dof; ++i)
+        p.cases[c].reference[i].eval(t.data()[k], r.mutable_data()[k * dof + i],
+                                     rd.mutable_data()[k * dof + i],
+                                     rdd.mutable_data()[k * dof + i]);
+    return py::make_tuple(r, rd, rdd);
   }
 
   /// The physical parameters of the true plant or of the nominal model, by name.
@@ -485,6 +501,14 @@ void def_problem(py::module_& m) {
       .def("designs", &PyProblem::designs)
       .def("simulate", &PyProblem::simulate, py::arg("case"), py::arg("mode"),
            py::arg("design").none(true))
+      .def("reference", &PyProblem::reference, py::arg("case"), py::arg("t"))
+      .def("deployment_metadata",
+           [](const PyProblem& p, const std::vector<std::string>& modes) {
+             std::vector<sim::Mode> ms;
+             for (const auto& m : modes)
+               ms.push_back(m == "sampled" ? sim::Mode::kSampled : sim::Mode::kContinuous);
+             return io::deployment_metadata(p.p, ms);
+           })
       .def("margins", [](const PyProblem& p, const Array& designs) {
         const std::vector<Design> ds = designs_of(designs);
         if (ds.size() != p.p.cases.size()) throw py::value_error("one design per case expected");
@@ -555,6 +579,45 @@ void def_tune_problem(py::module_& m) {
         options_of(p, stages, max_evals, multistart, restarts, per_case, 0, std::nullopt)
             .validate(p.tp.space, p.tp.eval, p.tp.sim.source);
       });
+}
+
+/// The deployed controller (io::load_controller): step() takes dof() numbers each, returns u.
+void def_controller(py::module_& m) {
+  using control::AnySampledController;
+  using Vector = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  py::class_<AnySampledController>(m, "Controller")
+      .def(py::init(
+               [](const std::string& gains, const std::string& case_name, const std::string& urdf) {
+                 return io::load_controller(gains, case_name, urdf);
+               }),
+           py::arg("gains"), py::arg("case"), py::arg("urdf"))
+      .def("step",
+           [](AnySampledController& c, const Vector& q, const Vector& qd, const Vector& r,
+              const Vector& rd, const Vector& rdd) {
+             auto span = [&](const Vector& a) {
+               if (a.ndim() != 1)
+                 throw py::value_error("Controller.step: expected 1-D arrays of " +
+                                       std::to_string(c.dof()) + " numbers, one per joint");
+               return std::span<const double>(a.data(), a.shape(0));
+             };
+             VecX<double> u;
+             try {
+               u = c.step(span(q), span(qd), span(r), span(rd), span(rdd));
+             } catch (const ArgumentError& e) {
+               throw py::value_error(e.what());
+             }
+             return array<double>(u, {u.size()});
+           })
+      .def("reset", &AnySampledController::reset)
+      .def_property_readonly("k1", &AnySampledController::k1)
+      .def_property_readonly("k2", &AnySampledController::k2)
+      .def_property_readonly("dhat",
+                             [](const AnySampledController& c) {
+                               const VecX<double> d = c.dhat();
+                               return array<double>(d, {d.size()});
+                             })
+      .def_property_readonly("dof", &AnySampledController::dof)
+      .def_property_readonly("sample_time", &AnySampledController::sample_time);
 }
 
 void def_functions(py::module_& m) {
@@ -629,4 +692,5 @@ PYBIND11_MODULE(_core, m) {
   def_problem(m);
   def_tune_problem(m);
   def_functions(m);
+  def_controller(m);
 }

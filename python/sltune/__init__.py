@@ -33,6 +33,7 @@ from . import _core
 
 __all__ = [
     "ConfigError", "OutputError", "Problem", "TuneProblem", "DesignSpace", "TuneResult",
+    "Controller",
     "load_problem", "load_tune_problem", "tune", "compare", "verify", "read_gains", "write_gains",
     "plot",
     "DESIGN_NAMES", "FEASIBILITY_TOLERANCE", "__version__",
@@ -187,6 +188,16 @@ class Problem:
             "k2": rows[:, 2 + 4 * n], "dhat": rows[:, 3 + 4 * n:], "columns": self._core.columns,
             "trace": rows, "summary": s, "diverged": s["diverged"], "t_fail": s["t_fail"],
         }
+
+    def reference(self, case: Union[str, int], t: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The reference of ``case`` at the times ``t`` (s): ``(r, rdot, rddot)``, each
+        (len(t), dof), as the rollout evaluates it (what a deployed loop feeds
+        ``Controller.step``)."""
+        names = self.cases
+        index = case if isinstance(case, int) else (names.index(case) if case in names else -1)
+        if not 0 <= index < len(names):
+            raise ValueError(f"no case {case!r} in problem {self.name}; cases: {', '.join(names)}")
+        return self._core.reference(index, np.atleast_1d(np.asarray(t, dtype=float)))
 
     def check(self, gains: Any = None) -> Dict[str, float]:
         """Condition (21) margin at (k1_0, k2_0) per case, as ``sltune check``: case -> margin
@@ -523,6 +534,43 @@ def verify(problem: Union[TuneProblem, PathLike], gains: Sequence[Any] = (), pap
     return json.loads(text)
 
 
+class Controller:
+    """The SL controller a gain file describes, as a robot's control loop runs it: the
+    ``sampled`` reading of the rollout one sample at a time, so that its u is bit for bit the
+    one the gains were scored with (C++: ``sltune::control::SampledController``).
+
+    ``gains_file``: a gain file of a URDF problem as ``tune`` (or ``write_gains`` with the
+    problem) writes it; ``case``: the case whose gains to use (None: the file's one design, or
+    its only case); ``urdf``: the robot's URDF instead of the path the file records. The URDF's
+    SHA-256 must be the recorded one. ConfigError otherwise.
+
+    Each sample: ``u = c.step(q, qdot, r, rdot, rddot)`` (arrays of ``dof`` numbers; ValueError
+    for another length), then hold u until the next, ``sample_time`` seconds later. ``k1``,
+    ``k2``, ``dhat``: what the next step uses; ``reset()`` starts again from the file's k1_0,
+    k2_0 and d_hat = 0.
+    """
+
+    def __init__(self, gains_file: PathLike, case: Optional[str] = None,
+                 urdf: Optional[PathLike] = None):
+        self._core = _core.Controller(os.fspath(gains_file), case or "",
+                                      "" if urdf is None else os.fspath(urdf))
+
+    def step(self, q: Any, qdot: Any, r: Any, rdot: Any, rddot: Any) -> np.ndarray:
+        return self._core.step(q, qdot, r, rdot, rddot)
+
+    def reset(self) -> None:
+        self._core.reset()
+
+    k1 = property(lambda self: self._core.k1)
+    k2 = property(lambda self: self._core.k2)
+    dhat = property(lambda self: self._core.dhat)
+    dof = property(lambda self: self._core.dof)
+    sample_time = property(lambda self: self._core.sample_time)
+
+    def __repr__(self) -> str:
+        return f"<sltune.Controller {self.dof} joints at {self.sample_time} s>"
+
+
 def read_gains(path: PathLike, problem: Union[Problem, TuneProblem, None] = None) -> Dict[str, Any]:
     """Reads a gain file (a ROS 2 parameters file, as ``tune`` writes it).
 
@@ -544,7 +592,9 @@ def write_gains(path: PathLike, gains: Any, problem: Union[Problem, TuneProblem,
 
     ``gains``: a TuneResult (its gains.yaml, byte for byte), the dict ``read_gains`` returns,
     a design (one for every case) or a dict of case -> design. With ``problem`` the file is
-    for that problem: per-case gains must name its cases, and its name and file are recorded.
+    for that problem: per-case gains must name its cases, and its name and file are recorded,
+    with what ``Controller`` needs of it (sample time, modes: a TuneProblem's objective's or a
+    Problem's own; for a URDF plant the file, its SHA-256 and the nominal model's overrides).
     OutputError when the file cannot be written.
     """
     if isinstance(gains, TuneResult):
@@ -566,6 +616,9 @@ def write_gains(path: PathLike, gains: Any, problem: Union[Problem, TuneProblem,
             raise ValueError(f"no gains for cases {missing}")
         g["metadata"].setdefault("problem", p.name)
         g["metadata"].setdefault("problem_file", p.source)
+        modes = problem.modes if isinstance(problem, TuneProblem) else [p.mode]
+        for k, v in p._core.deployment_metadata(modes).items():
+            g["metadata"].setdefault(k, v)
     g["all"] = None if g["all"] is None else _design(g["all"])
     g["cases"] = {str(c): _design(d) for c, d in g["cases"].items()}
     g["metadata"] = {str(k): str(v) for k, v in g["metadata"].items()}

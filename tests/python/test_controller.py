@@ -1,0 +1,80 @@
+"""sltune.Controller, the deployed controller from Python: its u is the sampled rollout's
+(Problem.simulate's trace) every bit; a URDF of another hash (hashlib's) and inputs of another
+length are refused."""
+import hashlib
+import os
+
+import numpy as np
+import pytest
+
+import sltune
+from conftest import ROOT
+
+TINY_URDF = os.path.join(ROOT, "tests", "data", "tiny_urdf_tune.yaml")
+UR5E = os.path.join(ROOT, "problems", "ur5e_robust.yaml")
+ARM2 = os.path.join(ROOT, "robots", "arm2.urdf")
+
+
+def gain_file(tmp_path, problem, case):
+    path = tmp_path / "gains.yaml"
+    sltune.write_gains(path, problem.gains()[case], problem=problem)
+    return path
+
+
+@pytest.mark.parametrize("problem, case", [(TINY_URDF, "swing"), (UR5E, "pick_place")])
+def test_controller_is_the_sampled_rollout_bit_for_bit(tmp_path, problem, case):
+    p = sltune.load_problem(problem)
+    c = sltune.Controller(gain_file(tmp_path, p, case), case=case)
+    assert c.dof == len(p.coordinates) and c.sample_time == p.step
+    run = p.simulate(case, mode="sampled")
+    assert not run["diverged"]
+    r, rd, rdd = p.reference(case, np.arange(len(run["t"])) * p.step)
+    assert np.array_equal(r, run["reference"])
+    for k in range(len(run["t"])):
+        assert c.k1 == run["k1"][k] and c.k2 == run["k2"][k], k
+        assert np.array_equal(c.dhat, run["dhat"][k]), k
+        u = c.step(run["q"][k], run["qdot"][k], r[k], rd[k], rdd[k])
+        assert np.array_equal(u, run["u"][k]), k
+    c.reset()
+    assert c.k1 == p.gains()[case]["k1_0"] and not c.dhat.any()
+
+
+def test_write_gains_for_a_tune_problem_records_its_modes_and_overrides(tmp_path):
+    tp = sltune.load_tune_problem(TINY_URDF)
+    sltune.write_gains(tmp_path / "g.yaml", tp.problem.gains()["swing"], problem=tp)
+    meta = sltune.read_gains(tmp_path / "g.yaml")["metadata"]
+    assert meta["modes"] == "continuous, sampled"  # the objective's (tiny_urdf_tune.yaml)
+    assert meta["nominal.links.link2.mass"] == "1.2" and meta["urdf_payload_link"] == "tip"
+
+
+def test_a_urdf_of_another_hash_is_refused(tmp_path):
+    p = sltune.load_problem(TINY_URDF)
+    g = gain_file(tmp_path, p, "swing")
+    meta = sltune.read_gains(g)["metadata"]
+    with open(ARM2, "rb") as f:
+        original = f.read()
+    assert meta["urdf_sha256"] == hashlib.sha256(original).hexdigest()
+    assert meta["sample_time"] == "0.01" and meta["modes"] == "sampled"
+    copy = tmp_path / "arm2.urdf"
+    copy.write_bytes(original + b"<!-- edited -->\n")
+    with pytest.raises(sltune.ConfigError) as e:
+        sltune.Controller(g, urdf=copy)
+    text = str(e.value)
+    assert e.value.file == str(g) and "\n" not in text
+    for s in (str(copy), hashlib.sha256(copy.read_bytes()).hexdigest(), meta["urdf_sha256"]):
+        assert s in text
+    same = tmp_path / "same.urdf"
+    same.write_bytes(original)
+    assert sltune.Controller(g, urdf=same).dof == 2
+
+
+def test_inputs_of_another_length_raise_value_error(tmp_path):
+    p = sltune.load_problem(TINY_URDF)
+    c = sltune.Controller(gain_file(tmp_path, p, "swing"))
+    two = np.zeros(2)
+    with pytest.raises(ValueError, match="qdot has 3 numbers; expected 2"):
+        c.step(two, np.zeros(3), two, two, two)
+    with pytest.raises(ValueError, match="expected 1-D arrays of 2 numbers"):
+        c.step(np.zeros((1, 2)), two, two, two, two)
+    with pytest.raises(sltune.ConfigError, match="no case 'hold'"):
+        sltune.Controller(gain_file(tmp_path, p, "swing"), case="hold")
