@@ -238,6 +238,14 @@ target_link_libraries(sltune_frontier PRIVATE sltune CLI11::CLI11 NLopt::nlopt)
 target_compile_options(sltune_frontier PRIVATE ${SLTUNE_WARNINGS})
 set_target_properties(sltune_frontier PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# The controller as deployed (examples/deploy_loop.cpp, docs/deploy.md): a plain 1 kHz loop
+# against a simulated arm; a test runs it briefly.
+add_executable(sltune_deploy_loop examples/deploy_loop.cpp)
+target_link_libraries(sltune_deploy_loop PRIVATE sltune CLI11::CLI11)
+target_compile_definitions(sltune_deploy_loop PRIVATE SLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(sltune_deploy_loop PRIVATE ${SLTUNE_WARNINGS})
+set_target_properties(sltune_deploy_loop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND NOT SLTUNE_SANITIZE)  # timings of a sanitizer build mean nothing
   add_executable(sltune_bench bench/rollout_bench.cpp)

@@ -77,6 +77,11 @@ add_test(NAME consumer_find_package
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
 endif()
 
+# examples/deploy_loop.cpp, so that it does not rot: half a second of the UR5e at 1 kHz.
+add_test(NAME example_deploy_loop
+         COMMAND sltune_deploy_loop ${PROJECT_SOURCE_DIR}/problems/ur5e_robust.yaml --seconds 0.5)
+set_tests_properties(example_deploy_loop PROPERTIES TIMEOUT 120)
+
 # The layers (docs/ARCHITECTURE.md): no header or source includes a layer after its own.
 add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.sh ${PROJECT_SOURCE_DIR})
 
