@@ -10,6 +10,7 @@
 #include <cmath>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
@@ -19,6 +20,8 @@
 
 #include "kdl_model.hpp"
 #include "sim/simd.hpp"
+#include "sltune/control/sampled_controller.hpp"
+#include "sltune/io/urdf_file.hpp"
 #include "sltune/sim/fast_rollout.hpp"
 #include "sltune/sltune.hpp"
 
@@ -209,6 +212,51 @@ void bench_urdf_stage(nlohmann::ordered_json& j, const std::string& path) {
   j["urdf6_stage_kdl_difference"] = difference;
 }
 
+/// Mean microseconds of one step() of the deployed controller (control::SampledController) of
+/// an N-joint URDF at 1 kHz, its own values the nominal model, over a second of a smooth
+/// trajectory (the states of a tracking run, not constants the compiler could hoist).
+template <int N>
+double deployed_step_us(const std::shared_ptr<const model::UrdfModel>& model,
+                        const control::Design<double>& design) {
+  using V = Vec<double, N>;
+  constexpr int kSamples = 1000;
+  constexpr double h = 1e-3;
+  std::vector<V> q(kSamples), qd(kSamples), r(kSamples), rd(kSamples), rdd(kSamples);
+  for (int k = 0; k < kSamples; ++k)
+    for (int i = 0; i < N; ++i) {
+      const double w = 1.0 + 0.2 * i, t = k * h + 0.1 * i;
+      r[k](i) = 0.5 * std::sin(w * t);
+      rd[k](i) = 0.5 * w * std::cos(w * t);
+      rdd[k](i) = -0.5 * w * w * std::sin(w * t);
+      q[k](i) = r[k](i) - 0.01 * std::cos(3 * t);
+      qd[k](i) = rd[k](i) + 0.03 * std::sin(3 * t);
+    }
+  control::SampledController<model::UrdfRobotT<N>> c(design, h, {model, model->nominal});
+  V u = V::Zero();
+  const double s = median_s([&] {
+    c.reset();
+    for (int k = 0; k < kSamples; ++k) u += c.step(q[k], qd[k], r[k], rd[k], rdd[k]);
+  });
+  sink = u.sum();
+  return 1e6 * s / kSamples;
+}
+
+/// deployed_step_us_7dof on robots/panda.urdf, or deployed_step_us_6dof on robots/ur5e.urdf
+/// while there is no 7-axis arm (the robots beside the problems of `args`), with the gains of
+/// the 6-axis arm's first case.
+void bench_deployed_step(nlohmann::ordered_json& j, const BenchArgs& args, bool quiet) {
+  note(quiet, "one step() of the deployed controller at 1 kHz");
+  const std::filesystem::path robots =
+      std::filesystem::path(args.urdf6).parent_path().parent_path() / "robots";
+  std::filesystem::path urdf = robots / "panda.urdf";
+  if (!std::filesystem::exists(urdf)) urdf = robots / "ur5e.urdf";
+  const auto model = io::load_urdf(urdf.string());
+  const control::Design<double> design = io::load_problem(args.urdf6).cases.front().design;
+  const std::string key = "deployed_step_us_" + std::to_string(model->dof()) + "dof";
+  if (model->dof() == 7) j[key] = deployed_step_us<7>(model, design);
+  if (model->dof() == 6) j[key] = deployed_step_us<6>(model, design);
+}
+
 /// The measurements as one JSON object, or a line each.
 int print(const nlohmann::ordered_json& j, bool json) {
   if (json) {
@@ -294,6 +342,7 @@ void bench_evaluations(nlohmann::ordered_json& j, const tune::TuneProblem& tp,
   }
   note(quiet, "one RK4 stage of the 6-axis arm: sltune, one and a batch, against KDL");
   bench_urdf_stage(j, args.urdf6);
+  bench_deployed_step(j, args, quiet);
 
   note(quiet, "a 256-plant evaluation, 1 thread and all");
   {
