@@ -217,6 +217,18 @@ void check_same_case(const Scenario* const* sc, int lanes) {
 
 namespace {
 
+/// What a run's plant can compute once (URDF plants: their inertias), computed.
+template <class Plant>
+void freeze(Plant& plant) {
+  if constexpr (requires { plant.freeze(); }) plant.freeze();
+}
+template <class Plant>
+Plant frozen(const Plant& plant) {
+  Plant out = plant;
+  freeze(out);
+  return out;
+}
+
 /// Runs `lanes` plants in the lanes of B (see rollout_batch).
 template <class B, class Plant>
 void run_lanes(const Plant* const* truths, const Scenario* const* scenarios, int lanes,
@@ -235,6 +247,7 @@ void run_lanes(const Plant* const* truths, const Scenario* const* scenarios, int
   auto truth = nominal.template with<B>();
   for (size_t j = 0; j < truth.p.size(); ++j)
     truth.p[j] = gather([&](int l) { return truths[l]->p[j]; });
+  freeze(truth);
   LaneDisturbance<B, N> dist;
   dist.pulses = &scenarios[0]->disturbance.pulses;
   for (int i = 0; i < N; ++i)
@@ -246,7 +259,8 @@ void run_lanes(const Plant* const* truths, const Scenario* const* scenarios, int
   std::vector<B> lane_windows(per_lane);
   Accumulator<B, N> acc(set, *scenarios[0], pulse,
                         windows != nullptr ? lane_windows.data() : nullptr, window);
-  run_closed_loop<Plant, B, B, double>(truth, nominal, dist, *scenarios[0], grid, set, design, acc);
+  run_closed_loop<Plant, B, B, double>(truth, frozen(nominal), dist, *scenarios[0], grid, set,
+                                       design, acc);
   for (int l = 0; l < lanes; ++l) {
     out[l] = acc.result(l);
     for (int i = 0; i < per_lane; ++i) windows[l * per_lane + i] = lane_windows[i].get(l);
@@ -284,7 +298,8 @@ RolloutResult<T> rollout_fast(const Plant& truth, const Plant& nominal, const Sc
     for (int i = 0; i < N; ++i) dist.constant(i) = sc.disturbance.constant[i];
     for (const Pulse& p : sc.disturbance.pulses) dist.magnitude.push_back(p.magnitude);
     Accumulator<T, N> acc(set, sc, pulse, windows, window);
-    run_closed_loop<Plant, T, double, T>(truth, nominal, dist, sc, grid, set, design, acc);
+    run_closed_loop<Plant, T, double, T>(frozen(truth), frozen(nominal), dist, sc, grid, set,
+                                         design, acc);
     return acc.result(0);
   }
 }

@@ -137,6 +137,40 @@ TEST(FastRollout, MatchesTheReferenceRolloutOnEveryCaseModeAndPlant) {
   EXPECT_LT(diverged, runs);
 }
 
+// The Panda at 1 kHz (7 joints, Gaz et al.'s sigmoid friction, motor inertia, a payload): the
+// batch of its validation arms, each lane another arm with the inertias computed once per
+// rollout, against the reference rollout of each arm alone, which recomputes them at every
+// stage. Both cases, 1.5 s of each, both readings.
+TEST(FastRollout, PandaBatchMatchesTheReferenceRolloutOfEveryArm) {
+  const tune::TuneProblem p =
+      io::load_tune_problem(test::source_path("problems/panda_robust.yaml"));
+  using Panda = model::UrdfRobotT<7>;
+  const auto plants = eval::validation_plants(p.sim, p.eval.uncertainty);
+  const int w = sim::batch_width();
+  ASSERT_GE(static_cast<int>(plants.size()), w);
+  const Panda* truths[sim::kMaxBatchWidth];
+  for (int l = 0; l < w; ++l) truths[l] = &std::get<Panda>(plants[l].plant);
+  const auto& nominal = std::get<Panda>(p.sim.nominal);
+  for (const auto& c : p.sim.cases)
+    for (sim::Mode mode : {sim::Mode::kContinuous, sim::Mode::kSampled}) {
+      sim::SimSettings set = p.sim.settings;
+      set.steps = 1500;
+      set.mode = mode;
+      set.sampled_gain = 2;
+      const sim::CaseGrid grid = sim::make_grid(c, set);
+      const sim::Scenario* scenarios[sim::kMaxBatchWidth];
+      for (int l = 0; l < w; ++l) scenarios[l] = &c;
+      sim::RolloutResult<double> out[sim::kMaxBatchWidth];
+      sim::rollout_batch(truths, scenarios, w, nominal, grid, set, c.design, true, out);
+      for (int l = 0; l < w; ++l) {
+        const auto oracle = sim::rollout(*truths[l], nominal, c, set, c.design);
+        ASSERT_FALSE(oracle.diverged);
+        ExpectSameRun(out[l], oracle, kTol,
+                      c.name + " " + std::string(sim::to_string(mode)) + " " + plants[l].label);
+      }
+    }
+}
+
 // With Jets both paths run the same operations (libm's sin and cos for the value, the same
 // grid times) but for FMA contraction, so values and derivatives agree to rounding.
 TEST(FastRollout, JetMatchesTheReferenceJetRollout) {

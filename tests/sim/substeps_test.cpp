@@ -124,7 +124,7 @@ TEST_F(Substeps, ArmatureFromATransmissionMakesTheWristSlow) {
 // (and golden files) are those of the single-step rollout.
 TEST(SubstepsShipped, EveryShippedProblemNeedsOneStep) {
   for (const char* name : {"ppr_paper", "ppr_paper_urdf", "ppr_robust", "arm2_demo", "arm2_urdf",
-                           "ur5e_robust", "ur5e_task"}) {
+                           "ur5e_robust", "ur5e_task", "panda_robust"}) {
     SCOPED_TRACE(name);
     const tune::TuneProblem tp =
         io::load_tune_problem(test::source_path(std::string("problems/") + name + ".yaml"));

@@ -90,12 +90,14 @@ double peak_rss_mb(const tune::TuneProblem& tp, int count, int threads, double& 
 }
 
 /// Microseconds of one continuous rollout of the first case of the problem at `path` on its
-/// true plant: alone, and per plant in a full batch of copies of it.
-std::pair<double, double> first_case_us(const std::string& path) {
+/// true plant (of `steps` samples, 0: the problem's horizon): alone, and per plant in a full
+/// batch of copies of it.
+std::pair<double, double> first_case_us(const std::string& path, int steps = 0) {
   const sim::Problem p = io::load_problem(path);
   const sim::Scenario& sc = p.cases.front();
   sim::SimSettings set = p.settings;
   set.mode = sim::Mode::kContinuous;
+  if (steps > 0) set.steps = steps;
   return sim::visit_plants(p, [&](const auto& truth, const auto& nominal) {
     using P = std::decay_t<decltype(truth)>;
     sim::CaseGrid grid = sim::make_grid(sc, set);
@@ -339,6 +341,10 @@ void bench_evaluations(nlohmann::ordered_json& j, const tune::TuneProblem& tp,
     const auto [arm_one, arm_batch] = first_case_us(args.urdf6);
     j["urdf6_rollout_us"] = arm_one;
     j["urdf6_rollout_us_batch"] = arm_batch;
+    note(quiet, "a 7-axis arm at 1 kHz, 10^4 steps, one and a batch");
+    const auto [arm7_one, arm7_batch] = first_case_us(args.urdf7, 10000);
+    j["urdf7_rollout_us"] = arm7_one;
+    j["urdf7_rollout_us_batch"] = arm7_batch;
   }
   note(quiet, "one RK4 stage of the 6-axis arm: sltune, one and a batch, against KDL");
   bench_urdf_stage(j, args.urdf6);

@@ -15,6 +15,7 @@ struct BenchArgs {
   bool scaling = false;  ///< also how an evaluation grows with plants and horizon
   std::string urdf_ppr;  ///< the PPR robot from its URDF (problems/ppr_paper_urdf.yaml)
   std::string urdf6;     ///< a 6-axis arm from its URDF (problems/ur5e_robust.yaml)
+  std::string urdf7;     ///< a 7-axis arm at 1 kHz from its URDF (problems/panda_robust.yaml)
 };
 
 int run_bench(const BenchArgs& args);

@@ -350,6 +350,7 @@ int dispatch(Commands& c) {
     if (b.problem.empty()) b.problem = shipped("ppr_robust.yaml");
     b.urdf_ppr = shipped("ppr_paper_urdf.yaml");
     b.urdf6 = shipped("ur5e_robust.yaml");
+    b.urdf7 = shipped("panda_robust.yaml");
     return cli::run_bench(b);
   }
   return run_check(c.common);

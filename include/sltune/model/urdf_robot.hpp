@@ -171,8 +171,25 @@ struct UrdfRobotT {
   template <typename T>
   using Config = UrdfConfig<T, N>;
 
+  /// What the parameters fix for a whole run: each body's inertia and the sigmoid friction's
+  /// value at rest.
+  struct Fixed {
+    std::array<urdf::Inertia<P>, N> inertia;
+    std::array<P, N> at_rest;
+  };
+
   std::shared_ptr<const UrdfModel> model;
   std::vector<P> p;
+  /// Set by freeze() once p holds its last values; copies share it, with<Q>() does not.
+  std::shared_ptr<const Fixed> fixed = nullptr;
+
+  /// Computes once what every call of the dynamics would recompute from p: the rollouts call
+  /// it on their own copies of the plants, whose p then does not change.
+  void freeze() {
+    Fixed f{inertias(), {}};
+    for (int i = 0; i < N; ++i) f.at_rest[i] = sigmoid_at_rest(i);
+    fixed = std::make_shared<const Fixed>(f);
+  }
 
   std::span<const ParamSpec> params() const { return model->params; }
   std::string_view coord(int i) const { return model->joints[i]; }
@@ -232,6 +249,7 @@ struct UrdfRobotT {
   /// M with the armature on its diagonal.
   template <typename T>
   Vec<T, N> inverse_dynamics(const Config<T>& k, const Vec<T, N>& qd, const Vec<T, N>& qdd) const {
+    if (fixed) return inverse_dynamics(k, qd, qdd, fixed->inertia);
     return inverse_dynamics(k, qd, qdd, inertias());
   }
   template <typename T>
@@ -297,18 +315,26 @@ struct UrdfRobotT {
       for (int i = 0; i < N; ++i) {
         using std::exp;
         const P &amplitude = phi[3 * i], &slope = phi[3 * i + 1], &offset = phi[3 * i + 2];
-        const P at_rest = amplitude / (P(1.0) + exp(-slope * offset));
-        out(i) += amplitude / (T(1.0) + exp(-slope * (qd(i) + offset))) - at_rest;
+        out(i) += amplitude / (T(1.0) + exp(-slope * (qd(i) + offset))) -
+                  (fixed ? fixed->at_rest[i] : sigmoid_at_rest(i));
       }
     }
     return out;
+  }
+  /// The sigmoid friction's first term at rest, phi1 / (1 + e^(-phi2 phi3)) (0 without the law).
+  P sigmoid_at_rest(int i) const {
+    if (!model->sigmoid_friction) return P(0.0);
+    using std::exp;
+    const P* phi = &p[model->sigmoid_index() + 3 * i];
+    return phi[0] / (P(1.0) + exp(-phi[1] * phi[2]));
   }
 
   /// Composite-rigid-body algorithm (RBDA table 6.2) for M(q) (plus the armature on its
   /// diagonal), Newton-Euler with q'' = 0 for F.
   template <typename T>
   void dynamics(const Config<T>& k, const Vec<T, N>& qd, Mat<T, N>& M, Vec<T, N>& F) const {
-    const std::array<urdf::Inertia<P>, N> I = inertias();
+    std::array<urdf::Inertia<P>, N> own;
+    const std::array<urdf::Inertia<P>, N>& I = fixed ? fixed->inertia : (own = inertias());
     M.setConstant(T(0.0));  // bodies on other branches do not couple
     F = inverse_dynamics(k, qd, Vec<T, N>::Zero().eval(), I);
     std::array<urdf::Inertia<T>, N> Ic;

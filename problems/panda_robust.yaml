@@ -1,0 +1,141 @@
+# Robust tuning of the SL controller for a Franka Emika Panda (robots/panda.urdf: Franka's
+# kinematics and limits, Gaz et al.'s 2019 identified link parameters and sigmoid joint friction,
+# the reflected motor inertia Franka gives for its FR3) at its real joint-control rate, 1 kHz,
+# for two jobs given as tasks: a pick-and-place through waypoints with a push while the part is
+# carried, and a recorded polishing path (panda_polish_path.csv, 100 Hz, as a teach-in logs it).
+# True arms carry an unknown part of 0-3 kg in the hand (the Panda's rated payload), have link
+# masses and centres of mass within +-10 % of the identified ones, friction within +-30 % and
+# motor inertia within +-20 %; both the continuous and the sampled-data (1 kHz zero-order hold)
+# readings; within the torque limits (87 N m on joints 1-4, 12 N m on 5-7) and joint limits.
+# The baseline gains are picked by hand: desired error dynamics e'' + 20 e' + 100 e = 0 (a
+# double pole at -10 rad/s, settled in about 0.5 s, a tenth of the 1 kHz loop's reach), learning
+# started at those gains, rates that move k1 and k2 by a few per cent over a job.
+name: panda_robust
+description: Franka Panda at 1 kHz, waypoint pick-and-place and a recorded polishing path, 0-3 kg part, +-10 % links, friction, motor inertia
+
+plant:
+  model: urdf
+  file: ../robots/panda.urdf
+  payload: {link: panda_link8, mass: 0.73, com: [0, 0, 0.06]}   # the Franka Hand, known
+  true:                     # the arm of `sltune simulate`: a 1.5 kg part in the hand
+    payload.mass: 2.23
+
+simulation:
+  step: 0.001               # s: the sampling time (1 kHz); the plant's RK4 steps as it needs
+  horizon: 6                # s
+  mode: sampled
+  settling_time: 2
+  divergence_bound: 1000
+
+disturbance:                # acceleration level, rad/s^2: what the model leaves out
+  constant: {panda_joint1: 0.2, panda_joint2: 0.2, panda_joint3: 0.2, panda_joint4: 0.2,
+             panda_joint5: 0.2, panda_joint6: 0.2, panda_joint7: 0.2}
+
+cases:
+  - name: pick_place
+    description: Ready pose, down to the pick, lift, across to the place, down; a 0.2 s push on the shoulder at 3.4 s
+    initial:
+      q: {panda_joint1: 0, panda_joint2: -0.785398, panda_joint3: 0, panda_joint4: -2.356194,
+          panda_joint5: 0, panda_joint6: 1.570796, panda_joint7: 0.785398}
+    reference:
+      waypoints:
+        - {t: 0,   q: {panda_joint1: 0,    panda_joint2: -0.785398, panda_joint3: 0,   panda_joint4: -2.356194,
+                       panda_joint5: 0,    panda_joint6: 1.570796,  panda_joint7: 0.785398}}
+        - {t: 1.2, q: {panda_joint1: -0.6, panda_joint2: -0.3,      panda_joint3: 0,   panda_joint4: -2.2,
+                       panda_joint5: 0,    panda_joint6: 1.9,       panda_joint7: 0.2}}
+        - {t: 1.8, q: {panda_joint1: -0.6, panda_joint2: -0.1,      panda_joint3: 0,   panda_joint4: -2.1,
+                       panda_joint5: 0,    panda_joint6: 2.0,       panda_joint7: 0.2}}
+        - {t: 2.2, q: {panda_joint1: -0.6, panda_joint2: -0.1,      panda_joint3: 0,   panda_joint4: -2.1,
+                       panda_joint5: 0,    panda_joint6: 2.0,       panda_joint7: 0.2}}
+        - {t: 2.8, q: {panda_joint1: -0.6, panda_joint2: -0.3,      panda_joint3: 0,   panda_joint4: -2.2,
+                       panda_joint5: 0,    panda_joint6: 1.9,       panda_joint7: 0.2}}
+        - {t: 4.2, q: {panda_joint1: 0.7,  panda_joint2: -0.3,      panda_joint3: 0.1, panda_joint4: -2.2,
+                       panda_joint5: 0,    panda_joint6: 1.9,       panda_joint7: 1.4}}
+        - {t: 4.8, q: {panda_joint1: 0.7,  panda_joint2: -0.1,      panda_joint3: 0.1, panda_joint4: -2.1,
+                       panda_joint5: 0,    panda_joint6: 2.0,       panda_joint7: 1.4}}
+        - {t: 6.0, q: {panda_joint1: 0.7,  panda_joint2: -0.1,      panda_joint3: 0.1, panda_joint4: -2.1,
+                       panda_joint5: 0,    panda_joint6: 2.0,       panda_joint7: 1.4}}
+    disturbance:
+      constant: {panda_joint1: 0.2, panda_joint2: 0.2, panda_joint3: 0.2, panda_joint4: 0.2,
+                 panda_joint5: 0.2, panda_joint6: 0.2, panda_joint7: 0.2}
+      pulses:
+        - {coord: panda_joint2, magnitude: 5, from: 3.4, to: 3.6}
+    gains: {k1d: 100, k2d: 20, alpha1: 100, alpha2: 10, alpha_d: 10, k1_0: 100, k2_0: 20}
+
+  - name: polish
+    description: A recorded polishing path, a pad circling and oscillating along a surface (panda_polish_path.csv, 100 Hz)
+    initial:
+      q: {panda_joint1: -0.5, panda_joint2: -0.785398, panda_joint3: 0, panda_joint4: -2.356194,
+          panda_joint5: 0, panda_joint6: 1.570796, panda_joint7: 0.785398}
+    reference: {file: panda_polish_path.csv}
+    gains: {k1d: 100, k2d: 20, alpha1: 100, alpha2: 10, alpha_d: 10, k1_0: 100, k2_0: 20}
+
+uncertainty:
+  parameters:               # true arms: link masses and centres of mass x (1 +- 0.1), the part
+                            # in the hand, friction x (1 +- 0.3), motor inertia x (1 +- 0.2)
+    links.panda_link2.mass: {relative: 0.1}
+    links.panda_link2.com.y: {relative: 0.1}
+    links.panda_link3.mass: {relative: 0.1}
+    links.panda_link3.com.x: {relative: 0.1}
+    links.panda_link3.com.y: {relative: 0.1}
+    links.panda_link3.com.z: {relative: 0.1}
+    links.panda_link4.mass: {relative: 0.1}
+    links.panda_link4.com.x: {relative: 0.1}
+    links.panda_link4.com.y: {relative: 0.1}
+    links.panda_link4.com.z: {relative: 0.1}
+    links.panda_link5.mass: {relative: 0.1}
+    links.panda_link5.com.y: {relative: 0.1}
+    links.panda_link5.com.z: {relative: 0.1}
+    links.panda_link6.mass: {relative: 0.1}
+    links.panda_link6.com.x: {relative: 0.1}
+    links.panda_link7.mass: {relative: 0.1}
+    links.panda_link7.com.z: {relative: 0.1}
+    payload.mass: {min: 0.73, max: 3.73}
+    joints.panda_joint1.sigmoid_amplitude: {relative: 0.3}
+    joints.panda_joint2.sigmoid_amplitude: {relative: 0.3}
+    joints.panda_joint3.sigmoid_amplitude: {relative: 0.3}
+    joints.panda_joint4.sigmoid_amplitude: {relative: 0.3}
+    joints.panda_joint5.sigmoid_amplitude: {relative: 0.3}
+    joints.panda_joint6.sigmoid_amplitude: {relative: 0.3}
+    joints.panda_joint7.sigmoid_amplitude: {relative: 0.3}
+    joints.panda_joint1.armature: {relative: 0.2}
+    joints.panda_joint2.armature: {relative: 0.2}
+    joints.panda_joint3.armature: {relative: 0.2}
+    joints.panda_joint4.armature: {relative: 0.2}
+    joints.panda_joint5.armature: {relative: 0.2}
+    joints.panda_joint6.armature: {relative: 0.2}
+    joints.panda_joint7.armature: {relative: 0.2}
+  include: [true]
+  training:
+    - {method: sobol, count: 16, seed: 1}
+  holdout: {method: uniform, count: 32, seed: 5}       # picks the best of the restarts
+  validation: {method: uniform, count: 128, seed: 2}   # never seen by the tuner
+
+objective:
+  modes: [continuous, sampled]
+  aggregate: mean
+  normalise: problem_gains  # a case's cost is 1 when the tuned gains do as well as the baseline
+  combine: worst            # improve on the baseline in every case and mode
+  divergence_penalty: 10
+
+constraints:
+  condition21_margin: 0.1
+  peak_u: {urdf: 0.9}       # 90 % of the URDF's torque limits on every training plant
+  no_divergence: true
+  joint_limits: true        # no training run past the URDF's <limit lower upper>
+
+design:
+  k1d:     {min: 1, max: 2000, scale: log}
+  k2d:     {min: 1, max: 200, scale: log}
+  alpha1:  {min: 0.01, max: 100000, scale: log}
+  alpha2:  {min: 0.01, max: 10000, scale: log}
+  alpha_d: {min: 0.01, max: 1000, scale: log}
+  k1_0:    {min: 1, max: 2000, scale: log}
+  k2_0:    {min: 1, max: 200, scale: log}
+  start: {k1d: 100, k2d: 20, alpha1: 100, alpha2: 10, alpha_d: 10, k1_0: 100, k2_0: 20}
+
+optimizer:
+  stages: [nlopt:LN_SBPLX, nlopt:LN_COBYLA]
+  max_evals: 300
+  restarts: 1
+  seed: 1
