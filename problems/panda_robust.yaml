@@ -7,9 +7,12 @@
 # masses and centres of mass within +-10 % of the identified ones, friction within +-30 % and
 # motor inertia within +-20 %; both the continuous and the sampled-data (1 kHz zero-order hold)
 # readings; within the torque limits (87 N m on joints 1-4, 12 N m on 5-7) and joint limits.
-# The baseline gains are picked by hand: desired error dynamics e'' + 20 e' + 100 e = 0 (a
-# double pole at -10 rad/s, settled in about 0.5 s, a tenth of the 1 kHz loop's reach), learning
-# started at those gains, rates that move k1 and k2 by a few per cent over a job.
+# The baseline gains are picked by hand: desired error dynamics e'' + 40 e' + 400 e = 0 (a
+# double pole at -20 rad/s, settled in about 0.25 s), learning started at those gains, the
+# disturbance estimate learning about as fast as the error settles (alpha_d = 100).
+# The design box bounds k1d at 2000 (a natural frequency of 45 rad/s, 7 Hz): what a rigid-body
+# model of a harmonic-drive arm is trusted with. Beyond it, joint elasticity and sensor noise,
+# which this simulation does not have, would decide.
 name: panda_robust
 description: Franka Panda at 1 kHz, waypoint pick-and-place and a recorded polishing path, 0-3 kg part, +-10 % links, friction, motor inertia
 
@@ -60,7 +63,7 @@ cases:
                  panda_joint5: 0.2, panda_joint6: 0.2, panda_joint7: 0.2}
       pulses:
         - {coord: panda_joint2, magnitude: 5, from: 3.4, to: 3.6}
-    gains: {k1d: 100, k2d: 20, alpha1: 100, alpha2: 10, alpha_d: 10, k1_0: 100, k2_0: 20}
+    gains: {k1d: 400, k2d: 40, alpha1: 100, alpha2: 10, alpha_d: 100, k1_0: 400, k2_0: 40}
 
   - name: polish
     description: A recorded polishing path, a pad circling and oscillating along a surface (panda_polish_path.csv, 100 Hz)
@@ -68,7 +71,7 @@ cases:
       q: {panda_joint1: -0.5, panda_joint2: -0.785398, panda_joint3: 0, panda_joint4: -2.356194,
           panda_joint5: 0, panda_joint6: 1.570796, panda_joint7: 0.785398}
     reference: {file: panda_polish_path.csv}
-    gains: {k1d: 100, k2d: 20, alpha1: 100, alpha2: 10, alpha_d: 10, k1_0: 100, k2_0: 20}
+    gains: {k1d: 400, k2d: 40, alpha1: 100, alpha2: 10, alpha_d: 100, k1_0: 400, k2_0: 40}
 
 uncertainty:
   parameters:               # true arms: link masses and centres of mass x (1 +- 0.1), the part
@@ -132,7 +135,7 @@ design:
   alpha_d: {min: 0.01, max: 1000, scale: log}
   k1_0:    {min: 1, max: 2000, scale: log}
   k2_0:    {min: 1, max: 200, scale: log}
-  start: {k1d: 100, k2d: 20, alpha1: 100, alpha2: 10, alpha_d: 10, k1_0: 100, k2_0: 20}
+  start: {k1d: 400, k2d: 40, alpha1: 100, alpha2: 10, alpha_d: 100, k1_0: 400, k2_0: 40}
 
 optimizer:
   stages: [nlopt:LN_SBPLX, nlopt:LN_COBYLA]

@@ -122,6 +122,12 @@ TEST(SampledController, IsTheSampledRolloutBitForBitOnTheUr5e) {
   ExpectEveryCase("problems/ur5e_robust.yaml", true);
 }
 
+// The Panda at 1 kHz: 7 joints, the sigmoid friction and motor inertia in the controller's
+// model, a part in the hand it does not know of; both cases, 6000 samples each.
+TEST(SampledController, IsTheSampledRolloutBitForBitOnThePandaAt1kHz) {
+  ExpectEveryCase("problems/panda_robust.yaml", true);
+}
+
 // The paper's three cases at 0.05 s, 1400 samples each (Case I's fast learning diverges in this
 // reading within a second: its samples up to the divergence).
 TEST(SampledController, IsTheSampledRolloutBitForBitOnTheClosedFormPprRobot) {

@@ -9,10 +9,13 @@ sl_controller:
     k1_0: 1.111071382026339
     k2_0: 1.1977070949012016
     sltune:
+      "case_names": "case_I case_II case_III"
       "condition21_margin": "51.34288764164414"
       "description": "Paper Cases I-III, robust over +-40 % parameter mismatch, both implementations"
       "feasible": "false"
+      "modes": "continuous, sampled"
       "objective": "0.8692114084725576"
       "optimizer": "nlopt:LN_SBPLX -> nlopt:LD_SLSQP"
       "problem": "ppr_robust"
+      "sample_time": "0.05"
       "seed": "1"
