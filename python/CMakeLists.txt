@@ -1,4 +1,4 @@
-# The Python module `sltune` (README, "Python"): build/python/sltune/ holds _core*.so beside the
+# The Python module `sltune` (docs/python.md): build/python/sltune/ holds _core*.so beside the
 # package's .py and .pyi files, so that PYTHONPATH=build/python imports it from the build tree;
 # `cmake --install` puts the package into the interpreter's site-packages under the prefix.
 pybind11_add_module(_core MODULE NO_EXTRAS core.cpp)

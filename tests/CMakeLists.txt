@@ -20,6 +20,7 @@ add_executable(sltune_tests
   io/problem_file_test.cpp
   io/gains_file_test.cpp
   io/controller_file_test.cpp
+  io/problem_keys_test.cpp
   cli/cli_test.cpp
   eval/sampling_test.cpp
   eval/objective_test.cpp

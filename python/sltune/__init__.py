@@ -1,6 +1,6 @@
 """sltune: simulate, score and tune the simple-learning (SL) robust tracking controller.
 
-The Python face of the C++ library (README, "Python"). Every long call (``simulate``,
+The Python face of the C++ library (docs/python.md). Every long call (``simulate``,
 ``evaluate``, ``tune``, ``compare``) runs in C++ with the GIL released, and its results are
 bitwise those of the ``sltune`` command line for the same inputs::
 
@@ -512,7 +512,7 @@ def verify(problem: Union[TuneProblem, PathLike], gains: Sequence[Any] = (), pap
            budget: float = 0.0, seed: int = 1, threads: int = 0,
            out: Optional[PathLike] = None, overwrite: bool = False) -> Dict[str, Any]:
     """The worst plant of the uncertainty box per gain set and (case, mode), and the scenario
-    certificate, as ``sltune verify`` (its README entry says what each number means and what the
+    certificate, as ``sltune verify`` (docs/cli.md says what each number means and what the
     bound assumes).
 
     ``gains`` as for :func:`compare`; ``paper``: also the problem's own gains, the reference (the

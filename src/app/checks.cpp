@@ -40,8 +40,10 @@ CompareRun run_compare(const tune::TuneProblem& problem,
   CompareRun r;
   r.comparisons = eval::compare_standard(problem.sim, problem.eval, sets, threads);
   r.adoption = eval::adoption(r.comparisons, 0, problem.eval.constraints);
-  r.markdown = io::comparison_markdown(r.comparisons) + "\n" +
-               eval::adoption_markdown(r.adoption, sets.front().label, sets.back().label);
+  const std::string verdict =
+      eval::adoption_markdown(r.adoption, sets.front().label, sets.back().label);
+  r.markdown = io::comparison_markdown(r.comparisons) + "\n" + verdict;
+  r.summary = io::comparison_summary(r.comparisons) + "\n" + verdict;
   r.json = io::comparison_json(r.comparisons);
   on_all_ranks([&] {
     if (!leader() || out.empty()) return;
@@ -55,8 +57,9 @@ VerifyRun run_verify(const tune::TuneProblem& problem, const std::vector<eval::L
                      const eval::VerifyOptions& options, const std::string& out, bool overwrite) {
   refuse_to_replace(out, {"verify.md", "verify.json"}, "a verification", overwrite);
   if (!out.empty()) io::make_output_dir(out);  // before the work, so that it fails first
-  VerifyRun r{eval::verify(problem.sim, problem.eval, sets, options), {}, {}};
+  VerifyRun r{eval::verify(problem.sim, problem.eval, sets, options), {}, {}, {}};
   r.markdown = io::verification_markdown(r.verification);
+  r.summary = io::verification_summary(r.verification);
   r.json = io::verification_json(r.verification);
   if (!out.empty()) {
     io::write_file_atomic(out + "/verify.md", r.markdown);

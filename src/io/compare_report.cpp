@@ -224,4 +224,20 @@ std::string comparison_markdown(const std::vector<eval::Comparison>& cmps) {
   return s.str();
 }
 
+std::string comparison_summary(const std::vector<eval::Comparison>& cmps) {
+  std::ostringstream s;
+  for (const auto& c : cmps) {
+    const int ref = static_cast<int>(c.sets.size()) - 1;
+    for (int a = 0; a < ref; ++a) {
+      const auto sum = eval::summarise(eval::dominance(c, a, ref, 0));
+      s << c.sets[a] << " against " << c.sets[ref] << ", " << c.plant_set << " (" << c.plants
+        << (c.plants == 1 ? " plant" : " plants") << "): mean ISE ratio <= "
+        << short_number(sum.ise_ratio_max, 3) << ", worst plant <= "
+        << short_number(sum.worst_ratio_max, 3) << ", peak |u| <= "
+        << short_number(sum.peak_ratio_max, 3) << "x, " << sum.diverged << " diverged\n";
+    }
+  }
+  return s.str();
+}
+
 }  // namespace sltune::io

@@ -65,7 +65,7 @@ std::vector<double> read_coord_values(const YamlNode& n, const Coords& c, double
 }
 
 sim::CoordReference read_reference(const YamlNode& n, bool angular) {
-  n.expect_map({"unit", "constant", "sin", "cos"});
+  n.expect_map(detail::keys("reference (a coordinate's)"));
   double scale = 1;
   if (auto u = n.find("unit")) {
     const std::string unit = angular ? u->choice({"rad", "deg"}) : u->choice({"m"});
@@ -79,7 +79,7 @@ sim::CoordReference read_reference(const YamlNode& n, bool angular) {
     std::vector<YamlNode> list =
         terms->is_sequence() ? terms->items("sinusoids") : std::vector<YamlNode>{*terms};
     for (const YamlNode& t : list) {
-      t.expect_map({"amplitude", "omega", "phase"});
+      t.expect_map(detail::keys("reference sin and cos terms"));
       sim::Sinusoid s;
       s.amplitude = scale * t.number("amplitude");
       s.omega = t.at("omega", "angular frequency in rad/s").non_negative();
@@ -91,13 +91,13 @@ sim::CoordReference read_reference(const YamlNode& n, bool angular) {
 }
 
 sim::Disturbance read_disturbance(const YamlNode& n, const Coords& c) {
-  n.expect_map({"constant", "pulses"});
+  n.expect_map(detail::keys("disturbance"));
   sim::Disturbance d;
   d.constant = std::vector<double>(c.names.size(), 0.0);
   if (auto k = n.find("constant")) d.constant = read_coord_values(*k, c, 0.0);
   if (auto ps = n.find("pulses")) {
     for (const YamlNode& p : ps->items("pulses {coord, magnitude, from, to}")) {
-      p.expect_map({"coord", "magnitude", "from", "to"});
+      p.expect_map(detail::keys("disturbance.pulses"));
       sim::Pulse pulse;
       const YamlNode coord = p.at("coord", "a coordinate name");
       pulse.coord = c.index(coord.string(), coord);
@@ -117,7 +117,7 @@ struct Initial {
 };
 
 Initial read_initial(const YamlNode& n, const Coords& c) {
-  n.expect_map({"q", "qdot"});
+  n.expect_map(detail::keys("initial"));
   Initial s{std::vector<double>(c.names.size(), 0.0), std::vector<double>(c.names.size(), 0.0)};
   if (auto q = n.find("q")) s.q = read_coord_values(*q, c, 0.0);
   if (auto qd = n.find("qdot")) s.qd = read_coord_values(*qd, c, 0.0);
@@ -126,7 +126,7 @@ Initial read_initial(const YamlNode& n, const Coords& c) {
 
 template <class Plant>
 void read_plants(const YamlNode& plant, sim::Problem& p) {
-  plant.expect_map({"model", "true", "nominal"});
+  plant.expect_map(detail::keys("plant"));
   Plant truth, nominal;
   read_params(plant.at("true", "the true plant's parameters"), truth, true);
   read_params(plant.at("nominal", "the controller's nominal parameters"), nominal, true);
@@ -144,7 +144,7 @@ Vec<double, 3> read_vector3(const YamlNode& n, const char* what) {
 /// nominal model unless `nominal` overrides some, and the true plant the nominal one unless
 /// `true` does.
 void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
-  plant.expect_map({"model", "file", "gravity", "payload", "coulomb_velocity", "true", "nominal"});
+  plant.expect_map(detail::keys("plant (urdf)"));
   UrdfSettings set;
   const YamlNode file = plant.at("file", "the URDF file, relative to the problem file");
   std::filesystem::path path = file.string();
@@ -152,7 +152,7 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
   if (!std::filesystem::is_regular_file(path)) file.fail("no URDF file " + path.string());
   if (auto g = plant.find("gravity")) set.gravity = read_vector3(*g, "[x, y, z] in m/s^2");
   if (auto pl = plant.find("payload")) {
-    pl->expect_map({"link", "mass", "com"});
+    pl->expect_map(detail::keys("plant.payload"));
     set.payload_link = pl->at("link", "the name of the link that carries it").string();
     set.payload_mass = pl->number("mass", 0.0);
     if (set.payload_mass < 0) pl->at("mass", "").fail("expected a payload mass >= 0");
@@ -175,7 +175,7 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
 }
 
 sim::SimSettings read_settings(const YamlNode& sim) {
-  sim.expect_map({"step", "horizon", "mode", "settling_time", "divergence_bound", "substeps"});
+  sim.expect_map(detail::keys("simulation"));
   sim::SimSettings set;
   set.step = sim.at("step", "the RK4 step and sampling time in s").positive();
   const YamlNode horizon = sim.at("horizon", "the simulated time in s");
@@ -242,7 +242,7 @@ std::string substeps_warning(const sim::Problem& p) {
 sim::Scenario read_case(const YamlNode& c, sim::Problem& p, const Coords& coords,
                         const std::optional<YamlNode>& default_dist,
                         const std::optional<YamlNode>& default_init) {
-  c.expect_map({"name", "description", "reference", "disturbance", "initial", "gains", "dhat_0"});
+  c.expect_map(detail::keys("cases"));
   const size_t n = coords.names.size();
   sim::Scenario s;
   const YamlNode name = c.at("name", "a case name");
@@ -281,8 +281,7 @@ sim::Scenario read_case(const YamlNode& c, sim::Problem& p, const Coords& coords
 }  // namespace
 
 sim::Problem detail::read_problem(const YamlNode& root) {
-  root.expect_map({"name", "description", "plant", "simulation", "disturbance", "initial", "cases",
-                   "uncertainty", "objective", "constraints", "design", "optimizer"});
+  root.expect_map(detail::keys(""));
   sim::Problem p;
   p.source = root.file();
   p.name = root.at("name", "a problem name").string();

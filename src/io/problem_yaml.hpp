@@ -2,7 +2,9 @@
 // simulation sections, tune_file.cpp the tuning sections; both check plant parameters alike.
 #pragma once
 
+#include <map>
 #include <string>
+#include <vector>
 
 #include "sltune/io/outputs.hpp"
 #include "sltune/io/yaml_reader.hpp"
@@ -10,6 +12,50 @@
 #include "sltune/sim/problem.hpp"
 
 namespace sltune::io::detail {
+
+/// Every fixed key of a problem file, by the mapping it belongs to: the readers accept these and
+/// no others (the names of coordinates, cases, plant parameters, design parameters and the
+/// optimizer's options come from the problem and their own lists). docs/problem-files.md names
+/// every one (ProblemKeys.EveryKeyIsDocumented).
+inline const std::map<std::string, std::vector<std::string>>& problem_keys() {
+  static const std::map<std::string, std::vector<std::string>> keys{
+      {"", {"name", "description", "plant", "simulation", "disturbance", "initial", "cases",
+            "uncertainty", "objective", "constraints", "design", "optimizer"}},
+      {"plant", {"model", "true", "nominal"}},
+      {"plant (urdf)", {"model", "file", "gravity", "payload", "coulomb_velocity", "true", "nominal"}},
+      {"plant.payload", {"link", "mass", "com"}},
+      {"simulation", {"step", "horizon", "mode", "settling_time", "divergence_bound", "substeps"}},
+      {"disturbance", {"constant", "pulses"}},
+      {"disturbance.pulses", {"coord", "magnitude", "from", "to"}},
+      {"initial", {"q", "qdot"}},
+      {"cases", {"name", "description", "reference", "disturbance", "initial", "gains", "dhat_0"}},
+      {"reference (a coordinate's)", {"unit", "constant", "sin", "cos"}},
+      {"reference sin and cos terms", {"amplitude", "omega", "phase"}},
+      {"reference (a task's)", {"waypoints", "file"}},
+      {"reference.waypoints", {"t", "q", "qdot", "qddot"}},
+      {"uncertainty", {"parameters", "disturbance_scale", "include", "training", "validation",
+                       "holdout", "adversarial"}},
+      {"uncertainty.parameters (a relative range)", {"relative"}},
+      {"uncertainty.parameters (an absolute range)", {"min", "max"}},
+      {"uncertainty.disturbance_scale", {"min", "max"}},
+      {"uncertainty sample sets", {"method", "count", "seed", "role"}},
+      {"uncertainty.adversarial", {"rounds", "plants"}},
+      {"objective", {"modes", "error_weights", "effort_weights", "case_weights", "aggregate",
+                     "divergence_penalty", "normalise", "combine"}},
+      {"constraints", {"condition21_margin", "condition21_along_run", "peak_u", "peak_u_relative",
+                       "peak_u_relative_to", "peak_u_unseen", "worst_cost_relative",
+                       "settled_rms_relative", "settled_rms_unseen", "no_divergence",
+                       "joint_limits", "sampled_gain_margin", "certificate_divergence"}},
+      {"constraints.peak_u (of the URDF)", {"urdf"}},
+      {"design (a parameter's box)", {"min", "max", "scale"}},
+      {"design (a fixed parameter)", {"fixed"}},
+  };
+  return keys;
+}
+/// The keys of the mapping `where` (a name of problem_keys()).
+inline const std::vector<std::string>& keys(const std::string& where) {
+  return problem_keys().at(where);
+}
 
 /// The simulation part of the problem file `root` (every top-level key is checked here).
 sim::Problem read_problem(const YamlNode& root);

@@ -8,6 +8,7 @@
 
 #include "sltune/error.hpp"
 #include "sltune/io/outputs.hpp"
+#include "problem_yaml.hpp"
 #include "text.hpp"
 
 namespace sltune::io::detail {
@@ -48,7 +49,7 @@ std::vector<sim::CoordReference> read_waypoints(const YamlNode& list,
   std::vector<double> t;
   std::vector<std::vector<double>> y(n), v(n), a(n);
   for (const YamlNode& w : list.items("waypoints {t, q, qdot, qddot}")) {
-    w.expect_map({"t", "q", "qdot", "qddot"});
+    w.expect_map(keys("reference.waypoints"));
     const YamlNode tn = w.at("t", "the waypoint's time in s");
     const double ti = tn.number();
     if (t.empty() && ti != 0) tn.fail("expected the first waypoint at t: 0, got " + tn.string());

@@ -43,14 +43,14 @@ void read_ranges(const YamlNode& n, const sim::Problem& p, eval::Uncertainty& u)
     eval::ParamRange range{i, 0, 0};
     std::optional<YamlNode> low;  // the node that sets range.lo
     if (r.has("relative")) {
-      r.expect_map({"relative"});
+      r.expect_map(detail::keys("uncertainty.parameters (a relative range)"));
       low = r.at("relative", "");
       const double f = low->non_negative();
       range.lo = nominal.p[i] * (1 - f);
       range.hi = nominal.p[i] * (1 + f);
       if (range.lo > range.hi) std::swap(range.lo, range.hi);  // a negative nominal value
     } else {
-      r.expect_map({"min", "max"});
+      r.expect_map(detail::keys("uncertainty.parameters (an absolute range)"));
       low = r.at("min", "the smallest value");
       range.lo = low->number();
       const YamlNode hi = r.at("max", "the largest value");
@@ -123,7 +123,7 @@ int read_count(const YamlNode& c, const sim::Problem& p) {
 }
 
 eval::SampleSetSpec read_sample_set(const YamlNode& n, const sim::Problem& p) {
-  n.expect_map({"method", "count", "seed", "role"});
+  n.expect_map(detail::keys("uncertainty sample sets"));
   eval::SampleSetSpec s;
   if (auto r = n.find("role")) {
     const std::string role = r->choice({"cost", "constraint", "stability"});
@@ -188,14 +188,13 @@ sim::Mode read_mode(const YamlNode& n) {
 bool read_flag(const YamlNode& n) { return n.choice({"true", "false"}) == "true"; }
 
 eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
-  un.expect_map({"parameters", "disturbance_scale", "include", "training", "validation", "holdout",
-                 "adversarial"});
+  un.expect_map(detail::keys("uncertainty"));
   eval::Uncertainty u;
   if (auto ps = un.find("parameters"))
     std::visit([&](const auto& plant) { read_ranges<std::decay_t<decltype(plant)>>(*ps, p, u); },
                p.truth);
   if (auto ds = un.find("disturbance_scale")) {
-    ds->expect_map({"min", "max"});
+    ds->expect_map(detail::keys("uncertainty.disturbance_scale"));
     u.disturbance_lo = ds->at("min", "the smallest scale").non_negative();
     const YamlNode hi = ds->at("max", "the largest scale");
     u.disturbance_hi = hi.number();
@@ -218,7 +217,7 @@ eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
   if (auto v = un.find("validation")) u.validation = sets(*v);
   if (auto h = un.find("holdout")) u.holdout = sets(*h);
   if (auto a = un.find("adversarial")) {
-    a->expect_map({"rounds", "plants"});
+    a->expect_map(detail::keys("uncertainty.adversarial"));
     auto count = [&](const char* key, const char* what, long most) {
       const YamlNode n = a->at(key, what);
       const long v = n.integer();
@@ -242,8 +241,7 @@ eval::Objective read_objective(const std::optional<YamlNode>& on, const sim::Pro
   obj.effort_weight = read_weights(std::nullopt, coords, 0.0);
   obj.case_weight = read_weights(std::nullopt, case_names, 1.0);
   if (!on) return obj;
-  on->expect_map({"modes", "error_weights", "effort_weights", "case_weights", "aggregate",
-                  "divergence_penalty", "normalise", "combine"});
+  on->expect_map(detail::keys("objective"));
   if (auto nz = on->find("normalise"))
     obj.normalise_by_reference = nz->choice({"reference", "problem_gains"}) == "problem_gains";
   if (auto cb = on->find("combine")) {
@@ -321,10 +319,7 @@ void read_joint_limits(const YamlNode& where, const sim::Problem& p, eval::Const
 }
 
 eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
-  cn.expect_map({"condition21_margin", "condition21_along_run", "peak_u", "peak_u_relative",
-                 "peak_u_relative_to", "peak_u_unseen", "worst_cost_relative",
-                 "settled_rms_relative", "settled_rms_unseen", "no_divergence", "joint_limits",
-                 "sampled_gain_margin", "certificate_divergence"});
+  cn.expect_map(detail::keys("constraints"));
   eval::Constraints con;
   if (auto m = cn.find("condition21_margin")) con.condition21_margin = m->non_negative();
   if (auto a = cn.find("condition21_along_run")) con.condition21_along_run = read_flag(*a);
@@ -337,7 +332,7 @@ eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
     if (!pu->is_map() && pu->string() == "urdf") {
       con.peak_u = urdf_efforts(*pu, p);
     } else if (pu->is_map() && pu->has("urdf")) {  // {urdf: F}: F x the efforts on training
-      pu->expect_map({"urdf"});
+      pu->expect_map(detail::keys("constraints.peak_u (of the URDF)"));
       const YamlNode f = pu->at("urdf", "the fraction of the efforts the training plants get");
       const double fraction = f.positive();
       if (fraction > 1) f.fail("expected a fraction in (0, 1] of the URDF's effort limits");
@@ -381,14 +376,14 @@ tune::DesignSpace read_design_space(const YamlNode& dn, const eval::Constraints&
     const YamlNode v = dn.at(name, "{min, max[, scale]} or {fixed: value}");
     auto& ps = space.p[k];
     if (v.has("fixed")) {
-      v.expect_map({"fixed"});
+      v.expect_map(detail::keys("design (a fixed parameter)"));
       ps.fixed = true;
       const YamlNode fv = v.at("fixed", "");
       ps.value = detail::read_design_value(fv, k);
       space.start[k] = ps.value;
       continue;
     }
-    v.expect_map({"min", "max", "scale"});
+    v.expect_map(detail::keys("design (a parameter's box)"));
     ps.lo = v.number("min");
     const YamlNode hi = v.at("max", "the upper bound");
     ps.hi = hi.number();

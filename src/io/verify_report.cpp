@@ -1,5 +1,6 @@
 #include "sltune/io/verify_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -189,6 +190,35 @@ std::string verification_markdown(const eval::Verification& v) {
           << cell.cert_diverged << " | " << cell.cert_over_budget << " | "
           << short_number(cell.cert_bound, 3) << " |\n";
       }
+  return o.str();
+}
+
+std::string verification_summary(const eval::Verification& v) {
+  std::ostringstream o;
+  o << "verify: " << v.search_plants << " plants searched and " << v.certificate_plants
+    << " i.i.d. per set and (case, mode), " << v.rollouts << " rollouts in "
+    << short_number(v.seconds, 3) << " s\n";
+  for (size_t s = 0; s < v.sets.size(); ++s) {
+    int diverging = 0, violations = 0;
+    double bound = 0;
+    std::string worst;
+    for (size_t c = 0; c < v.cases.size(); ++c)
+      for (size_t m = 0; m < v.modes.size(); ++m) {
+        const eval::VerifyCell& cell = v.at(static_cast<int>(s), c, m);
+        diverging += std::isinf(cell.worst.back().value);  // the divergence target
+        violations = std::max(violations, cell.cert_violations);
+        if (cell.cert_bound > bound) {
+          bound = cell.cert_bound;
+          worst = v.cases[c] + " " + v.modes[m];
+        }
+      }
+    o << v.sets[s] << ": " << (diverging == 0 ? std::string("no diverging plant found")
+                                               : "diverges in " + std::to_string(diverging) +
+                                                     " (case, mode)s")
+      << "; certificate: at most " << violations << " of " << v.certificate_plants
+      << " violate, P(violation) <= " << short_number(bound, 3) << " at "
+      << short_number(100 * (1 - v.options.beta), 3) << " % (worst: " << worst << ")\n";
+  }
   return o.str();
 }
 

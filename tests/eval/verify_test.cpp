@@ -316,13 +316,20 @@ TEST_F(VerifyCli, WritesTheReportOfBothSets) {
   const RunResult t = Run("tune tests/data/tiny_tune.yaml --max-evals 20 --threads 2 --out " +
                           Quote((dir_ / "tuned").string()));
   ASSERT_EQ(t.code, 0) << t.err;
-  const RunResult r = Run("verify tests/data/tiny_tune.yaml --gains " +
-                          Quote((dir_ / "tuned" / "gains.yaml").string()) +
-                          " --paper --points 16 --iterations 4 --epsilon 0.2 --beta 0.05 --out " +
-                          Quote((dir_ / "v").string()));
+  const std::string verify = "verify tests/data/tiny_tune.yaml --gains " +
+                             Quote((dir_ / "tuned" / "gains.yaml").string()) +
+                             " --paper --points 16 --iterations 4 --epsilon 0.2 --beta 0.05";
+  const RunResult r = Run(verify + " --tables --out " + Quote((dir_ / "v").string()));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("Clopper"), std::string::npos);
   EXPECT_EQ(ReadFile(dir_ / "v" / "verify.md"), r.out);
+  // Without --tables: a line per set, its certificate out of N = ceil(ln 0.05 / ln 0.8) = 14.
+  const RunResult summary = Run(verify);
+  ASSERT_EQ(summary.code, 0) << summary.err;
+  for (const char* set : {"tuned: ", "problem gains: "})
+    EXPECT_NE(summary.out.find(std::string("\n") + set), std::string::npos) << summary.out;
+  EXPECT_NE(summary.out.find(" of 14 violate"), std::string::npos) << summary.out;
+  EXPECT_EQ(summary.out.find("Clopper"), std::string::npos) << summary.out;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(dir_ / "v" / "verify.json"));
   EXPECT_EQ(j.at("sets"), nlohmann::json::array({"tuned", "problem gains"}));
   EXPECT_EQ(j.at("certificate").at("plants").get<int>(), eval::certificate_size(0.2, 0.05));

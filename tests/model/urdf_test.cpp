@@ -445,11 +445,19 @@ TEST_F(UrdfCli, SixAxisArmChecksTunesAndCompares) {
   ASSERT_EQ(tune.code, 0) << tune.err;
   const sim::Problem p = io::load_problem(problem[0] == '/' ? problem : source_path(problem));
   EXPECT_NO_THROW(io::load_gains(out + "/gains.yaml", p));
-  const test::RunResult cmp = Run("compare " + test::Quote(problem) + " --gains " +
-                                  test::Quote(out + "/gains.yaml") + " --paper");
+  const std::string compare = "compare " + test::Quote(problem) + " --gains " +
+                              test::Quote(out + "/gains.yaml") + " --paper";
+  const test::RunResult cmp = Run(compare + " --tables");
   EXPECT_EQ(cmp.code, 0) << cmp.err;
   EXPECT_NE(cmp.out.find("| track, sampled |"), std::string::npos) << cmp.out;
   EXPECT_NE(cmp.out.find("Adopt tune over problem gains"), std::string::npos) << cmp.out;
+  // Without --tables: a line per plant set, then the same verdict, no table.
+  const test::RunResult summary = Run(compare);
+  EXPECT_EQ(summary.code, 0) << summary.err;
+  EXPECT_NE(summary.out.find("tune against problem gains, validation set ("), std::string::npos)
+      << summary.out;
+  EXPECT_NE(summary.out.find("Adopt tune over problem gains"), std::string::npos) << summary.out;
+  EXPECT_EQ(summary.out.find("| track, sampled |"), std::string::npos) << summary.out;
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-"""Checks what `sltune plot ROOT` wrote against the README's list of figures, derived from the
+"""Checks what `sltune plot ROOT` wrote against the list of figures of docs/outputs.md, derived from the
 inputs in ROOT: per simulation folder and case the four figures, overlays of the cases two or
 more folders share, the comparison figures with compare/compare.json, the tuning figures with
 tune/report.json and tune/condition21_slice.csv, a front figure per DIR/front*/front.json

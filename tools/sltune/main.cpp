@@ -141,7 +141,7 @@ std::vector<eval::LabelledGains> load_sets(const tune::TuneProblem& tp,
 
 struct CheckArgs {  ///< compare's and verify's
   std::vector<std::string> gains;
-  bool paper = false, overwrite = false;
+  bool paper = false, overwrite = false, tables = false;
   int threads = 0;
   std::string out;
   eval::VerifyOptions options;  ///< verify's
@@ -158,7 +158,7 @@ int run_compare(const Common& c, const CheckArgs& a) {
                         "compare needs two gain sets: --gains A --gains B, or --gains A --paper");
   });
   const app::CompareRun r = app::run_compare(tp, sets, a.threads, a.out, a.overwrite);
-  if (app::leader()) std::printf("%s", r.markdown.c_str());
+  if (app::leader()) std::printf("%s", (a.tables ? r.markdown : r.summary).c_str());
   return 0;
 }
 
@@ -167,7 +167,8 @@ int run_verify(const Common& c, const CheckArgs& a) {
   const std::vector<eval::LabelledGains> sets = load_sets(tp, a.gains, a.paper);
   if (sets.empty())
     throw ConfigError(c.problem, "verify needs a gain set: --gains A, --paper, or both");
-  std::printf("%s", app::run_verify(tp, sets, a.options, a.out, a.overwrite).markdown.c_str());
+  const app::VerifyRun r = app::run_verify(tp, sets, a.options, a.out, a.overwrite);
+  std::printf("%s", (a.tables ? r.markdown : r.summary).c_str());
   return 0;
 }
 
@@ -295,6 +296,7 @@ void add_compare_and_verify(CLI::App& app, Commands& c) {
   c.compare->add_option("--threads", ca.threads, "parallel rollouts (default: all cores)");
   c.compare->add_option("--out", ca.out, "also write compare.md and compare.json here");
   c.compare->add_flag("--overwrite", ca.overwrite, "replace a comparison already in --out");
+  c.compare->add_flag("--tables", ca.tables, "print compare.md's tables, not the summary");
 
   CheckArgs& va = c.verify_args;
   eval::VerifyOptions& o = va.options;
@@ -304,6 +306,7 @@ void add_compare_and_verify(CLI::App& app, Commands& c) {
   v->add_option("--gains", va.gains, "gain file (repeatable; the last set is the reference)");
   v->add_flag("--paper", va.paper, "also the problem's own (the paper's) gains, the reference");
   v->add_option("--out", va.out, "also write verify.md and verify.json here");
+  v->add_flag("--tables", va.tables, "print verify.md's tables, not the summary");
   v->add_flag("--overwrite", va.overwrite, "replace a verification already in --out");
   v->add_option("--points", o.search_points, "Sobol points of the search (after the box's corners)")
       ->check(CLI::NonNegativeNumber);

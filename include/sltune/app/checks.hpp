@@ -21,6 +21,7 @@ struct CompareRun {
   std::vector<eval::Comparison> comparisons;
   eval::Adoption adoption;  ///< the first set against the last, by the problem's constraints
   std::string markdown;     ///< compare.md: the tables, then the adoption verdict
+  std::string summary;      ///< a line per set and plant set, then the adoption verdict
   std::string json;         ///< compare.json
 };
 /// `sets` (two or more; the last is the reference) on the validation plants and the true plant.
@@ -34,6 +35,7 @@ CompareRun run_compare(const tune::TuneProblem& problem,
 struct VerifyRun {
   eval::Verification verification;
   std::string markdown;  ///< verify.md
+  std::string summary;   ///< a line per set: diverging plants found, the certificate
   std::string json;      ///< verify.json
 };
 /// eval::verify of `sets` (the last is the reference); with `out`, verify.md and verify.json

@@ -14,5 +14,8 @@ namespace sltune::io {
 std::string comparison_json(const std::vector<eval::Comparison>& comparisons);
 /// compare.md: the same as Markdown tables.
 std::string comparison_markdown(const std::vector<eval::Comparison>& comparisons);
+/// What `sltune compare` prints without --tables: per plant set, one line for every set against
+/// the last (the largest ratios over the cases and modes, and its diverged plants).
+std::string comparison_summary(const std::vector<eval::Comparison>& comparisons);
 
 }  // namespace sltune::io

@@ -1,6 +1,6 @@
 // Problem files (problems/*.yaml): the plant and its nominal model, the time grid and the cases
-// (the tuning sections: tune_file.hpp). The format is described in README.md; every mistake is
-// reported as FILE:LINE:COL.
+// (the tuning sections: tune_file.hpp). The format is described in docs/problem-files.md;
+// every mistake is reported as FILE:LINE:COL.
 #pragma once
 
 #include <string>

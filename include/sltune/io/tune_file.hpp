@@ -1,6 +1,6 @@
 // The tuning sections of a problem file (uncertainty, objective, constraints, design,
 // optimizer; each optional), loaded with the simulation part into a tune::TuneProblem.
-// The format is described in README.md; every mistake is reported as FILE:LINE:COL.
+// The format is described in docs/problem-files.md; every mistake is reported as FILE:LINE:COL.
 #pragma once
 
 #include <string>

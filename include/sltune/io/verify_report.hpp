@@ -11,5 +11,8 @@ namespace sltune::io {
 
 std::string verification_json(const eval::Verification& v);
 std::string verification_markdown(const eval::Verification& v);
+/// What `sltune verify` prints without --tables: the search's size, and per set whether a
+/// diverging plant was found and the certificate's worst (case, mode).
+std::string verification_summary(const eval::Verification& v);
 
 }  // namespace sltune::io
