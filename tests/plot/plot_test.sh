@@ -67,6 +67,7 @@ run "$work/settled.log" "$sltune" tune "$problem" --front-of settled --front 1.5
 run "$work/plot_tiny.log" "$sltune" plot "$tiny"
 "$py" "$src/tests/plot/check_report.py" "$tiny" sim overlay compare tune verify front || fail=1
 "$py" "$src/tests/plot/render_failure.py" "$src" "$tiny" || fail=1
+"$py" "$src/tests/plot/browser_check.py" "$tiny" || fail=1
 
 # A folder with nothing to plot: one line, exit 2.
 mkdir -p "$work/empty"

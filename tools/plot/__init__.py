@@ -8,7 +8,7 @@ DIR may hold, in any combination:
   - DIR/compare/compare.json (from `sltune compare`).
 
 It writes PNG figures (1600x1000 px) under DIR/figures/ and DIR/report.md plus a self-contained
-DIR/report.html (images embedded as base64). Everything is read from the JSON and CSV files the
+DIR/report.html (the figures linked, beside it in DIR/figures/). Everything is read from the JSON and CSV files the
 C++ side writes; a part whose input is missing is skipped. Exit codes: 0 success, 1 some part
 could not be drawn from a malformed input (the rest is still written), 2 nothing to plot (or
 DIR is not a folder).

@@ -2,7 +2,6 @@
 problem's own gains, the comparison tables (from compare.json) and every figure. A report is a
 list of blocks (heading, paragraph, list, table, image) rendered to Markdown and to HTML."""
 
-import base64
 import html
 import json
 import os
@@ -99,13 +98,11 @@ def render_html(blocks, root, title):
             rows += ["<tr>%s</tr>" % "".join("<td>%s</td>" % html.escape(str(c)) for c in r)
                      for r in b[2]]
             out.append("<table>%s</table>" % "\n".join(rows))
-        elif b[0] == "img":
-            with open(os.path.join(root, b[1]), "rb") as f:
-                data = base64.b64encode(f.read()).decode("ascii")
-            out.append('<figure><img src="data:image/png;base64,%s" alt="%s" data-file="%s">'
+        elif b[0] == "img":  # linked: the PNGs sit beside the page (figures/)
+            out.append('<figure><img src="%s" alt="%s" data-file="%s">'
                        "<figcaption>%s</figcaption></figure>"
-                       % (data, html.escape(os.path.basename(b[1])), html.escape(b[1]),
-                          html.escape(b[2])))
+                       % (html.escape(b[1]), html.escape(os.path.basename(b[1])),
+                          html.escape(b[1]), html.escape(b[2])))
     out += ["</body>", "</html>", ""]
     return "\n".join(out)
 
@@ -465,6 +462,10 @@ def build(data, figs):
         title += ": " + ", ".join(names)
     blocks = [h(1, title), para("Written by `tools/plot` from `%s`." % os.path.abspath(root))]
     blocks += verdict_section(data.report)
+    # One figure under the verdict: the tuned gains against the others on a case, the
+    # configuration's figure of the last case (the paper's large pulse) where there is one.
+    lead = [r for r in figs["overlay"] if r["path"].endswith("_q.png")][-1:]
+    blocks += figure_blocks(lead, root)
     blocks += problem_section(data)
     blocks += optimiser_section(data.report)
     blocks += gains_section(data)
