@@ -1,6 +1,6 @@
 # Robust tuning of the SL controller for a Franka Emika Panda (robots/panda.urdf: Franka's
 # kinematics and limits, Gaz et al.'s 2019 identified link parameters and sigmoid joint friction,
-# the reflected motor inertia Franka gives for its FR3) at its real joint-control rate, 1 kHz,
+# the reflected motor inertia of Drake's description: Franka's FR3 values) at its real joint-control rate, 1 kHz,
 # for two jobs given as tasks: a pick-and-place through waypoints with a push while the part is
 # carried, and a recorded polishing path (panda_polish_path.csv, 100 Hz, as a teach-in logs it).
 # True arms carry an unknown part of 0-3 kg in the hand (the Panda's rated payload), have link

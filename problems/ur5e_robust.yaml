@@ -1,5 +1,5 @@
 # Robust tuning of the SL controller for a Universal Robots UR5e (robots/ur5e.urdf, the maker's
-# published kinematics and inertias) in joint space: one gain set for sinusoidal tracking and a
+# published kinematics and masses, the description package's inertia estimates) in joint space: one gain set for sinusoidal tracking and a
 # pick-and-place set-point under a pulse, in both the continuous and the sampled-data
 # implementation, over true arms that carry an unknown payload of 0-5 kg, have link masses and
 # centres of mass within +-20 % of the URDF's and joint friction the model does not have, within
