@@ -608,6 +608,19 @@ void def_controller(py::module_& m) {
              }
              return array<double>(u, {u.size()});
            })
+      .def("gravity",
+           [](const AnySampledController& c, const Vector& q) {
+             if (q.ndim() != 1)
+               throw py::value_error("Controller.gravity: expected a 1-D array of " +
+                                     std::to_string(c.dof()) + " numbers, one per joint");
+             VecX<double> g;
+             try {
+               g = c.gravity({q.data(), static_cast<size_t>(q.shape(0))});
+             } catch (const ArgumentError& e) {
+               throw py::value_error(e.what());
+             }
+             return array<double>(g, {g.size()});
+           })
       .def("reset", &AnySampledController::reset)
       .def_property_readonly("k1", &AnySampledController::k1)
       .def_property_readonly("k2", &AnySampledController::k2)

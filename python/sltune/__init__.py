@@ -547,7 +547,8 @@ class Controller:
     Each sample: ``u = c.step(q, qdot, r, rdot, rddot)`` (arrays of ``dof`` numbers; ValueError
     for another length), then hold u until the next, ``sample_time`` seconds later. ``k1``,
     ``k2``, ``dhat``: what the next step uses; ``reset()`` starts again from the file's k1_0,
-    k2_0 and d_hat = 0.
+    k2_0 and d_hat = 0. ``gravity(q)``: the nominal model's g(q), for a driver that adds its own
+    gravity compensation and so must be sent u - gravity(q).
     """
 
     def __init__(self, gains_file: PathLike, case: Optional[str] = None,
@@ -557,6 +558,9 @@ class Controller:
 
     def step(self, q: Any, qdot: Any, r: Any, rdot: Any, rddot: Any) -> np.ndarray:
         return self._core.step(q, qdot, r, rdot, rddot)
+
+    def gravity(self, q: Any) -> np.ndarray:
+        return self._core.gravity(q)
 
     def reset(self) -> None:
         self._core.reset()

@@ -56,7 +56,9 @@ ProgressLine::ProgressLine(std::FILE* to)
 
 void ProgressLine::operator()(const tune::Progress& p) {
   const auto now = std::chrono::steady_clock::now();
-  if (now - last_ < every_) return;
+  const bool next_stage = shown_ && p.stage != stage_;  // in a run long enough to be shown
+  stage_ = p.stage;
+  if (now - last_ < every_ && !next_stage) return;
   last_ = now;
   shown_ = true;
   const double eta = p.evals > 0 ? p.elapsed / p.evals * (p.max_evals - p.evals) : 0;

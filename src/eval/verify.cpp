@@ -179,9 +179,11 @@ Verification frame(const sim::Problem& problem, const EvalSpec& spec,
     v.upper.push_back(u.disturbance_hi);
   }
   const Constraints& con = spec.constraints;
-  // Without a relative budget the problem's peak limits are absolute ones (peak_u: its joints'
-  // efforts), and 1 x the reference's peak is no limit of the problem's.
-  v.budget = options.budget > 0 ? options.budget : con.peak_u_relative;
+  // The certificate's plants are unseen by the tuner: the budget is what the verdict allows
+  // unseen plants (peak_u_unseen, else peak_u_relative). Without a relative budget the
+  // problem's peak limits are absolute ones (peak_u: its joints' efforts), and 1 x the
+  // reference's peak is no limit of the problem's.
+  v.budget = options.budget > 0 ? options.budget : con.unseen_peak();
   v.peak_limit = con.verdict_peak_limits();
   v.peak_limit.resize(problem.dof(), 0.0);
   v.cells.assign(sets.size(),

@@ -136,12 +136,16 @@ control::AnySampledController load_controller(const std::string& gains_file,
   if (!(h > 0)) meta.at("sample_time", "").fail("expected a sample time > 0 s");
 
   const YamlNode where = meta.at("urdf", ("the robot's URDF file" + std::string(kTunedBy)).c_str());
-  const std::string path = urdf.empty() ? beside(where.string(), gains_file) : urdf;
+  // The recorded path, else a file of its name beside the gain file (a folder copied to the
+  // robot with both); the hash below decides whether it is the robot.
+  std::string path = urdf.empty() ? beside(where.string(), gains_file) : urdf;
   if (!fs::is_regular_file(path)) {
     if (!urdf.empty()) throw ConfigError(urdf, "no URDF file");
-    where.fail("no URDF file " + path +
-               "; expected the robot the gains were tuned for (or name "
-               "its copy instead)");
+    const std::string near = beside(fs::path(where.string()).filename().string(), gains_file);
+    if (!fs::is_regular_file(near))
+      where.fail("no URDF file " + path + " nor " + near +
+                 "; expected the robot the gains were tuned for (or name its copy instead)");
+    path = near;
   }
   const YamlNode hash = meta.at("urdf_sha256", "the SHA-256 of the URDF file");
   const std::string actual = detail::file_sha256(path);

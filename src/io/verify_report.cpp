@@ -172,11 +172,13 @@ std::string verification_markdown(const eval::Verification& v) {
   if (v.budget > 0)
     o << ", or a peak |u_i| exceeds " << short_number(v.budget, 3) << " × "
       << (two ? "the reference's" : "the set's own") << " worst case over the box ("
-      << (v.options.budget > 0 ? "--budget" : "the problem's peak_u_relative") << ")";
+      << (v.options.budget > 0 ? "--budget"
+                             : "the problem's budget for unseen plants: peak_u_unseen, else "
+                               "peak_u_relative") << ")";
   o << ".";
   if (!(v.budget > 0))
-    o << " No relative peak condition: the problem sets no constraints.peak_u_relative and no "
-         "--budget was given"
+    o << " No relative peak condition: the problem sets no constraints.peak_u_relative or "
+         "peak_u_unseen and no --budget was given"
       << (limits.empty() ? ", nor an absolute limit." : ".");
   o << " With k violations among N, P(violation) ≤ ε(k) at confidence 1 − β (the one-sided "
        "Clopper–Pearson limit). The bound assumes the plants met in use are drawn independently "

@@ -512,6 +512,32 @@ TEST_F(TuneCli, ASecondRunOverAFolderOfResultsIsRefusedWithoutOverwrite) {
   }
 }
 
+// verify signs off with its exit code: 1 when a set of --gains diverges on a plant of the box
+// or violates on a certificate plant, else 0; the problem's own gains (--paper) are there to
+// compare with, whatever they do. On tiny_tune.yaml's box they diverge (a wave case with the
+// largest disturbance): as --paper, exit 0; as --gains, exit 1. Tuned gains that hold: 0.
+TEST_F(TuneCli, VerifyExitsOneWhenTheGainsUnderTestFailTheBox) {
+  const fs::path tuned = dir_ / "tuned";
+  ASSERT_EQ(Tune(tuned).code, 0);
+  const sim::Problem p = io::load_problem(std::string(SLTUNE_SOURCE_DIR) + "/" + kTiny);
+  io::GainSet own;
+  for (const sim::Scenario& c : p.cases) own.per_case[c.name] = c.design;
+  fs::create_directory(dir_ / "own");  // a set is labelled by its folder
+  io::write_gains((dir_ / "own" / "gains.yaml").string(), own);
+  const std::string verify = std::string("verify ") + kTiny + " --points 16 --iterations 2 ";
+  RunResult r = Run(verify + "--paper");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("problem gains: diverges in"), std::string::npos) << r.out;
+  r = Run(verify + "--gains " + Quote((dir_ / "own" / "gains.yaml").string()));
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("own: diverges in"), std::string::npos) << r.out;
+  r = Run(verify + "--gains " + Quote((tuned / "gains.yaml").string()));
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("tuned: no diverging plant found; certificate: at most 0 of 688"),
+            std::string::npos)
+      << r.out;
+}
+
 // tests/data/ppr_small.yaml with k1d's box cut to [0.1, 1]: the paper's gains have k1d = 1 and
 // the tuner wants more, so it ends on the maximum, and the summary, report.md and report.json
 // say so with the key that widens it; per case, each names its case.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -162,6 +163,54 @@ TEST(SampledController, AnyPlantStepsThroughSpansAsTheTypedOne) {
     ADD_FAILURE() << "a 5-vector for a 6-joint arm was taken";
   } catch (const ArgumentError& e) {
     EXPECT_NE(std::string(e.what()).find("qdot has 5 numbers; expected 6"), std::string::npos)
+        << e.what();
+  }
+}
+
+// g(q) = dV/dq, the potential's gradient (an independent path: the centres of mass in the root
+// frame, not the recursion's bias), on arms whose friction laws (viscous, Coulomb and the
+// Panda's offset sigmoid) all vanish at rest; and zero on the PPR robot, which moves in a
+// horizontal plane.
+template <class Plant>
+void ExpectGravityIsThePotentialsGradient(const Plant& nominal, double h) {
+  constexpr int N = Plant::kDof;
+  using V = Vec<double, N>;
+  const control::SampledController c(control::Design<double>{}, h, nominal);
+  const control::AnySampledController any =
+      control::AnySampledController::of(model::AnyPlant(nominal), control::Design<double>{}, h);
+  for (const double phase : {0.0, 0.7, -1.9}) {
+    V q;
+    for (int i = 0; i < N; ++i) q(i) = std::sin(phase + 1.3 * i);
+    const V g = c.gravity(q);
+    constexpr double kDelta = 1e-6;
+    for (int i = 0; i < N; ++i) {
+      const double dV = (nominal.potential(V(q + kDelta * V::Unit(i))) -
+                         nominal.potential(V(q - kDelta * V::Unit(i)))) /
+                        (2 * kDelta);
+      EXPECT_NEAR(g(i), dV, 1e-6 * (1 + g.cwiseAbs().maxCoeff())) << "joint " << i;
+    }
+    const VecX<double> g_any = any.gravity({q.data(), N});
+    for (int i = 0; i < N; ++i) EXPECT_EQ(Bits(g_any(i)), Bits(g(i)));
+  }
+}
+
+TEST(SampledController, GravityIsTheGradientOfThePotential) {
+  const sim::Problem panda = io::load_problem(source_path("problems/panda_robust.yaml"));
+  ExpectGravityIsThePotentialsGradient(std::get<model::UrdfRobot7>(panda.nominal),
+                                       panda.settings.step);
+  const sim::Problem ur5e = io::load_problem(source_path("problems/ur5e_robust.yaml"));
+  ExpectGravityIsThePotentialsGradient(std::get<model::UrdfRobot6>(ur5e.nominal),
+                                       ur5e.settings.step);
+  const control::SampledController ppr(control::Design<double>{}, 0.01, ppr_table2());
+  EXPECT_EQ(ppr.gravity(Vec<double, 3>(0.3, -0.2, 1.1)), (Vec<double, 3>::Zero()));
+  const control::AnySampledController any =
+      control::AnySampledController::of(ur5e.nominal, control::Design<double>{}, 0.01);
+  const std::vector<double> five(5, 0.0);
+  try {
+    any.gravity(five);
+    ADD_FAILURE() << "a 5-vector for a 6-joint arm was taken";
+  } catch (const ArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("gravity: q has 5 numbers; expected 6"), std::string::npos)
         << e.what();
   }
 }

@@ -174,7 +174,7 @@ TEST_F(Verify, CertificateCountsWhatTheBudgetAndDivergenceSay) {
   const eval::Verification& v = *v_;
   EXPECT_EQ(v.certificate_plants, eval::certificate_size(0.1, 0.01));
   ASSERT_GT(tp_->eval.constraints.peak_u_relative, 0);
-  EXPECT_EQ(v.budget, tp_->eval.constraints.peak_u_relative);
+  EXPECT_EQ(v.budget, tp_->eval.constraints.peak_u_relative);  // it has no peak_u_unseen
   EXPECT_EQ(v.corner_plants, 1 << 6);  // 5 parameters and the disturbance scale
   EXPECT_EQ(v.search_plants, (1 << 6) + options_.search_points);
   for (const auto& per_set : v.cells)
@@ -221,6 +221,10 @@ TEST_F(Verify, WithAbsoluteLimitsAloneOnlyTheLimitsAndDivergenceAreViolations) {
   o.polish_iterations = 4;
   const eval::Verification v = eval::verify(tp_->sim, spec, sets, o);
   EXPECT_EQ(v.budget, 0);
+  // With a budget for unseen plants, the certificate's plants (unseen) are held to it.
+  spec.constraints.peak_u_relative = 1.1;
+  spec.constraints.peak_u_unseen = 1.25;
+  EXPECT_EQ(eval::verify(tp_->sim, spec, sets, o).budget, 1.25);
   const int n = tp_->sim.dof();
   bool above_reference = false;
   for (size_t cm = 0; cm < v.cells[0].size(); ++cm)

@@ -190,6 +190,23 @@ TEST_F(ControllerFile, ARelativeUrdfIsBesideTheGainFile) {
   EXPECT_EQ(io::load_controller(gains).dof(), 2);
 }
 
+// A gain file copied to the robot with its URDF beside it, the recorded absolute path gone.
+TEST_F(ControllerFile, ACopiedGainFileFindsItsUrdfBesideIt) {
+  const sim::Problem p = io::load_problem(source_path(kTinyUrdf));
+  fs::create_directory(dir_ / "robot");
+  fs::copy_file(source_path("robots/arm2.urdf"), dir_ / "robot" / "arm2.urdf");
+  const std::string gone = (dir_ / "tuned_here" / "arm2.urdf").string();
+  WriteGains(p, "robot/gains.yaml", {{"urdf", gone}});
+  EXPECT_EQ(io::load_controller((dir_ / "robot" / "gains.yaml").string()).dof(), 2);
+  // Another file of that name is refused by its hash, as any other URDF.
+  fs::create_directory(dir_ / "other");
+  Write("other/arm2.urdf", ReadFile(source_path("robots/arm2.urdf")) + "<!-- edited -->\n");
+  const std::string other = WriteGains(p, "other/gains.yaml", {{"urdf", gone}});
+  EXPECT_TRUE(ThrowsConfigErrorAt([&] { io::load_controller(other); }, other,
+                                  ValueOf(ReadFile(other), "urdf_sha256"),
+                                  {"not the recorded", "of " + gone}));
+}
+
 TEST_F(ControllerFile, WhatCannotMakeAControllerIsRefusedInOneLine) {
   const sim::Problem p = io::load_problem(source_path(kTinyUrdf));
   const std::string ppr =

@@ -61,7 +61,12 @@ run "$work/sim_own.log" "$sltune" simulate "$problem" --out "$tiny/paper"
 run "$work/sim_tuned.log" "$sltune" simulate "$problem" --gains "$tiny/tune/gains.yaml" --out "$tiny/tuned"
 run "$work/compare.log" "$sltune" compare "$problem" --gains "$tiny/tune/gains.yaml" --paper --out "$tiny/compare"
 rm "$tiny/compare/compare.md"
-run "$work/verify.log" "$sltune" verify "$problem" --gains "$tiny/tune/gains.yaml" --paper --points 16 --iterations 4 --out "$tiny/verify"
+# verify's exit code is its sign-off (1: the tuned set violates on certificate plants, as this
+# tiny problem's does against its own gains' peaks); its files and figures are made either way.
+(cd "$src" && "$sltune" verify "$problem" --gains "$tiny/tune/gains.yaml" --paper --points 16 \
+   --iterations 4 --out "$tiny/verify") >"$work/verify.log" 2>&1 && rc=0 || rc=$?
+if grep -qE '^tune: (diverges|.*at most [1-9])' "$work/verify.log"; then want=1; else want=0; fi
+if [ "$rc" = "$want" ]; then ok "verify (exit $rc, its sign-off)"; else bad "verify exit $rc, expected $want:"; cat "$work/verify.log"; exit 1; fi
 run "$work/front.log" "$sltune" tune "$problem" --front 1.2,1.5 --from "$tiny/tune" --out "$tiny/front"
 run "$work/settled.log" "$sltune" tune "$problem" --front-of settled --front 1.5,3 --out "$tiny/front_settled"
 run "$work/plot_tiny.log" "$sltune" plot "$tiny"

@@ -78,3 +78,18 @@ def test_inputs_of_another_length_raise_value_error(tmp_path):
         c.step(np.zeros((1, 2)), two, two, two, two)
     with pytest.raises(sltune.ConfigError, match="no case 'hold'"):
         sltune.Controller(gain_file(tmp_path, p, "swing"), case="hold")
+
+
+def test_gravity_is_the_law_at_rest_on_the_reference(tmp_path):
+    """At rest on the reference (no error, no reference velocity or acceleration, d_hat = 0) the
+    law (8) is gravity compensation: u = g(q), and g is the UR5e's weight, not zero."""
+    p = sltune.load_problem(UR5E)
+    c = sltune.Controller(gain_file(tmp_path, p, "pick_place"), case="pick_place")
+    zero = np.zeros(6)
+    for q in (np.linspace(-1, 1, 6), np.array([0.3, -1.2, 1.5, -0.4, 0.9, 0.0])):
+        g = c.gravity(q)
+        c.reset()
+        assert np.array_equal(c.step(q, zero, q, zero, zero), g)
+        assert np.abs(g[1]).max() > 10  # N m: the shoulder holds the arm's weight
+    with pytest.raises(ValueError, match="gravity: q has 5 numbers; expected 6"):
+        c.gravity(np.zeros(5))

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -169,6 +170,12 @@ int run_verify(const Common& c, const CheckArgs& a) {
     throw ConfigError(c.problem, "verify needs a gain set: --gains A, --paper, or both");
   const app::VerifyRun r = app::run_verify(tp, sets, a.options, a.out, a.overwrite);
   std::printf("%s", (a.tables ? r.markdown : r.summary).c_str());
+  // A sign-off: 1 when a set of --gains (not the problem's own, there for comparison) diverges
+  // on a plant the search found or violates on a certificate plant.
+  const eval::Verification& v = r.verification;
+  for (size_t s = 0; s < a.gains.size(); ++s)
+    for (const eval::VerifyCell& cell : v.cells[s])
+      if (cell.cert_violations > 0 || std::isinf(cell.worst.back().value)) return 1;
   return 0;
 }
 

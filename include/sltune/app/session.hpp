@@ -7,13 +7,15 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <string>
 
 #include "sltune/tune/tuner.hpp"
 
 namespace sltune::app {
 
 /// A progress display for run_tune: on a terminal one line redrawn at most 10 times a second,
-/// elsewhere (a log, a cluster job's output) a line every 10 s.
+/// elsewhere (a log, a cluster job's output) a line every 10 s, and once a line has been shown
+/// one when a stage starts. Its evaluations and budget are the whole run's (all stages).
 class ProgressLine {
  public:
   explicit ProgressLine(std::FILE* to);
@@ -27,6 +29,7 @@ class ProgressLine {
   std::chrono::steady_clock::duration every_;
   std::chrono::steady_clock::time_point last_;
   bool shown_ = false;
+  std::string stage_;  ///< the stage last shown
 };
 
 /// SIGINT and SIGTERM ask the run to stop while the object lives (the previous handlers are

@@ -51,6 +51,22 @@ class SampledController {
     return u;
   }
 
+  /// The nominal model's gravity torques g(q): its bias at rest (the friction laws vanish at
+  /// q' = 0), for a driver that adds gravity compensation of its own and so must be sent
+  /// step()'s u minus gravity(q).
+  V gravity(const V& q) const {
+    const auto config = nominal_.config(q);
+    const V zero = V::Zero();
+    if constexpr (requires { nominal_.inverse_dynamics(config, zero, zero); }) {
+      return nominal_.inverse_dynamics(config, zero, zero);
+    } else {
+      Mat<double, kDof> M;
+      V F;
+      nominal_.dynamics(config, zero, M, F);
+      return F;
+    }
+  }
+
   /// Back to the state before the first sample (k1_0, k2_0, the initial d_hat).
   void reset() {
     k1_ = d_.k1_0;
@@ -77,6 +93,20 @@ class SampledController {
   V dhat_, e2_prev_;
   bool first_ = true;
 };
+
+namespace detail {
+/// The vector V of a span of as many numbers; ArgumentError naming the call, the argument and
+/// the expected length otherwise.
+template <class V>
+V typed(std::span<const double> x, const char* call, const char* name) {
+  constexpr int n = V::RowsAtCompileTime;
+  if (x.size() != static_cast<size_t>(n))
+    throw ArgumentError(std::string("SampledController::") + call + ": " + name + " has " +
+                        std::to_string(x.size()) + " numbers; expected " + std::to_string(n) +
+                        ", one per joint");
+  return V(Eigen::Map<const V>(x.data()));
+}
+}  // namespace detail
 
 /// A SampledController of any plant of SLTUNE_PLANTS (its size known at run time: a URDF's
 /// joint count), stepped through spans of dof() numbers. step() allocates nothing either.
@@ -122,15 +152,21 @@ class AnySampledController {
     return std::visit(
         [&](auto& c) {
           using V = typename std::decay_t<decltype(c)>::V;
-          auto in = [&](std::span<const double> x, const char* name) {
-            if (x.size() != static_cast<size_t>(V::RowsAtCompileTime))
-              throw ArgumentError(std::string("SampledController::step: ") + name + " has " +
-                                  std::to_string(x.size()) + " numbers; expected " +
-                                  std::to_string(V::RowsAtCompileTime) + ", one per joint");
-            return V(Eigen::Map<const V>(x.data()));
+          auto in = [](std::span<const double> x, const char* name) {
+            return detail::typed<V>(x, "step", name);
           };
           return VecX<double>(
               c.step(in(q, "q"), in(qd, "qdot"), in(r, "r"), in(rd, "rdot"), in(rdd, "rddot")));
+        },
+        c_);
+  }
+
+  /// SampledController::gravity on a span of dof() numbers.
+  VecX<double> gravity(std::span<const double> q) const {
+    return std::visit(
+        [&](const auto& c) {
+          using V = typename std::decay_t<decltype(c)>::V;
+          return VecX<double>(c.gravity(detail::typed<V>(q, "gravity", "q")));
         },
         c_);
   }
