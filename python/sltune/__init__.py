@@ -519,9 +519,10 @@ def verify(problem: Union[TuneProblem, PathLike], gains: Sequence[Any] = (), pap
     last set). ``points``: Sobol points of the search after the box's corners; ``iterations``:
     compass-search iterations per target; ``epsilon``, ``beta``: the certificate's level and
     1 - confidence (N = ceil(ln beta / ln(1 - epsilon)) i.i.d. uniform plants); ``budget``: a
-    peak |u_i| above budget x the reference's worst case is a violation (0: the problem's
-    peak_u_relative; a problem without one has no relative condition, only divergence and its
-    absolute limits, as ``certificate.conditions`` says). Returns verify.json's content; with
+    peak |u_i| above budget x the reference's worst case is a violation (0: what the verdict
+    allows unseen plants, the problem's peak_u_unseen, else its peak_u_relative; a problem
+    without either has no relative condition, only divergence and its absolute limits, as
+    ``certificate.conditions`` says). Returns verify.json's content; with
     ``out`` also writes verify.json and verify.md there, as the CLI does (refused over another
     verification unless ``overwrite=True``).
     """
