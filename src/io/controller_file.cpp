@@ -102,6 +102,7 @@ std::map<std::string, std::string> deployment_metadata(const sim::Problem& probl
           const model::UrdfModel& u = *nominal.model;
           m["urdf"] = fs::absolute(u.file).lexically_normal().string();
           m["urdf_sha256"] = detail::file_sha256(u.file);
+          m["joints"] = detail::join(u.joints, " ");  // the order step() takes them in
           m["urdf_gravity"] = format_number(u.gravity(0)) + " " + format_number(u.gravity(1)) +
                               " " + format_number(u.gravity(2));
           m["urdf_coulomb_velocity"] = format_number(u.coulomb_velocity);

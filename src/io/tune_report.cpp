@@ -295,7 +295,7 @@ std::string at_bounds_line(const tune::DesignSpace& space, const tune::TuneResul
     if (!b.upper && space.p[b.index].lo == 0)
       t += ", 0: no learning)";
     else
-      t += "; widen design." + name + (b.upper ? ".max)" : ".min)");
+      t += "; widen design." + name + (b.upper ? ".max" : ".min") + " if the robot allows)";
     parts.push_back(t);
   }
   return parts.empty() ? "" : "at a bound of design: " + detail::join(parts);

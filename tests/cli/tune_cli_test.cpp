@@ -551,7 +551,7 @@ TEST_F(TuneCli, AParameterOnABoundOfTheBoxIsNamedWithTheKeyToWiden) {
   const RunResult r = Run("tune " + Quote(problem.string()) + " --max-evals 40 --threads 2 --out " +
                           Quote(out.string()));
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::string line = "at a bound of design: k1d = 1 (upper; widen design.k1d.max)";
+  const std::string line = "at a bound of design: k1d = 1 (upper; widen design.k1d.max if the robot allows)";
   EXPECT_NE(r.out.find(line + "\n"), std::string::npos) << r.out;
   EXPECT_NE(ReadFile(out / "report.md").find("- " + line + "\n"), std::string::npos);
   const nlohmann::json rep = nlohmann::json::parse(ReadFile(out / "report.json"));

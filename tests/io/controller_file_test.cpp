@@ -91,6 +91,7 @@ TEST_F(ControllerFile, DeploymentMetadataRecordsWhatTheProblemAddsToTheUrdf) {
   EXPECT_EQ(m.at("urdf"), urdf);
   EXPECT_EQ(m.at("urdf_sha256"), Sha256sum(urdf));
   EXPECT_EQ(m.at("urdf_payload_link"), "tip");
+  EXPECT_EQ(m.at("joints"), "q1 q2");  // the URDF's moving joints, parents first
   EXPECT_EQ(m.at("urdf_coulomb_velocity"), "0.2");
   EXPECT_EQ(m.at("urdf_gravity"), "0 0 -9.81");
   std::map<std::string, std::string> nominal;

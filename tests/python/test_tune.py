@@ -174,7 +174,7 @@ def test_at_bounds_names_the_parameters_the_box_decided(tmp_path):
     assert [b["name"] for b in expected] == ["k1_0"]
     assert r.at_bounds == expected
     assert r.report["at_bounds"] == expected
-    assert "at a bound of design: k1_0 = 100 (upper; widen design.k1_0.max)" in r.summary
+    assert "at a bound of design: k1_0 = 100 (upper; widen design.k1_0.max if the robot allows)" in r.summary
     # Per case (one case here) each names its case.
     per = sltune.tune(tp, stages=["nlopt:LD_SLSQP"], max_evals=100, threads=1, per_case=True)
     assert per.at_bounds == [dict(expected[0], case="step")]

@@ -325,7 +325,7 @@ void add_compare_and_verify(CLI::App& app, Commands& c) {
       ->check(CLI::Range(1e-300, 0.999999));
   v->add_option("--budget", o.budget,
                 "certificate: peak |u_i| allowed, x the reference's worst case (default: "
-                "peak_u_relative; without it no relative condition)")
+                "peak_u_unseen, else peak_u_relative; without either no relative condition)")
       ->check(CLI::PositiveNumber);
   v->add_option("--seed", o.seed, "seed of the search and the certificate's plants");
   v->add_option("--threads", o.threads, "parallel rollouts (default: all cores)")

@@ -14,9 +14,10 @@
 namespace sltune::io {
 
 /// The metadata of the controller of `problem` tuned in `modes`: sample_time, modes and, for a
-/// URDF plant, urdf (the file's absolute path), urdf_sha256, urdf_gravity,
-/// urdf_coulomb_velocity, urdf_payload_link and nominal.NAME for every parameter of the nominal
-/// model that differs from the URDF's own value (the payload's counted from zero).
+/// URDF plant, urdf (the file's absolute path), urdf_sha256, joints (the coordinates' names,
+/// in the order step() takes them), urdf_gravity, urdf_coulomb_velocity, urdf_payload_link and
+/// nominal.NAME for every parameter of the nominal model that differs from the URDF's own value
+/// (the payload's counted from zero).
 std::map<std::string, std::string> deployment_metadata(const sim::Problem& problem,
                                                        const std::vector<sim::Mode>& modes);
 
