@@ -19,6 +19,13 @@ set(SLTUNE_ARCH native CACHE STRING "-march= of the build: native, x86-64-v3, ..
 option(SLTUNE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 # Scale-out over MPI ranks (mpirun -np N sltune tune ...): Debian's libopenmpi-dev, openmpi-bin.
 option(SLTUNE_WITH_MPI "Distribute evaluations over MPI ranks" OFF)
+# The largest URDF tree the library instantiates, 1 to 7 joints: each size is its reference and
+# fast rollouts in double and Jet, half of the library's build. tools/test's MPI check build,
+# whose checks run closed-form plants only, takes 1.
+set(SLTUNE_URDF_JOINTS 7 CACHE STRING "Largest URDF tree instantiated: 1 to 7 joints")
+if(NOT SLTUNE_URDF_JOINTS MATCHES "^[1-7]$")
+  message(FATAL_ERROR "SLTUNE_URDF_JOINTS=${SLTUNE_URDF_JOINTS}: expected 1 to 7")
+endif()
 if(SLTUNE_SANITIZE)
   # -O1 (after the build type's -O3, so it wins), as the sanitizers advise for a usable speed:
   # measured here, clang with ASan + UBSan compiles the fast rollout of the 6-joint URDF tree
@@ -81,13 +88,20 @@ if(SLTUNE_ARCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   list(APPEND SLTUNE_WARNINGS -Wno-array-bounds -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 
-# The URDF trees' instantiations (SLTUNE_URDF_PLANTS: 1 to 7 joints) of the reference rollout
-# and, in two files, of the fast one, generated into the build folder so that they compile side
-# by side: a file per group of sizes.
+# The URDF trees' instantiations (SLTUNE_URDF_PLANTS: 1 to SLTUNE_URDF_JOINTS joints) of the
+# reference rollout and, in two files, of the fast one, generated into the build folder so that
+# they compile side by side: a file per group of sizes.
 set(sltune_urdf_sources)
 foreach(group "reference;rollout_impl.hpp;ROLLOUT;1;2;3;4;5;6;7"
               "fast;fast_rollout_impl.hpp;FAST;1;2;3;4" "fast;fast_rollout_impl.hpp;FAST;5;6;7")
   list(POP_FRONT group KIND IMPL macro)
+  if(SLTUNE_URDF_JOINTS LESS 7)  # only the sizes up to it
+    math(EXPR above "${SLTUNE_URDF_JOINTS} + 1")
+    list(FILTER group EXCLUDE REGEX "^[${above}-7]$")
+  endif()
+  if(NOT group)
+    continue()
+  endif()
   string(REPLACE ";" ", " SIZES "${group}")
   set(INSTANCES "")
   foreach(n IN LISTS group)
@@ -167,6 +181,7 @@ target_link_libraries(sltune
 # Header-only; its exported target also names an xtl library that Debian does not ship.
 target_include_directories(sltune SYSTEM PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_options(sltune PRIVATE ${SLTUNE_WARNINGS})
+target_compile_definitions(sltune PUBLIC SLTUNE_URDF_JOINTS=${SLTUNE_URDF_JOINTS})  # AnyPlant's
 if(SLTUNE_WITH_MPI)
   # Only cluster.cpp speaks MPI; nothing of it shows in the public headers.
   target_link_libraries(sltune PRIVATE MPI::MPI_CXX)

@@ -89,6 +89,7 @@ double peak_rss_mb(const tune::TuneProblem& tp, int count, int threads, double& 
   return static_cast<double>(ru.ru_maxrss) / 1024.0;
 }
 
+#if SLTUNE_URDF_JOINTS == 7  // the URDF measurements, in a build of every tree size
 /// Microseconds of one continuous rollout of the first case of the problem at `path` on its
 /// true plant (of `steps` samples, 0: the problem's horizon): alone, and per plant in a full
 /// batch of copies of it.
@@ -258,6 +259,7 @@ void bench_deployed_step(nlohmann::ordered_json& j, const BenchArgs& args, bool 
   if (model->dof() == 7) j[key] = deployed_step_us<7>(model, design);
   if (model->dof() == 6) j[key] = deployed_step_us<6>(model, design);
 }
+#endif
 
 /// The measurements as one JSON object, or a line each.
 int print(const nlohmann::ordered_json& j, bool json) {
@@ -332,6 +334,7 @@ void bench_rollouts(nlohmann::ordered_json& j, const tune::TuneProblem& tp, cons
 void bench_evaluations(nlohmann::ordered_json& j, const tune::TuneProblem& tp,
                        const BenchArgs& args, int threads, bool quiet) {
   const sim::Problem& p = tp.sim;
+#if SLTUNE_URDF_JOINTS == 7
   note(quiet, "URDF plants: the PPR robot and a 6-axis arm, Case I, one and a batch");
   {
     const auto [ppr_one, ppr_batch] = first_case_us(args.urdf_ppr);
@@ -349,6 +352,10 @@ void bench_evaluations(nlohmann::ordered_json& j, const tune::TuneProblem& tp,
   note(quiet, "one RK4 stage of the 6-axis arm: sltune, one and a batch, against KDL");
   bench_urdf_stage(j, args.urdf6);
   bench_deployed_step(j, args, quiet);
+#else
+  note(quiet, "no URDF measurements: this build has trees of up to SLTUNE_URDF_JOINTS joints");
+  (void)args;
+#endif
 
   note(quiet, "a 256-plant evaluation, 1 thread and all");
   {
