@@ -119,12 +119,8 @@ std::map<std::string, std::string> deployment_metadata(const sim::Problem& probl
 }
 
 model::AnyPlant urdf_plant(std::shared_ptr<const model::UrdfModel> model, std::vector<double> p) {
-  if (model->dof() > model::kUrdfJoints)
-    throw ConfigError(model->file, std::to_string(model->dof()) +
-                                       " moving joints; expected at most " +
-                                       std::to_string(model::kUrdfJoints) +
-                                       " in this build (SLTUNE_URDF_JOINTS)");
-  SLTUNE_DEMAND(model->dof() >= 1 && p.size() == model->nominal.size());
+  SLTUNE_DEMAND(model->dof() >= 1 && model->dof() <= model::kUrdfJoints &&  // load_urdf's
+                p.size() == model->nominal.size());
   model::AnyPlant out;
   [&]<int... N>(std::integer_sequence<int, N...>) {
     ((model->dof() == N + 1 ? void(out = model::UrdfRobotT<N + 1>{model, p}) : void()), ...);

@@ -160,9 +160,6 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
   }
   if (auto v = plant.find("coulomb_velocity")) set.coulomb_velocity = v->positive();
   const auto model = load_urdf(path.string(), set);
-  if (model->dof() > model::kUrdfJoints)
-    file.fail(std::to_string(model->dof()) + " moving joints; expected at most " +
-              std::to_string(model::kUrdfJoints) + " in this build (SLTUNE_URDF_JOINTS)");
   auto read = [&]<int N>(std::integral_constant<int, N>) {
     if (model->dof() != N) return;
     model::UrdfRobotT<N> nominal{model, model->nominal};

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "sltune/error.hpp"
+#include "sltune/model/any_plant.hpp"
 #include "sltune/io/outputs.hpp"
 
 namespace sltune::io {
@@ -68,8 +69,10 @@ class Reader {
       fail("link '" + unreached(*urdf) + "' is not connected to the root link '" +
            urdf->getRoot()->name + "'; expected one tree");
     if (m->dof() == 0) fail("no revolute, continuous or prismatic joint; expected at least one");
-    if (m->dof() > 7)
-      fail(std::to_string(m->dof()) + " moving joints; expected at most 7 (a fixed-size plant)");
+    if (m->dof() > model::kUrdfJoints)  // a fixed-size plant: 7, or fewer in a check build
+      fail(std::to_string(m->dof()) + " moving joints; expected at most " +
+           std::to_string(model::kUrdfJoints) +
+           (model::kUrdfJoints < 7 ? " in this build (SLTUNE_URDF_JOINTS)" : ""));
     check_bodies();
     read_armature();
     read_sigmoid_friction();

@@ -227,6 +227,19 @@ class UrdfFile : public test::CliTest {
   }
 };
 
+// A plant is of a compile-time size, 7 joints at most: an eighth is refused at the file.
+TEST_F(UrdfFile, MoreJointsThanAPlantHas) {
+  std::string chain = R"(<robot name="r"><link name="l0"/>)";
+  for (int i = 1; i <= 8; ++i)
+    chain += "<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"l" +
+             std::to_string(i - 1) + "\"/><child link=\"l" + std::to_string(i) +
+             "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" "
+             "velocity=\"1\"/></joint><link name=\"l" + std::to_string(i) +
+             "\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" "
+             "iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n";
+  ExpectRefused(chain + "</robot>\n", "8 moving joints; expected at most 7");
+}
+
 TEST_F(UrdfFile, FloatingJoint) { ExpectRefused(Robot("floating"), "joint 'j1' is floating"); }
 TEST_F(UrdfFile, PlanarJoint) { ExpectRefused(Robot("planar"), "joint 'j1' is planar"); }
 TEST_F(UrdfFile, ZeroAxis) {

@@ -30,7 +30,7 @@ model::AnyPlant urdf_plant(std::shared_ptr<const model::UrdfModel> model, std::v
 /// a file of its name beside the gain file; or `urdf` instead) with the recorded nominal
 /// overrides; d_hat starts at zero. ConfigError naming the gain file: no deployment metadata,
 /// an unknown case, a URDF that cannot be read, or one whose SHA-256 is not the recorded one
-/// (both files and both hashes named), or one of more joints than the build instantiates.
+/// (both files and both hashes named).
 control::AnySampledController load_controller(const std::string& gains_file,
                                               const std::string& case_name = "",
                                               const std::string& urdf = "");
