@@ -167,6 +167,8 @@ class Problem:
         Returns a dict of NumPy arrays, one row per sample: ``t`` (n,), ``q``, ``qdot``,
         ``reference``, ``error`` (= reference - q), ``u``, ``dhat`` (n, dof), ``k1``, ``k2`` (n,);
         ``summary``, the case's entry of the CLI's summary.json (ISE, RMS, peaks, margins);
+        with a real loop (docs/real-arm.md) also ``q_meas``, ``qdot_meas`` (what the controller
+        read) and ``torque`` (what the joints got);
         ``diverged`` and ``t_fail``. The arrays are views into one array of the trace, the
         CSV's columns (``columns``) in order.
         """
@@ -182,12 +184,18 @@ class Problem:
         n = len(self.coordinates)
         s = json.loads(summary)["cases"][0]
         q, qdot, ref = rows[:, 1:1 + n], rows[:, 1 + n:1 + 2 * n], rows[:, 1 + 2 * n:1 + 3 * n]
-        return {
+        out = {
             "t": rows[:, 0], "q": q, "qdot": qdot, "reference": ref, "error": ref - q,
             "u": rows[:, 1 + 3 * n:1 + 4 * n], "k1": rows[:, 1 + 4 * n],
-            "k2": rows[:, 2 + 4 * n], "dhat": rows[:, 3 + 4 * n:], "columns": self._core.columns,
+            "k2": rows[:, 2 + 4 * n], "dhat": rows[:, 3 + 4 * n:3 + 5 * n],
+            "columns": self._core.columns,
             "trace": rows, "summary": s, "diverged": s["diverged"], "t_fail": s["t_fail"],
         }
+        if rows.shape[1] > 3 + 5 * n:  # a real loop: what the controller read, the joint got
+            at = 3 + 5 * n
+            out["q_meas"], out["qdot_meas"], out["torque"] = (
+                rows[:, at + j * n:at + (j + 1) * n] for j in range(3))
+        return out
 
     def reference(self, case: Union[str, int], t: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The reference of ``case`` at the times ``t`` (s): ``(r, rdot, rddot)``, each

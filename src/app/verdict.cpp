@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "sltune/io/outputs.hpp"
+#include "sltune/io/tune_report.hpp"
 
 namespace sltune::app {
 namespace {
@@ -146,6 +147,13 @@ eval::Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& 
   v.comparisons = eval::compare_standard(problem.sim, problem.eval,
                                          {tuned, eval::problem_gains(problem.sim)}, threads);
   v.adoption = eval::adoption(v.comparisons, 0, problem.eval.constraints);
+  if (problem.sim.settings.loop.active()) {
+    sim::Problem ideal = problem.sim;
+    ideal.settings.loop = {};
+    v.ideal = eval::compare_standard(ideal, problem.eval,
+                                     {tuned, eval::problem_gains(problem.sim)}, threads);
+    v.loop = io::loop_text(problem.sim.settings.loop);
+  }
   // A stopped tune is written at once: its best gains are judged on the validation plants.
   if (!box || r.interrupted) {
     v.box.not_run = r.interrupted ? "interrupted" : "--no-box";

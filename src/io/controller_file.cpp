@@ -109,7 +109,9 @@ std::map<std::string, std::string> deployment_metadata(const sim::Problem& probl
           if (!u.payload_link.empty()) m["urdf_payload_link"] = u.payload_link;
           std::vector<double> own = u.nominal;  // what load_urdf gives without a payload
           if (u.payload_body >= 0) std::fill_n(own.begin() + u.payload_index(), 4, 0.0);
-          for (size_t i = 0; i < own.size(); ++i)
+          // Elastic joints' parameters are the true arm's: the controller's model is rigid.
+          const size_t rigid = u.elastic ? static_cast<size_t>(u.elastic_index()) : own.size();
+          for (size_t i = 0; i < rigid; ++i)
             if (std::bit_cast<std::uint64_t>(own[i]) != std::bit_cast<std::uint64_t>(nominal.p[i]))
               m[kNominal + u.param_names[i]] = format_number(nominal.p[i]);
         }

@@ -64,6 +64,103 @@ std::vector<double> read_coord_values(const YamlNode& n, const Coords& c, double
   return v;
 }
 
+/// One value >= 0 for every coordinate, or {coord: value} (others 0): `what` names the unit.
+std::vector<double> read_per_coord(const YamlNode& n, const Coords& c, const std::string& what) {
+  std::vector<double> v(c.names.size(), n.is_map() ? 0.0 : n.non_negative());
+  if (n.is_map()) {
+    v = read_coord_values(n, c, 0.0);
+    for (const auto& [k, val] : n.entries())
+      if (!(val.number() >= 0)) val.fail("expected " + what + " >= 0, got " + val.string());
+  }
+  return v;
+}
+
+/// plant.elastic: the stiffness and transmission damping of every joint, into the parameters
+/// `p` of a plant of `model` (UrdfModel::elastic_index).
+void read_elastic(const YamlNode& n, const model::UrdfModel& model, std::vector<double>& p) {
+  n.expect_map(detail::keys("plant.elastic"));
+  std::vector<bool> angular;
+  for (const auto& b : model.bodies) angular.push_back(!b.prismatic);
+  const Coords c{model.joints, angular};
+  const YamlNode k = n.at("stiffness", "the joints' stiffness in N m/rad (one value or {joint: value})");
+  const std::vector<double> K = read_per_coord(k, c, "a stiffness in N m/rad");
+  const std::vector<double> D = n.has("transmission_damping")
+                                    ? read_per_coord(n.at("transmission_damping", ""), c,
+                                                     "a damping in N m s/rad")
+                                    : std::vector<double>(c.names.size(), 0.0);
+  for (int i = 0; i < model.dof(); ++i) {
+    if (!(K[i] > 0))
+      k.fail("expected a stiffness > 0 for joint '" + model.joints[i] + "' (every joint is elastic)");
+    p[model.elastic_index() + 2 * i] = K[i];
+    p[model.elastic_index() + 2 * i + 1] = D[i];
+  }
+}
+
+/// The real arm's loop (sim::RealLoop): the sections timing, sensing and drive of `root`.
+sim::RealLoop read_loop(const YamlNode& root, const Coords& c, const sim::Problem& p) {
+  sim::RealLoop loop;
+  if (auto t = root.find("timing")) {
+    t->expect_map(detail::keys("timing"));
+    if (auto d = t->find("delay")) {
+      const long n = d->integer();
+      if (n < 0 || n > control::kMaxDelay)
+        d->fail("expected a delay of 0 to " + std::to_string(control::kMaxDelay) +
+                " whole samples, got " + d->string());
+      loop.delay = static_cast<int>(n);
+    }
+  }
+  if (auto s = root.find("sensing")) {
+    s->expect_map(detail::keys("sensing"));
+    if (auto q = s->find("position")) {
+      q->expect_map(detail::keys("sensing.position"));
+      if (auto r = q->find("resolution")) loop.position_resolution = read_per_coord(*r, c, "a resolution");
+      if (auto w = q->find("noise")) loop.position_noise = read_per_coord(*w, c, "a standard deviation");
+    }
+    if (auto v = s->find("velocity")) {
+      v->expect_map(detail::keys("sensing.velocity"));
+      const YamlNode from = v->at("from", "measured or difference");
+      loop.differenced = from.choice({"measured", "difference"}) == "difference";
+      if (auto w = v->find("noise")) {
+        if (loop.differenced)
+          w->fail("a differenced velocity has the position's noise and resolution; noise is for "
+                  "from: measured");
+        loop.velocity_noise = read_per_coord(*w, c, "a standard deviation");
+      }
+      if (auto f = v->find("cutoff")) {
+        if (!loop.differenced) f->fail("cutoff filters a differenced velocity (from: difference)");
+        loop.velocity_cutoff = f->positive();
+      }
+    }
+    if (auto seed = s->find("seed")) {
+      const long n = seed->integer();
+      if (n < 0) seed->fail("expected a seed >= 0");
+      loop.seed = static_cast<std::uint64_t>(n);
+    }
+  }
+  if (auto d = root.find("drive")) {
+    d->expect_map(detail::keys("drive"));
+    if (auto l = d->find("lag")) loop.lag = l->positive();
+    if (auto r = d->find("rate_limit")) {
+      loop.rate_limit = read_per_coord(*r, c, "a rate limit in N m/s");
+    }
+    if (auto s = d->find("saturation")) {
+      if (!s->is_map() && s->string() == "urdf") {
+        std::visit(
+            [&](const auto& plant) {
+              if constexpr (requires { plant.model->limits; })
+                for (const auto& lim : plant.model->limits) loop.saturation.push_back(lim.effort);
+              else
+                s->fail("saturation: urdf needs a URDF plant; give the limits in N m instead");
+            },
+            p.truth);
+      } else {
+        loop.saturation = read_per_coord(*s, c, "a torque limit in N m");
+      }
+    }
+  }
+  return loop;
+}
+
 sim::CoordReference read_reference(const YamlNode& n, bool angular) {
   n.expect_map(detail::keys("reference (a coordinate's)"));
   double scale = 1;
@@ -159,13 +256,22 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
     if (auto c = pl->find("com")) set.payload_com = read_vector3(*c, "[x, y, z] in m");
   }
   if (auto v = plant.find("coulomb_velocity")) set.coulomb_velocity = v->positive();
+  const auto elastic = plant.find("elastic");
+  set.elastic = elastic.has_value();
   const auto model = load_urdf(path.string(), set);
   auto read = [&]<int N>(std::integral_constant<int, N>) {
     if (model->dof() != N) return;
     model::UrdfRobotT<N> nominal{model, model->nominal};
+    if (elastic) read_elastic(*elastic, *model, nominal.p);
     if (auto n = plant.find("nominal")) read_params(*n, nominal, false);
     model::UrdfRobotT<N> truth = nominal;
     if (auto t = plant.find("true")) read_params(*t, truth, false);
+    for (int i = 0; elastic && i < N; ++i)
+      if (!(truth.armature(i) > 0))
+        elastic->fail("joint '" + model->joints[i] +
+                      "' has no motor inertia (joints." + model->joints[i] +
+                      ".armature is 0); an elastic joint's motor side needs one: set it in the "
+                      "URDF (<drake:rotor_inertia>) or in plant.true");
     p.truth = truth;
     p.nominal = nominal;
   };
@@ -301,6 +407,13 @@ sim::Problem detail::read_problem(const YamlNode& root) {
   const Coords coords{p.coordinates(), p.angular()};
 
   p.settings = read_settings(root.at("simulation", "step, horizon, ..."));
+  p.settings.loop = read_loop(root, coords, p);
+  p.settings.loop.elastic = std::visit(
+      [](const auto& t) {
+        if constexpr (requires { t.elastic(); }) return t.elastic();
+        return false;
+      },
+      p.truth);
 
   const auto default_dist = root.find("disturbance");
   const auto default_init = root.find("initial");

@@ -127,6 +127,15 @@ ordered_json verdict_json(const eval::Verdict& v) {
                     {"plants", c.plants},
                     {"summary", summary_json(eval::summarise(eval::dominance(c, 0, 1, 0)))}});
   out["comparisons"] = sets;
+  if (!v.loop.empty()) {
+    ordered_json ideal = ordered_json::array();
+    for (const auto& c : v.ideal)
+      ideal.push_back({{"plant_set", c.plant_set},
+                       {"plants", c.plants},
+                       {"summary", summary_json(eval::summarise(eval::dominance(c, 0, 1, 0)))}});
+    out["loop"] = v.loop;
+    out["ideal_loop"] = ideal;
+  }
   const eval::BoxCheck& b = v.box;
   out["box"] = !b.run ? ordered_json(nullptr)
                       : ordered_json{{"search_plants", b.search_plants},
@@ -301,18 +310,52 @@ std::string at_bounds_line(const tune::DesignSpace& space, const tune::TuneResul
   return parts.empty() ? "" : "at a bound of design: " + detail::join(parts);
 }
 
+/// The real loop's effects in words ("the ideal loop" without any).
+std::string loop_text(const sim::RealLoop& l) {
+  std::vector<std::string> parts;
+  auto largest = [](const std::vector<double>& v) {
+    double m = 0;
+    for (double x : v) m = std::max(m, x);
+    return detail::short_number(m, 3);
+  };
+  if (l.delay > 0) parts.push_back(std::to_string(l.delay) + "-sample delay");
+  if (l.any(l.position_resolution)) parts.push_back("encoders of " + largest(l.position_resolution));
+  if (l.any(l.position_noise)) parts.push_back("position noise " + largest(l.position_noise));
+  if (l.differenced)
+    parts.push_back("velocity differenced" +
+                    (l.velocity_cutoff > 0
+                         ? " through " + detail::short_number(l.velocity_cutoff, 3) + " Hz"
+                         : std::string()));
+  if (l.any(l.velocity_noise)) parts.push_back("velocity noise " + largest(l.velocity_noise));
+  if (l.lag > 0) parts.push_back(detail::short_number(1e3 * l.lag, 3) + " ms torque lag");
+  if (l.any(l.rate_limit)) parts.push_back("rate limit " + largest(l.rate_limit) + " N m/s");
+  if (l.any(l.saturation)) parts.push_back("drives clipping");
+  if (l.elastic) parts.push_back("elastic joints");
+  return parts.empty() ? "the ideal loop" : detail::join(parts);
+}
+
+namespace {
+/// "validation set: mean ISE ratio <= 0.8, ..." of each comparison, joined by "; ".
+std::string comparisons_text(const std::vector<eval::Comparison>& cmps) {
+  std::vector<std::string> parts;
+  for (const auto& c : cmps) {
+    const auto sum = eval::summarise(eval::dominance(c, 0, 1, 0));
+    parts.push_back(c.plant_set + ": mean ISE ratio <= " +
+                    detail::short_number(sum.ise_ratio_max, 3) + ", worst plant <= " +
+                    detail::short_number(sum.worst_ratio_max, 3) + ", peak |u| <= " +
+                    detail::short_number(sum.peak_ratio_max, 3) + "x, " +
+                    std::to_string(sum.diverged) + " diverged");
+  }
+  return detail::join(parts, "; ");
+}
+}  // namespace
+
 std::string verdict_line(const eval::Verdict& v) {
   std::ostringstream s;
   s << (v.adoption.adopt ? "verdict: adopt" : "verdict: do not adopt as is") << " (against the "
-    << "problem's own gains";
-  for (const auto& c : v.comparisons) {
-    const auto sum = eval::summarise(eval::dominance(c, 0, 1, 0));
-    s << "; " << c.plant_set << ": mean ISE ratio <= " << detail::short_number(sum.ise_ratio_max, 3)
-      << ", worst plant <= " << detail::short_number(sum.worst_ratio_max, 3)
-      << ", peak |u| <= " << detail::short_number(sum.peak_ratio_max, 3) << "x, " << sum.diverged
-      << " diverged";
-  }
-  s << "); " << eval::worse_line(v.adoption.worse);
+    << "problem's own gains" << (v.loop.empty() ? "" : ", on the real loop: " + v.loop) << "; "
+    << comparisons_text(v.comparisons) << "); "
+    << eval::worse_line(v.adoption.worse);
   const eval::BoxCheck& b = v.box;
   if (b.run)
     s << "; box: " << b.search_plants << " plants searched and " << b.certificate_plants
@@ -332,6 +375,7 @@ std::string verdict_line(const eval::Verdict& v) {
     s << ", worst mean ISE ratio " << detail::short_number(n.worst_ise_ratio, 3) << " (" << n.worst
       << ")";
   }
+  if (!v.ideal.empty()) s << "; on the ideal loop: " << comparisons_text(v.ideal);
   return s.str();
 }
 
@@ -434,6 +478,10 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
     for (const auto& why : v.adoption.reasons) s << "- " << why << "\n";
   if (!v.adoption.adopt) s << "\n";
   s << "Against the problem's own gains, " << eval::worse_line(v.adoption.worse) << ".\n\n";
+  if (!v.loop.empty())
+    s << "Judged on the real loop: " << v.loop << " (docs/real-arm.md). On the ideal loop, "
+      << "without any of these, the same sets compare so: " << comparisons_text(v.ideal)
+      << ".\n\n";
   s << box_markdown(v);
   const bool one = r.designs.size() == 1;
   const size_t n = problem.sim.coordinates().size();

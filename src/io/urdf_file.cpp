@@ -468,6 +468,14 @@ class Reader {
                                  {pr ? "s/m" : "s/rad", model::Domain::kNonNegative},
                                  {pr ? "m/s" : "rad/s", model::Domain::kAny}});
     }
+    m.elastic = settings_.elastic;
+    for (int j = 0; m.elastic && j < m.dof(); ++j) {  // values: the problem file's plant.elastic
+      const bool pr = m.bodies[j].prismatic;
+      add("joints." + m.joints[j] + ".stiffness", 0.0);
+      add("joints." + m.joints[j] + ".transmission_damping", 0.0);
+      kinds.insert(kinds.end(), {{pr ? "N/m" : "N m/rad", model::Domain::kPositive},
+                                 {pr ? "N s/m" : "N m s/rad", model::Domain::kNonNegative}});
+    }
     for (size_t i = 0; i < m.param_names.size(); ++i)
       m.params.push_back({m.param_names[i], kinds[i].first, kinds[i].second});
   }

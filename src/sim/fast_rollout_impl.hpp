@@ -12,6 +12,7 @@
 #include "simd.hpp"
 #include "sltune/error.hpp"
 #include "sltune/sim/fast_rollout.hpp"
+#include "sltune/sim/real_loop.hpp"
 #include "sltune/sim/rk4.hpp"
 #include "rollout_stats.hpp"
 
@@ -48,6 +49,126 @@ typename Lanes<T>::Mask still_alive(typename Lanes<T>::Mask alive, const Vec<T, 
                                     double bound) {
   for (int i = 0; i < S; ++i) alive = Lanes<T>::both(alive, Lanes<T>::ok(z(i), i < bounded, bound));
   return alive;
+}
+
+/// The sampled reading with a real arm's loop (SimSettings::loop): the controller reads through
+/// the sensing, its torque reaches the joint through the delay and the drive, and elastic joints
+/// add the motors' state (theta, theta'). Costs and limits are the true signals'. `keys`: each
+/// lane's plant key (the noise's).
+template <class Plant, typename T, typename P, typename D>
+void run_loop(const typename Plant::template With<P>& truth, const Plant& nominal,
+              const LaneDisturbance<P, Plant::kDof>& dist, const Scenario& sc, const CaseGrid& g,
+              const SimSettings& set, const control::Design<D>& d,
+              Accumulator<T, Plant::kDof>& acc, const std::uint64_t* keys) {
+  constexpr int N = Plant::kDof;
+  using L = Lanes<T>;
+  using V = Vec<T, N>;
+  using Vd = Vec<double, N>;
+  const double h = set.step;
+  const int K = set.steps, n_sub = g.substeps;
+  const double hs = h / n_sub;
+  typename L::Mask alive(true);
+  LoopRun<T, N> loop(set, sc, n_sub, keys);
+  // The link side of an elastic arm (the armature behind the spring) and the motors' inertia.
+  constexpr bool kCanFlex = requires { truth.elastic(); };
+  auto link = truth;
+  std::array<P, N> motor;
+  bool elastic = false;
+  if constexpr (kCanFlex)
+    if (set.loop.elastic) {
+      elastic = true;
+      link = truth.link_side();
+      link.freeze();
+      for (int i = 0; i < N; ++i) motor[i] = truth.armature(i);
+    }
+
+  // y = (q, q', k1, k2, d_hat, theta, theta'): (q, q') and, elastic, (theta, theta') through RK4.
+  constexpr int S = 5 * N + 2;
+  using Y = Vec<T, S>;
+  using Z = Vec<T, 4 * N>;
+  Y y = Y::Zero();
+  for (int i = 0; i < N; ++i) {
+    y(i) = T(sc.q0[i]);
+    y(N + i) = T(sc.qd0[i]);
+    y(2 * N + 2 + i) = T(sc.dhat0[i]);
+  }
+  y(2 * N) = T(d.k1_0);
+  y(2 * N + 1) = T(d.k2_0);
+  if constexpr (kCanFlex)
+    if (elastic) {
+      V th, thd;
+      elastic_start(link, V(y.template segment<N>(0)), V(y.template segment<N>(N)), th,
+                            thd);
+      y.template segment<N>(3 * N + 2) = th;
+      y.template segment<N>(4 * N + 2) = thd;
+    }
+  if (set.sampled_gain > 0) acc.track_sampled(d, set.sampled_gain, set.loop.delay);
+  V e2_prev = V::Zero();
+  for (int k = 0;; ++k) {
+    const V qk = y.template segment<N>(0), qdk = y.template segment<N>(N);
+    const V dh = y.template segment<N>(2 * N + 2);
+    const T k1 = y(2 * N), k2 = y(2 * N + 1);
+    const int gk = 2 * k * n_sub;
+    V qm, qdm;
+    loop.measure(k, qk, qdk, qm, qdm);
+    const Vd rdd = grid_at<N>(g.rdd, gk);
+    const V r = grid_at<N>(g.r, gk).template cast<T>();
+    const V e1 = r - qm, e2 = grid_at<N>(g.rd, gk).template cast<T>() - qdm;
+    const V e2dot = k == 0 ? V::Zero().eval() : ((e2 - e2_prev) / h).eval();
+    const V u = control::sl_control(nominal, nominal.config(qm), qdm, e1, e2, rdd, k1, k2, dh);
+    acc.add(alive, k, qk, V(r - qk), u, k1, k2, dh, control::condition21_margin(d, k1, k2));
+    if (k == K) return;
+    const auto rates = control::learning_rates(d, e1, e2, e2dot);
+    e2_prev = e2;
+    loop.command(u);
+    Y next = y;
+    bool stepped = false;
+    if constexpr (kCanFlex)
+      if (elastic) {
+      auto f = [&](int gi, const Z& zs) {
+        return elastic_rates(link, motor, nominal.config(V(zs.template segment<N>(0))), zs,
+                                     loop.torque(gi - gk), dist.at(g.t[gi]));
+      };
+      Z z;
+      z << qk, qdk, y.template segment<2 * N>(3 * N + 2);
+      for (int j = 0; j < n_sub; ++j) {
+        const int gj = gk + 2 * j;
+        z = rk4_step(f, gj + 1, gj + 2, z, hs, f(gj, z));
+      }
+      next.template segment<2 * N>(0) = z.template segment<2 * N>(0);
+      next.template segment<2 * N>(3 * N + 2) = z.template segment<2 * N>(2 * N);
+      stepped = true;
+    }
+    if (!stepped) {
+      using Xp = Vec<T, 2 * N>;
+      auto f = [&](int gi, const Xp& xs) {
+        const V qs = xs.template segment<N>(0), qds = xs.template segment<N>(N);
+        Xp dx;
+        dx << qds, model::acceleration(truth, nominal.config(qs), qds, loop.torque(gi - gk),
+                                       dist.at(g.t[gi]));
+        return dx;
+      };
+      Xp xp = y.template segment<2 * N>(0);
+      for (int j = 0; j < n_sub; ++j) {
+        const int gj = gk + 2 * j;
+        xp = rk4_step(f, gj + 1, gj + 2, xp, hs, f(gj, xp));
+      }
+      next.template segment<2 * N>(0) = xp;
+    }
+    loop.end_sample(2 * n_sub);
+    next(2 * N) = T(k1 + h * rates.k1dot);
+    next(2 * N + 1) = T(k2 + h * rates.k2dot);
+    next.template segment<N>(2 * N + 2) = V(dh + h * rates.dhatdot);
+    const auto ok = still_alive<T>(alive, next, 2 * N, set.max_abs_state);
+    if (!L::all(ok)) {
+      acc.fail(L::but_not(alive, ok), k);
+      alive = ok;
+      if (!L::any(alive)) return;
+      for (int i = 0; i < S; ++i) y(i) = L::select(alive, next(i), y(i));
+    } else {
+      y = next;
+    }
+  }
 }
 
 /// The closed loop of sim::rollout, with the reference read from the grid and the trigonometry
@@ -189,7 +310,9 @@ template <class Plant, typename T, typename P, typename D>
 void run_closed_loop(const typename Plant::template With<P>& truth, const Plant& nominal,
                      const LaneDisturbance<P, Plant::kDof>& dist, const Scenario& sc,
                      const CaseGrid& g, const SimSettings& set, const control::Design<D>& d,
-                     Accumulator<T, Plant::kDof>& acc) {
+                     Accumulator<T, Plant::kDof>& acc, const std::uint64_t* keys) {
+  if (set.mode == Mode::kSampled && set.loop.active())
+    return run_loop<Plant, T, P, D>(truth, nominal, dist, sc, g, set, d, acc, keys);
   auto go = [&]<bool kSubsteps>() {
     if constexpr (Plant::kName == "urdf")
       run<Plant, T, P, D, kSubsteps>(truth, nominal, dist, sc, g, set, d, acc);
@@ -259,8 +382,10 @@ void run_lanes(const Plant* const* truths, const Scenario* const* scenarios, int
   std::vector<B> lane_windows(per_lane);
   Accumulator<B, N> acc(set, *scenarios[0], pulse,
                         windows != nullptr ? lane_windows.data() : nullptr, window);
+  std::uint64_t keys[W];
+  for (int l = 0; l < W; ++l) keys[l] = plant_key(truths[std::min(l, lanes - 1)]->p);
   run_closed_loop<Plant, B, B, double>(truth, frozen(nominal), dist, *scenarios[0], grid, set,
-                                       design, acc);
+                                       design, acc, keys);
   for (int l = 0; l < lanes; ++l) {
     out[l] = acc.result(l);
     for (int i = 0; i < per_lane; ++i) windows[l * per_lane + i] = lane_windows[i].get(l);
@@ -298,8 +423,9 @@ RolloutResult<T> rollout_fast(const Plant& truth, const Plant& nominal, const Sc
     for (int i = 0; i < N; ++i) dist.constant(i) = sc.disturbance.constant[i];
     for (const Pulse& p : sc.disturbance.pulses) dist.magnitude.push_back(p.magnitude);
     Accumulator<T, N> acc(set, sc, pulse, windows, window);
+    const std::uint64_t key = plant_key(truth.p);
     run_closed_loop<Plant, T, double, T>(frozen(truth), frozen(nominal), dist, sc, grid, set,
-                                         design, acc);
+                                         design, acc, &key);
     return acc.result(0);
   }
 }

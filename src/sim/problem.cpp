@@ -36,7 +36,7 @@ RolloutResult<double> simulate(const Problem& problem, const Scenario& scenario,
                                const control::Design<double>& design, Mode mode, Trace* trace) {
   SimSettings settings = problem.settings;
   settings.mode = mode;
-  if (trace != nullptr) *trace = Trace(problem.dof(), settings.steps + 1);
+  if (trace != nullptr) *trace = Trace(problem.dof(), settings.steps + 1, settings.loop.active());
   return visit_plants(problem, [&](const auto& truth, const auto& nominal) {
     return rollout(truth, nominal, scenario, settings, design, trace);
   });
@@ -50,6 +50,9 @@ std::vector<std::string> trace_columns(const Problem& problem) {
   cols.push_back("k1");
   cols.push_back("k2");
   for (const auto& n : c) cols.push_back("dhat:" + n);
+  if (problem.settings.loop.active())
+    for (const char* prefix : {"q_meas:", "qdot_meas:", "torque:"})
+      for (const auto& n : c) cols.push_back(prefix + n);
   return cols;
 }
 

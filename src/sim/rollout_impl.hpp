@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "sltune/sim/real_loop.hpp"
 #include "sltune/sim/rk4.hpp"
 #include "sltune/sim/rollout.hpp"
 #include "sltune/sim/substeps.hpp"
@@ -29,6 +30,15 @@ void record(Trace& trace, int k, double t, const Vec<T, N>& q, const Vec<T, N>& 
   trace.used = k + 1;
 }
 
+/// The loop's columns of row k (Trace::loop): what the controller read, what the joint got.
+template <typename T, int N>
+void record_loop(Trace& trace, int k, const Vec<T, N>& qm, const Vec<T, N>& qdm,
+                 const Vec<T, N>& torque) {
+  double* row = trace.rows.row(k).data() + 1 + 5 * N + 2;
+  for (const Vec<T, N>* v : {&qm, &qdm, &torque})
+    for (int i = 0; i < N; ++i) *row++ = value_of((*v)(i));
+}
+
 template <typename T, int S>
 bool state_ok(const Vec<T, S>& z, int n_bounded, double bound) {
   for (int i = 0; i < S; ++i)
@@ -40,6 +50,116 @@ template <int N>
 void reference_at(const Scenario& sc, double t, Vec<double, N>& r, Vec<double, N>& rd,
                   Vec<double, N>& rdd) {
   for (int i = 0; i < N; ++i) sc.reference[i].eval(t, r(i), rd(i), rdd(i));
+}
+
+/// The sampled reading with a real arm's loop (SimSettings::loop), as the fast path's run_loop:
+/// the controller reads through the sensing, its torque reaches the joint through the delay and
+/// the drive, elastic joints add the motors' state. The trace records the true q and q'.
+template <class Plant, typename T>
+RolloutResult<T> rollout_loop(const Plant& truth, const Plant& nominal, const Scenario& sc,
+                              const SimSettings& set, const control::Design<T>& d, int n_sub,
+                              Accumulator<T, Plant::kDof>& acc, Trace* trace) {
+  constexpr int N = Plant::kDof;
+  using V = Vec<T, N>;
+  using Vd = Vec<double, N>;
+  const double h = set.step, hs = h / n_sub;
+  const int K = set.steps;
+  const std::uint64_t key = plant_key(truth.p);
+  LoopRun<T, N> loop(set, sc, n_sub, &key);
+  constexpr bool kCanFlex = requires { truth.elastic(); };
+  const bool elastic = kCanFlex && set.loop.elastic;
+  Plant link = truth;
+  std::array<double, N> motor{};
+  if constexpr (kCanFlex)
+    if (elastic) {
+      link = truth.link_side();
+      for (int i = 0; i < N; ++i) motor[i] = truth.armature(i);
+    }
+  // The grid point of time tx within the sample that starts at t (LoopRun::torque).
+  auto point = [&](double t, double tx) { return static_cast<int>(std::lround((tx - t) / (0.5 * hs))); };
+
+  V q, qd, dhat, th = V::Zero(), thd = V::Zero();
+  for (int i = 0; i < N; ++i) {
+    q(i) = T(sc.q0[i]);
+    qd(i) = T(sc.qd0[i]);
+    dhat(i) = T(sc.dhat0[i]);
+  }
+  if constexpr (kCanFlex)
+    if (elastic) elastic_start(link, q, qd, th, thd);
+  T k1 = d.k1_0, k2 = d.k2_0;
+  if (set.sampled_gain > 0) acc.track_sampled(d, set.sampled_gain, set.loop.delay);
+  Vd r, rd, rdd;
+  V e2_prev = V::Zero();
+  auto finish = [&](int k_failed) {
+    if (k_failed >= 0) acc.fail(true, k_failed);
+    return acc.result(0);
+  };
+  for (int k = 0;; ++k) {
+    const double t = k * h;
+    reference_at<N>(sc, t, r, rd, rdd);
+    V qm, qdm;
+    loop.measure(k, q, qd, qm, qdm);
+    const V e1 = r.template cast<T>() - qm, e2 = rd.template cast<T>() - qdm;
+    const V e2dot = k == 0 ? V::Zero().eval() : ((e2 - e2_prev) / h).eval();
+    const V u = control::sl_control(nominal, qm, qdm, e1, e2, rdd, k1, k2, dhat);
+    acc.add(true, k, q, V(r.template cast<T>() - q), u, k1, k2, dhat,
+            control::condition21_margin(d, k1, k2));
+    if (trace != nullptr) record(*trace, k, t, q, qd, r, u, k1, k2, dhat);
+    if (k == K) {
+      if (trace != nullptr) record_loop(*trace, k, qm, qdm, loop.torque(0));
+      return finish(-1);
+    }
+    const auto rates = control::learning_rates(d, e1, e2, e2dot);
+    k1 += h * rates.k1dot;
+    k2 += h * rates.k2dot;
+    dhat += h * rates.dhatdot;
+    e2_prev = e2;
+    loop.command(u);
+    if (trace != nullptr) record_loop(*trace, k, qm, qdm, loop.torque(0));
+    bool stepped = false;
+    if constexpr (kCanFlex)
+      if (elastic) {
+        using Z = Vec<T, 4 * N>;
+        auto f = [&](double tx, const Z& z) {
+          const V qs = z.template segment<N>(0);
+          return elastic_rates(link, motor, link.config(qs), z, loop.torque(point(t, tx)),
+                               sc.disturbance.at<N>(tx));
+        };
+        Z z;
+        z << q, qd, th, thd;
+        for (int j = 0; j < n_sub; ++j) {
+          const double ts = t + j * hs;
+          z = rk4_step(f, ts + 0.5 * hs, j + 1 == n_sub ? (k + 1) * h : ts + hs, z, hs, f(ts, z));
+        }
+        q = z.template segment<N>(0);
+        qd = z.template segment<N>(N);
+        th = z.template segment<N>(2 * N);
+        thd = z.template segment<N>(3 * N);
+        stepped = true;
+      }
+    if (!stepped) {
+      using X = Vec<T, 2 * N>;
+      auto f = [&](double tx, const X& xs) {
+        X dx;
+        dx << xs.template segment<N>(N),
+            model::acceleration(truth, V(xs.template segment<N>(0)), V(xs.template segment<N>(N)),
+                                loop.torque(point(t, tx)), sc.disturbance.at<N>(tx));
+        return dx;
+      };
+      X x;
+      x << q, qd;
+      for (int j = 0; j < n_sub; ++j) {
+        const double ts = t + j * hs;
+        x = rk4_step(f, ts + 0.5 * hs, j + 1 == n_sub ? (k + 1) * h : ts + hs, x, hs, f(ts, x));
+      }
+      q = x.template segment<N>(0);
+      qd = x.template segment<N>(N);
+    }
+    loop.end_sample(2 * n_sub);
+    Vec<T, 2 * N + 2 + N> all;
+    all << q, qd, k1, k2, dhat;
+    if (!state_ok(all, 2 * N, set.max_abs_state)) return finish(k);
+  }
 }
 
 }  // namespace detail
@@ -62,7 +182,10 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
                      const T& k2, const V& dhat) {
     acc.add(true, k, q, r.template cast<T>() - q, u, k1, k2, dhat,
             control::condition21_margin(d, k1, k2));
-    if (trace != nullptr) detail::record(*trace, k, k * h, q, qd, r, u, k1, k2, dhat);
+    if (trace != nullptr) {
+      detail::record(*trace, k, k * h, q, qd, r, u, k1, k2, dhat);
+      if (trace->loop) detail::record_loop(*trace, k, q, qd, u);  // the continuous reading's
+    }
   };
   auto finish = [&](int k_failed) {
     if (k_failed >= 0) acc.fail(true, k_failed);
@@ -117,6 +240,8 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
       if (!detail::state_ok(z, 2 * N, set.max_abs_state)) return finish(k);
     }
   }
+
+  if (set.loop.active()) return detail::rollout_loop(truth, nominal, sc, set, d, n_sub, acc, trace);
 
   // Sampled-data implementation: controller at t_k, plant integrated under a zero-order hold.
   if (set.sampled_gain > 0) acc.track_sampled(d, set.sampled_gain);

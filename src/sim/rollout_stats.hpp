@@ -9,37 +9,10 @@
 #include <limits>
 
 #include "sltune/scalar.hpp"
+#include "sltune/sim/lanes.hpp"
 #include "sltune/sim/rollout.hpp"
 
 namespace sltune::sim {
-
-/// Lane-wise operations on a scalar type. A plain scalar (double, ceres::Jet) is one lane with a
-/// bool mask; comparisons of Jets compare values.
-template <typename T>
-struct Lanes {
-  using Mask = bool;
-  using Scalar = T;  ///< the value of one lane
-  static constexpr int kWidth = 1;
-  static T select(Mask m, const T& a, const T& b) { return m ? a : b; }
-  static T max(const T& a, const T& b) { return a < b ? b : a; }  // as std::max
-  static T min(const T& a, const T& b) { return b < a ? b : a; }  // as std::min
-  static T abs(const T& a) {
-    using std::abs;
-    return abs(a);
-  }
-  static Mask greater(const T& a, const T& b) { return a > b; }
-  static Mask both(Mask a, Mask b) { return a && b; }
-  static Mask but_not(Mask a, Mask b) { return a && !b; }
-  static bool any(Mask m) { return m; }
-  static bool all(Mask m) { return m; }
-  static bool lane(Mask m, int) { return m; }
-  /// Finite, and (when `bounded`) |x| <= bound.
-  static Mask ok(const T& x, bool bounded, double bound) {
-    const double v = value_of(x);
-    return std::isfinite(v) && (!bounded || std::abs(v) <= bound);
-  }
-  static Scalar get(const T& x, int) { return x; }
-};
 
 /// The sampled loop's margin from control::sampled_loop's coefficients q: the smallest of
 /// q4 / 8 (= 1 - a/2 + c (2 + s) / 4: k2 against the sample rate's limit), q3 / 8 (k1 and alpha_d
@@ -61,6 +34,32 @@ T sampled_margin(const std::array<T, 5>& q) {
   const auto valid =
       L::both(L::both(L::greater(q[1], zero), L::greater(q[2], zero)), L::greater(q[3], zero));
   return L::min(L::min(t4, t3), L::select(valid, hurwitz, outside));
+}
+
+/// The margin of a real polynomial of degree n (coefficients p[0..n], p[n] > 0) against the unit
+/// circle, by the Schur-Cohn recursion: with rho = p_0 / p_n of each polynomial of the chain
+/// p -> (p - rho p*) / z (p* the reversed one), the roots lie inside exactly when every
+/// |rho| < 1. The margin is the smallest 1 - |rho| of the chain up to its first failure, that
+/// one taken as (1 - |rho|) / |rho| (in (-1, 0)): positive exactly when the loop is stable, at
+/// most 1, continuous across the limit. The loop of control::delayed_loop.
+template <typename T>
+T schur_margin(const control::LoopPolynomial<T>& poly) {
+  auto p = poly.p;
+  const int n = poly.degree;
+  using L = Lanes<T>;
+  const T zero(0.0), one(1.0);
+  T margin = one;
+  auto failed = L::greater(zero, one);  // no lane yet
+  for (int deg = n; deg >= 1; --deg) {
+    const T rho = p[0] / p[deg], mag = L::abs(rho);
+    const auto out = L::greater(mag, one);
+    const T term = L::select(out, T((one - mag) / mag), T(one - mag));
+    margin = L::select(failed, margin, L::min(margin, term));
+    failed = L::either(failed, out);
+    const auto a = p;
+    for (int j = 0; j < deg; ++j) p[j] = a[j + 1] - rho * a[deg - 1 - j];
+  }
+  return margin;
 }
 
 /// Accumulates the statistics of a run (of every lane of T) sample by sample. A lane is
@@ -138,7 +137,10 @@ class Accumulator {
     }
     if (gain_ > 0) {
       const T m =
-          sampled_margin(control::sampled_loop(alpha_d_, k1d_, k2d_, k1, k2, h_, gain_));
+          delay_ == 0
+              ? sampled_margin(control::sampled_loop(alpha_d_, k1d_, k2d_, k1, k2, h_, gain_))
+              : schur_margin(
+                    control::delayed_loop(alpha_d_, k1d_, k2d_, k1, k2, h_, gain_, delay_, learns_));
       sampled_min_ = k == 0 ? m : L::select(alive, L::min(sampled_min_, m), sampled_min_);
     }
     if (pulse_coord_ >= 0) watch_pulse(alive, k * h_, L::abs(e1(pulse_coord_)));
@@ -152,9 +154,12 @@ class Accumulator {
     final_k2_ = L::select(alive, k2, final_k2_);
   }
 
-  /// Also measure the sampled loop's margin (sampled_margin) at each sample, at gain margin `gain`.
+  /// Also measure the sampled loop's margin (sampled_margin; with `delay` samples of delay,
+  /// schur_margin of the delayed loop) at each sample, at gain margin `gain`.
   template <typename D>
-  void track_sampled(const control::Design<D>& d, double gain) {
+  void track_sampled(const control::Design<D>& d, double gain, int delay = 0) {
+    delay_ = delay;
+    learns_ = value_of(d.alpha_d) != 0;
     // Not a Design<T>: its members' braces would take a batch's list of lanes.
     alpha_d_ = T(d.alpha_d);
     k1d_ = T(d.k1d);
@@ -221,6 +226,8 @@ class Accumulator {
   T final_k1_ = T(0.0), final_k2_ = T(0.0), margin0_ = T(0.0), margin_min_ = T(0.0);
   T alpha_d_ = T(0.0), k1d_ = T(0.0), k2d_ = T(0.0);  // with gain_ > 0: the design's
   double gain_ = 0;
+  int delay_ = 0;
+  bool learns_ = true;
   T sampled_min_ = T(0.0);
   std::array<int, L::kWidth> died_;
   int pulse_coord_ = -1;

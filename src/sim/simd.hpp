@@ -69,6 +69,7 @@ struct Lanes<xsimd::batch<double, A>> {
   static T abs(const T& a) { return xsimd::abs(a); }
   static Mask greater(const T& a, const T& b) { return a > b; }
   static Mask both(const Mask& a, const Mask& b) { return a & b; }
+  static Mask either(const Mask& a, const Mask& b) { return a | b; }
   static Mask but_not(const Mask& a, const Mask& b) { return a & ~b; }
   static bool any(const Mask& m) { return xsimd::any(m); }
   static bool all(const Mask& m) { return xsimd::all(m); }
@@ -77,6 +78,7 @@ struct Lanes<xsimd::batch<double, A>> {
     return bounded ? Mask(xsimd::abs(x) <= T(bound)) : Mask(xsimd::isfinite(x));
   }
   static Scalar get(const T& x, int l) { return x.get(static_cast<std::size_t>(l)); }
+  static T from(const double* v) { return T::load_unaligned(v); }  ///< lane l = v[l]
 };
 
 }  // namespace sim

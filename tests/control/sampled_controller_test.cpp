@@ -30,7 +30,7 @@ Logged<Plant::kDof> RolloutLog(const Plant& truth, const Plant& nominal, const s
                                sim::SimSettings set, bool whole) {
   constexpr int N = Plant::kDof;
   set.mode = sim::Mode::kSampled;
-  sim::Trace trace(N, set.steps + 1);
+  sim::Trace trace(N, set.steps + 1, set.loop.active());
   const sim::RolloutResult<double> res = sim::rollout(truth, nominal, sc, set, sc.design, &trace);
   if (whole) {
     EXPECT_FALSE(res.diverged) << sc.name;
@@ -40,9 +40,11 @@ Logged<Plant::kDof> RolloutLog(const Plant& truth, const Plant& nominal, const s
   for (int k = 0; k < trace.used; ++k) {
     const auto row = trace.rows.row(k);
     typename Logged<N>::V q, qd, r, rd, rdd, u, dhat;
+    // With a real loop the controller steps on what it read (docs/real-arm.md).
+    const int read = trace.loop ? 3 + 5 * N : 1;
     for (int i = 0; i < N; ++i) {
-      q(i) = row(1 + i);
-      qd(i) = row(1 + N + i);
+      q(i) = row(read + i);
+      qd(i) = row(read + N + i);
       sc.reference[i].eval(k * set.step, r(i), rd(i), rdd(i));
       EXPECT_EQ(Bits(r(i)), Bits(row(1 + 2 * N + i))) << "the logged reference is the case's";
       u(i) = row(1 + 3 * N + i);
@@ -124,7 +126,8 @@ TEST(SampledController, IsTheSampledRolloutBitForBitOnTheUr5e) {
 }
 
 // The Panda at 1 kHz: 7 joints, the sigmoid friction and motor inertia in the controller's
-// model, a part in the hand it does not know of; both cases, 6000 samples each.
+// model, a part in the hand it does not know of, its real loop (a delay, encoders, a filtered
+// velocity, the drive, elastic joints); both cases, 6000 samples each.
 TEST(SampledController, IsTheSampledRolloutBitForBitOnThePandaAt1kHz) {
   ExpectEveryCase("problems/panda_robust.yaml", true);
 }

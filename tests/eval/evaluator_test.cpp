@@ -146,6 +146,29 @@ TEST(Evaluator, OneAndTwoThreadsAreBitwiseIdentical) {
   }
 }
 
+// The real loop's noise is a function of (seed, plant, case, sample, joint): the same bits at
+// any thread count, with the delay and the drive on as well.
+TEST(Evaluator, WithTheRealLoopOneAndTwoThreadsAreBitwiseIdentical) {
+  sltune::tune::TuneProblem p = Tiny();
+  auto& loop = p.sim.settings.loop;
+  loop.delay = 1;
+  loop.position_noise.assign(3, 1e-3);
+  loop.velocity_noise.assign(3, 1e-2);
+  loop.lag = 0.01;
+  loop.rate_limit.assign(3, 1e3);
+  Evaluator one(p.sim, p.eval, Training(p), {}, 1), two(p.sim, p.eval, Training(p), {}, 2);
+  one.set_reference(OwnGains(p));
+  two.set_reference(OwnGains(p));
+  for (const Design& d : {Probe(), p.space.start}) {
+    ExpectBitwiseEqual(one.evaluate(d), two.evaluate(d));
+    ExpectBitwiseEqual(one.evaluate(d, true), two.evaluate(d, true));
+  }
+  // And the noise acts: the loop's cost is not the ideal one.
+  Evaluator ideal(Tiny().sim, p.eval, Training(p), {}, 2);
+  ideal.set_reference(OwnGains(p));
+  EXPECT_NE(ideal.evaluate(Probe()).objective, two.evaluate(Probe()).objective);
+}
+
 TEST(Evaluator, GradientDoesNotChangeTheValues) {
   const auto& p = Tiny();
   const Evaluator ev(p.sim, p.eval, Training(p), {}, 2);

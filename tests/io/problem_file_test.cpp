@@ -547,5 +547,68 @@ TEST(ProblemFileError, SelectedCaseErrorsBlameWhereTheNamesCameFrom) {
             "base.yaml: case 'hold' is named twice; name each case once");
 }
 
+// ---------------------------------------------------------------------------------------------
+// The real arm's loop: timing, sensing, drive (docs/real-arm.md).
+
+TEST(ProblemFile, RealLoopSectionsLoad) {
+  const std::string text = std::string(kBase) +
+                           "timing: {delay: 2}\n"
+                           "sensing:\n"
+                           "  position: {resolution: 1e-5, noise: {y: 1e-4}}\n"
+                           "  velocity: {from: difference, cutoff: 100}\n"
+                           "  seed: 7\n"
+                           "drive: {lag: 0.002, rate_limit: 1000, saturation: {x: 50, theta: 5}}\n";
+  const sltune::sim::RealLoop loop = sltune::io::load_problem_text(text, "loop.yaml").settings.loop;
+  EXPECT_EQ(loop.delay, 2);
+  EXPECT_EQ(loop.position_resolution, (std::vector<double>{1e-5, 1e-5, 1e-5}));
+  EXPECT_EQ(loop.position_noise, (std::vector<double>{0, 1e-4, 0}));
+  EXPECT_TRUE(loop.differenced);
+  EXPECT_EQ(loop.velocity_cutoff, 100.0);
+  EXPECT_EQ(loop.seed, 7u);
+  EXPECT_EQ(loop.lag, 0.002);
+  EXPECT_EQ(loop.rate_limit, (std::vector<double>{1000, 1000, 1000}));
+  EXPECT_EQ(loop.saturation, (std::vector<double>{50, 0, 5}));
+  EXPECT_FALSE(loop.elastic);
+  EXPECT_TRUE(loop.active());
+  EXPECT_FALSE(sltune::io::load_problem_text(kBase, "base.yaml").settings.loop.active());
+}
+
+TEST(ProblemFile, RealLoopRefusals) {
+  const std::string base(kBase);
+  struct Bad {
+    std::string add, marker;
+    std::vector<std::string> phrases;
+  };
+  const std::vector<Bad> cases{
+      {"timing: {delay: 11}\n", "11", {"expected a delay of 0 to 10 whole samples"}},
+      {"timing: {delay: -1}\n", "-1", {"expected a delay of 0 to 10"}},
+      {"timing: {delay: 1.5}\n", "1.5", {"expected"}},
+      {"timing: {lag: 1}\n", "lag", {"unknown key 'lag'", "delay"}},
+      {"sensing: {position: {resolution: -1}}\n", "-1", {"expected a number >= 0"}},
+      {"sensing: {position: {noise: {z: 1}}}\n", "z: 1", {"unknown", "'z'"}},
+      {"sensing: {velocity: {from: difference, noise: 0.1}}\n", "0.1",
+       {"noise is for from: measured"}},
+      {"sensing: {velocity: {from: measured, cutoff: 100}}\n", "100",
+       {"cutoff filters a differenced velocity"}},
+      {"sensing: {velocity: {from: encoder}}\n", "encoder", {"measured", "difference"}},
+      {"sensing: {velocity: {noise: 0.1}}\n", "{noise", {"missing key 'from'"}},
+      {"drive: {lag: 0}\n", "0}", {"expected a positive number"}},
+      {"drive: {rate_limit: {x: -5}}\n", "-5", {"expected a rate limit in N m/s >= 0"}},
+      {"drive: {saturation: urdf}\n", "urdf", {"saturation: urdf needs a URDF plant"}},
+  };
+  for (const Bad& b : cases) {
+    SCOPED_TRACE(b.add);
+    const std::string text = base + b.add;
+    EXPECT_TRUE(FailsAt(text, PositionOf(text, b.marker, 0, 1 + [&] {
+                          int n = 0;  // the marker's occurrences in the base text
+                          for (size_t at = base.find(b.marker); at != std::string::npos;
+                               at = base.find(b.marker, at + 1))
+                            ++n;
+                          return n;
+                        }()),
+                        b.phrases));
+  }
+}
+
 }  // namespace
 }  // namespace sltune::test

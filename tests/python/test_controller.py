@@ -93,3 +93,23 @@ def test_gravity_is_the_law_at_rest_on_the_reference(tmp_path):
         assert np.abs(g[1]).max() > 10  # N m: the shoulder holds the arm's weight
     with pytest.raises(ValueError, match="gravity: q has 5 numbers; expected 6"):
         c.gravity(np.zeros(5))
+
+
+def test_on_a_real_loop_the_controller_steps_on_what_it_read(tmp_path):
+    """The Panda's problem has a real loop (docs/real-arm.md): the deployed controller stepped
+    on the read signals (q_meas, qdot_meas) gives the trace's u to the bit; the encoders' reads
+    are whole multiples of their resolution; the joints never get more than their effort."""
+    panda = os.path.join(ROOT, "problems", "panda_robust.yaml")
+    p = sltune.load_problem(panda)
+    c = sltune.Controller(gain_file(tmp_path, p, "pick_place"), case="pick_place")
+    run = p.simulate("pick_place")
+    assert not run["diverged"] and "q_meas" in run
+    r, rd, rdd = p.reference("pick_place", np.arange(len(run["t"])) * p.step)
+    for k in range(len(run["t"])):
+        u = c.step(run["q_meas"][k], run["qdot_meas"][k], r[k], rd[k], rdd[k])
+        assert np.array_equal(u, run["u"][k]), k
+    resolution = 1.1984e-5
+    assert np.array_equal(run["q_meas"], resolution * np.round(run["q_meas"] / resolution))
+    assert not np.array_equal(run["q_meas"], run["q"])
+    effort = np.array([87, 87, 87, 87, 12, 12, 12])
+    assert (np.abs(run["torque"]) <= effort).all()

@@ -157,6 +157,7 @@ TEST(FastRollout, PandaBatchMatchesTheReferenceRolloutOfEveryArm) {
       set.steps = 1500;
       set.mode = mode;
       set.sampled_gain = 2;
+      set.loop = {};  // the ideal loop's path (the real one's: RealLoop.FastPathMatches...)
       const sim::CaseGrid grid = sim::make_grid(c, set);
       const sim::Scenario* scenarios[sim::kMaxBatchWidth];
       for (int l = 0; l < w; ++l) scenarios[l] = &c;

@@ -65,6 +65,49 @@ std::array<T, 5> sampled_loop(const Design<D>& d, const T& k1, const T& k2, doub
   return sampled_loop(d.alpha_d, d.k1d, d.k2d, k1, k2, h, G);
 }
 
+/// The most samples of delay a loop may have (sim::RealLoop::delay).
+inline constexpr int kMaxDelay = 10;
+
+/// A characteristic polynomial: coefficients of z^0 ... z^degree (the rest 0).
+template <typename T>
+struct LoopPolynomial {
+  std::array<T, kMaxDelay + 5> p;
+  int degree = 0;
+};
+
+/// The per-sample loop of sampled_loop with the torque `delay` samples late (the reading at t_k
+/// acts from t_{k+delay}): its characteristic polynomial (docs/controller.md derives it)
+///   P(z) = z^(delay+1) (z - 1)^3 + a z (z - 1)^2 + b/2 z (z^2 - 1)
+///          + c ((z - 1)^2 + s z (z - 1) + r/2 z (z + 1)),
+/// with a, b, c, s, r as in sampled_loop; at delay 0 it is sampled_loop's p(z). Without d_hat's
+/// learning (`learning` false: alpha_d = 0, d_hat constant) P has the roots 0 and 1 and the loop
+/// is that of (e, e'): z^delay (z - 1)^2 + a (z - 1) + b/2 (z + 1), which this returns then.
+template <typename D, typename T>
+LoopPolynomial<T> delayed_loop(const D& alpha_d, const D& k1d, const D& k2d, const T& k1,
+                               const T& k2, double h, double G, int delay, bool learning) {
+  const T a = (G * h) * k2, b = (G * h * h) * k1;
+  const auto c = (G * h) * alpha_d, s = h * k2d, r = (h * h) * k1d;
+  LoopPolynomial<T> out;
+  auto& p = out.p;
+  p.fill(T(0.0));
+  if (!learning) {
+    p[0] = T(0.5 * b - a);
+    p[1] = T(a + 0.5 * b);
+    const double z2[3] = {1, -2, 1};  // z^delay (z - 1)^2
+    for (int j = 0; j < 3; ++j) p[delay + j] += z2[j];
+    out.degree = delay + 2;
+    return out;
+  }
+  p[0] = T(c);
+  p[1] = T(a - 0.5 * b - c * (2.0 + s - 0.5 * r));
+  p[2] = T(-2.0 * a + c * (1.0 + s + 0.5 * r));
+  p[3] = T(a + 0.5 * b);
+  const double z3[4] = {-1, 3, -3, 1};  // z^(delay+1) (z - 1)^3
+  for (int j = 0; j < 4; ++j) p[delay + 1 + j] += z3[j];
+  out.degree = delay + 4;
+  return out;
+}
+
 /// Control law (8) u = g^-1(-f + k1 e1 + k2 e2 + r'' - d_hat) on the nominal model, computed as
 /// B^ u = F^ + M^ v with v = k1 e1 + k2 e2 + r'' - d_hat, which needs no inverse of M^. `k` is
 /// the trigonometry of q (nominal.config(q)), shared with the plant's own dynamics.

@@ -170,6 +170,10 @@ struct Neighbourhood {
 /// neighbourhood, and whether to adopt them.
 struct Verdict {
   std::vector<Comparison> comparisons;
+  /// With a real loop (sim::RealLoop): the same comparisons on the ideal loop, what a user
+  /// compares with (they decide nothing).
+  std::vector<Comparison> ideal;
+  std::string loop;  ///< the real loop it was judged with, in words; empty: the ideal loop
   Adoption adoption;
   BoxCheck box;
   Neighbourhood neighbourhood;

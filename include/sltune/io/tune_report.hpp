@@ -12,6 +12,8 @@ namespace sltune::io {
 
 /// The verdict in one line: adopt or not, the ranges of the ratios, divergences, then every
 /// criterion on which the tuned gains are worse than the problem's own (eval::worse_line).
+/// A real loop's effects in words ("1-sample delay, encoders of 1.2e-05, ..."; "the ideal loop").
+std::string loop_text(const sim::RealLoop& loop);
 std::string verdict_line(const eval::Verdict& v);
 
 /// The tuned parameters on a bound of the design box (tune::at_bounds) for people, one line:

@@ -16,6 +16,9 @@ struct UrdfSettings {
   double payload_mass = 0;
   Vec<double, 3> payload_com = Vec<double, 3>::Zero();  ///< in the payload link's frame
   double coulomb_velocity = 0.1;  ///< rad/s or m/s: the width of the smoothed Coulomb friction
+  /// Elastic joints: the parameters joints.J.stiffness and .transmission_damping exist (their
+  /// values, 0 here, are the problem file's to set).
+  bool elastic = false;
 };
 
 /// Reads `path`. Revolute, continuous and prismatic joints are the coordinates, in tree order

@@ -55,7 +55,11 @@ struct UrdfLimit {
 /// (rotor inertia x ratio^2), added to M(q)'s diagonal; last, only when the URDF gives the
 /// law (`<sltune:sigmoid_friction>` on a joint), per joint `joints.J.sigmoid_amplitude` phi1
 /// [N m or N], `.sigmoid_slope` phi2 [s/rad or s/m] and `.sigmoid_offset` phi3 [rad/s or m/s]
-/// of Gaz et al.'s friction phi1 / (1 + exp(-phi2 (v + phi3))) - phi1 / (1 + exp(-phi2 phi3)).
+/// of Gaz et al.'s friction phi1 / (1 + exp(-phi2 (v + phi3))) - phi1 / (1 + exp(-phi2 phi3));
+/// after them, only for elastic joints (a problem's `plant.elastic`), per joint
+/// `joints.J.stiffness` K [N m/rad or N/m] and `joints.J.transmission_damping` D [N m s/rad or
+/// N s/m] of Spong's model. The dynamics here never read those two: the rollout's elastic state
+/// does (src/sim/real_loop.hpp), with the armature as the motor's inertia behind the spring.
 struct UrdfModel {
   std::string file;
   std::vector<std::string> joints;  ///< coordinate names, in tree order (parents first)
@@ -69,6 +73,7 @@ struct UrdfModel {
   Vec<double, 3> gravity{0.0, 0.0, -9.81};  ///< in the root link's frame
   double coulomb_velocity = 0.1;
   bool sigmoid_friction = false;  ///< the parameters of the sigmoid friction law exist
+  bool elastic = false;           ///< the parameters of elastic joints exist
   std::vector<std::string> param_names;  ///< storage of the names in `params` (never copied:
   std::vector<ParamSpec> params;         ///< a model is shared as a pointer to const)
   std::vector<double> nominal;           ///< the URDF's values of the parameters
@@ -78,6 +83,7 @@ struct UrdfModel {
   int friction_index() const { return payload_index() + (payload_body < 0 ? 0 : 4); }
   int armature_index() const { return friction_index() + 2 * dof(); }
   int sigmoid_index() const { return armature_index() + dof(); }
+  int elastic_index() const { return sigmoid_index() + (sigmoid_friction ? 3 * dof() : 0); }
 };
 
 /// The kinematics of one configuration, shared by the controller's model and the plant: per
@@ -189,6 +195,20 @@ struct UrdfRobotT {
     Fixed f{inertias(), {}};
     for (int i = 0; i < N; ++i) f.at_rest[i] = sigmoid_at_rest(i);
     fixed = std::make_shared<const Fixed>(f);
+  }
+
+  /// Spong's elastic joints (UrdfModel::elastic): the motor's inertia B (the armature), the
+  /// spring's stiffness K and damping D of joint i.
+  bool elastic() const { return model->elastic; }
+  const P& armature(int i) const { return p[model->armature_index() + i]; }
+  const P& stiffness(int i) const { return p[model->elastic_index() + 2 * i]; }
+  const P& transmission_damping(int i) const { return p[model->elastic_index() + 2 * i + 1]; }
+  /// The link side of an elastic arm: this plant without the armature (which sits behind the
+  /// spring, on the motor side).
+  UrdfRobotT link_side() const {
+    UrdfRobotT out{model, p};
+    for (int i = 0; i < N; ++i) out.p[model->armature_index() + i] = P(0.0);
+    return out;
   }
 
   std::span<const ParamSpec> params() const { return model->params; }

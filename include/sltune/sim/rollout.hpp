@@ -4,7 +4,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <limits>
+#include <vector>
 #include <string_view>
 
 #include "sltune/control/sl_controller.hpp"
@@ -30,6 +32,38 @@ enum class Mode {
 
 std::string_view to_string(Mode m);
 
+/// What a real arm's loop adds around the rigid plant in the `sampled` reading (docs/real-arm.md):
+/// the delay between a reading and its torque, the sensing the controller sees through, the
+/// drive between its command and the joint, and elastic joints. Empty vectors and zeros: none
+/// (the ideal loop, today's bits). The `continuous` reading has no samples and stays the
+/// paper's ideal loop: it ignores all of these.
+struct RealLoop {
+  int delay = 0;  ///< samples: the torque computed from the reading at t_k acts from t_{k+delay}
+  std::vector<double> position_resolution;  ///< per coordinate: the encoder's step (0: exact)
+  std::vector<double> position_noise;       ///< per coordinate: std of white noise on q
+  /// The velocity the controller sees: the measured q' (with velocity_noise), or the backward
+  /// difference of the measured q through a first-order low-pass of velocity_cutoff Hz
+  /// (libfranka's lowpassFilter; 0: unfiltered).
+  bool differenced = false;
+  std::vector<double> velocity_noise;  ///< per coordinate: std of white noise on q'
+  double velocity_cutoff = 0;          ///< Hz
+  std::uint64_t seed = 1;              ///< of the noise: (seed, plant, case, sample, joint)
+  double lag = 0;                      ///< s: a first-order lag from command to torque
+  std::vector<double> rate_limit;      ///< per coordinate, N m/s (libfranka's limitRate)
+  std::vector<double> saturation;      ///< per coordinate, N m: the drive clips (0: none)
+  bool elastic = false;  ///< the true plant's joints are elastic (model::UrdfRobotT::elastic)
+
+  bool noisy() const { return any(position_noise) || any(velocity_noise); }
+  bool senses() const { return noisy() || any(position_resolution) || differenced; }
+  bool drives() const { return lag > 0 || any(rate_limit) || any(saturation); }
+  bool active() const { return delay > 0 || senses() || drives() || elastic; }
+  static bool any(const std::vector<double>& v) {
+    for (double x : v)
+      if (x > 0) return true;
+    return false;
+  }
+};
+
 /// Time grid and divergence rule shared by every case of a problem.
 struct SimSettings {
   double step = 0.05;          ///< RK4 step and sampling time [s]
@@ -44,6 +78,7 @@ struct SimSettings {
   /// > 0, sampled: also measure the sampled loop's margin at this gain margin
   /// (RolloutResult::sampled_margin_min; control::sampled_loop).
   double sampled_gain = 0;
+  RealLoop loop;  ///< sampled: the real arm's loop around the plant
 
   double horizon() const { return step * steps; }
 };
@@ -85,13 +120,17 @@ struct RolloutResult {
 };
 
 /// Optional per-sample record, allocated before the run. Row k holds
-/// t, q(n), q'(n), r(n), u(n), k1, k2, d_hat(n).
+/// t, q(n), q'(n), r(n), u(n), k1, k2, d_hat(n) and, with `loop` (a problem with a real loop,
+/// SimSettings::loop), what the controller read and the joint got: q_meas(n), q'_meas(n),
+/// torque(n) (in the continuous reading, which has no loop, q, q' and u again).
 struct Trace {
   int dof = 0;
+  bool loop = false;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows;
   int used = 0;
 
-  Trace(int n, int capacity) : dof(n), rows(capacity, 1 + 5 * n + 2) {}
+  Trace(int n, int capacity, bool with_loop = false)
+      : dof(n), loop(with_loop), rows(capacity, 1 + 5 * n + 2 + (with_loop ? 3 * n : 0)) {}
 };
 
 /// Runs one case: the reference implementation (plain, one plant at a time, every stage

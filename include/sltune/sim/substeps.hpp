@@ -73,6 +73,51 @@ Stiffness plant_stiffness(const Plant& plant, const Scenario& sc, const SimSetti
   return out;
 }
 
+/// Elastic joints (SimSettings::loop.elastic, sampled): the fastest mode of the linearised
+/// link-and-motor system [M 0; 0 B] x'' + [D -D; -D D] x' + [K -K; -K K] x = 0 (M the link
+/// side's inertia, B the motors', K and D the springs' diagonals) over the run's
+/// configurations: the largest |eigenvalue| of its first-order form, on the joint its
+/// eigenvector moves most.
+template <class Plant>
+Stiffness elastic_stiffness(const Plant& plant, const Scenario& sc, const SimSettings& set) {
+  Stiffness out;
+  if constexpr (requires { plant.elastic(); }) {
+    constexpr int N = Plant::kDof;
+    using V = Vec<double, N>;
+    using A = Eigen::Matrix<double, 4 * N, 4 * N>;
+    const Plant link = plant.link_side();
+    for_each_configuration<N>(sc, set, [&](const V& q) {
+      Mat<double, N> M;
+      V F;
+      link.dynamics(q, V::Zero().eval(), M, F);
+      Eigen::Matrix<double, 2 * N, 2 * N> inv = Eigen::Matrix<double, 2 * N, 2 * N>::Zero(), K = inv,
+                                          D = inv;
+      inv.template topLeftCorner<N, N>() = M.inverse();
+      for (int i = 0; i < N; ++i) {
+        inv(N + i, N + i) = 1.0 / plant.armature(i);
+        for (const auto& [to, v] : {std::pair{&K, plant.stiffness(i)},
+                                    std::pair{&D, plant.transmission_damping(i)}}) {
+          (*to)(i, i) = (*to)(N + i, N + i) = v;
+          (*to)(i, N + i) = (*to)(N + i, i) = -v;
+        }
+      }
+      A a = A::Zero();
+      a.template topRightCorner<2 * N, 2 * N>().setIdentity();
+      a.template bottomLeftCorner<2 * N, 2 * N>() = -inv * K;
+      a.template bottomRightCorner<2 * N, 2 * N>() = -inv * D;
+      const Eigen::EigenSolver<A> eig(a);
+      if (eig.info() != Eigen::Success) return;
+      for (int j = 0; j < 4 * N; ++j) {
+        const double rate = std::abs(eig.eigenvalues()(j));
+        if (rate <= out.rate) continue;
+        out.rate = rate;
+        eig.eigenvectors().col(j).head(N).cwiseAbs().maxCoeff(&out.coord);
+      }
+    });
+  }
+  return out;
+}
+
 /// The closed loop's fastest pole, for the continuous reading (which integrates the controller
 /// too): the larger root of s^2 + k1 s + k2 at the case's design, k1 = max(k1d, k1_0),
 /// k2 = max(k2d, k2_0).
@@ -92,7 +137,17 @@ inline Stiffness with_mode(Stiffness plant, const Scenario& sc, Mode mode) {
 
 template <class Plant>
 Stiffness stiffness(const Plant& plant, const Scenario& sc, const SimSettings& set, Mode mode) {
-  return with_mode(plant_stiffness(plant, sc, set), sc, mode);
+  const Stiffness rigid = with_mode(plant_stiffness(plant, sc, set), sc, mode);
+  if constexpr (requires { plant.elastic(); }) {
+    if (mode != Mode::kSampled || !set.loop.elastic) return rigid;
+    // The link's own damping now acts on the link's inertia alone, without the motor's.
+    const Stiffness link = plant_stiffness(plant.link_side(), sc, set);
+    const Stiffness spring = elastic_stiffness(plant, sc, set);
+    return spring.rate > std::max(rigid.rate, link.rate) ? spring
+           : link.rate > rigid.rate                       ? link
+                                                          : rigid;
+  }
+  return rigid;
 }
 
 inline Stiffness stiffness(const model::AnyPlant& plant, const Scenario& sc,
