@@ -23,7 +23,9 @@
 #   0.0048 kg m^2) and the motor's B (the armature): zeta 0.75 +- 0.25, modes of 32-164 Hz.
 # The baseline gains are picked by hand: desired error dynamics e'' + 40 e' + 400 e = 0 (a
 # double pole at -20 rad/s, settled in about 0.25 s), learning started at those gains, the
-# disturbance estimate learning about as fast as the error settles (alpha_d = 100). The design
+# disturbance estimate learning at the error's own rate (alpha_d = 20). The ideal loop's
+# baseline learned d-hat five times faster (alpha_d = 100): on this loop that diverges (the
+# polishing path at 0.77 s on the true arm), from the springs and the delay together. The design
 # box is a decade wider than any gain a rigid-body model of this arm is trusted with: what the
 # loop above allows decides the tuned gains, not the box.
 name: panda_robust
@@ -93,7 +95,7 @@ cases:
                  panda_joint5: 0.2, panda_joint6: 0.2, panda_joint7: 0.2}
       pulses:
         - {coord: panda_joint2, magnitude: 5, from: 3.4, to: 3.6}
-    gains: {k1d: 400, k2d: 40, alpha1: 100, alpha2: 10, alpha_d: 100, k1_0: 400, k2_0: 40}
+    gains: {k1d: 400, k2d: 40, alpha1: 100, alpha2: 10, alpha_d: 20, k1_0: 400, k2_0: 40}
 
   - name: polish
     description: A recorded polishing path, a pad circling and oscillating along a surface (panda_polish_path.csv, 100 Hz)
@@ -101,7 +103,7 @@ cases:
       q: {panda_joint1: -0.5, panda_joint2: -0.785398, panda_joint3: 0, panda_joint4: -2.356194,
           panda_joint5: 0, panda_joint6: 1.570796, panda_joint7: 0.785398}
     reference: {file: panda_polish_path.csv}
-    gains: {k1d: 400, k2d: 40, alpha1: 100, alpha2: 10, alpha_d: 100, k1_0: 400, k2_0: 40}
+    gains: {k1d: 400, k2d: 40, alpha1: 100, alpha2: 10, alpha_d: 20, k1_0: 400, k2_0: 40}
 
 uncertainty:
   parameters:               # true arms: link masses and centres of mass x (1 +- 0.1), the part
@@ -180,7 +182,7 @@ design:                     # a decade past what the loop allows
   alpha_d: {min: 0.01, max: 10000, scale: log}
   k1_0:    {min: 1, max: 20000, scale: log}
   k2_0:    {min: 1, max: 2000, scale: log}
-  start: {k1d: 400, k2d: 40, alpha1: 100, alpha2: 10, alpha_d: 100, k1_0: 400, k2_0: 40}
+  start: {k1d: 400, k2d: 40, alpha1: 100, alpha2: 10, alpha_d: 20, k1_0: 400, k2_0: 40}
 
 optimizer:
   stages: [nlopt:LN_SBPLX, nlopt:LN_COBYLA]

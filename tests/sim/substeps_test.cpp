@@ -126,8 +126,10 @@ TEST(SubstepsShipped, EveryShippedProblemNeedsOneStep) {
   for (const char* name : {"ppr_paper", "ppr_paper_urdf", "ppr_robust", "arm2_demo", "arm2_urdf",
                            "ur5e_robust", "ur5e_task", "panda_robust"}) {
     SCOPED_TRACE(name);
-    const tune::TuneProblem tp =
+    tune::TuneProblem tp =
         io::load_tune_problem(test::source_path(std::string("problems/") + name + ".yaml"));
+    // The Panda's elastic joints are modes of their own (SubstepsShipped.PandasSprings...).
+    tp.sim.settings.loop.elastic = false;
     EXPECT_EQ(tp.sim.settings.substeps, 0) << "auto";
     EXPECT_TRUE(tp.sim.warnings.empty());
     for (const auto& c : tp.sim.cases)
@@ -141,6 +143,25 @@ TEST(SubstepsShipped, EveryShippedProblemNeedsOneStep) {
         for (const sim::Mode m : {sim::Mode::kContinuous, sim::Mode::kSampled})
           EXPECT_EQ(ev.substeps(static_cast<int>(c), m), 1) << tp.sim.cases[c].name;
     }
+  }
+}
+
+// The Panda's springs are faster than anything its rigid arm has: `auto` takes as many steps as
+// the linearised link-and-motor system's fastest mode needs at the sample rate (the true arm's
+// one, its stiffest training arms' more); the motors' inertia behind a spring of K has a mode
+// of at least sqrt(K / B).
+TEST(SubstepsShipped, PandasSpringsSetItsSteps) {
+  const tune::TuneProblem tp =
+      io::load_tune_problem(test::source_path("problems/panda_robust.yaml"));
+  ASSERT_TRUE(tp.sim.settings.loop.elastic);
+  const auto& truth = std::get<model::UrdfRobotT<7>>(tp.sim.truth);
+  for (const auto& c : tp.sim.cases) {
+    const sim::Stiffness s = sim::elastic_stiffness(truth, c, tp.sim.settings);
+    for (int i = 0; i < 7; ++i) EXPECT_GE(s.rate, std::sqrt(truth.stiffness(i) / truth.armature(i)));
+    EXPECT_EQ(sim::substeps(tp.sim.truth, c, tp.sim.settings, sim::Mode::kSampled),
+              sim::substeps_for(s.rate, tp.sim.settings.step));
+    // The continuous reading has no loop: the rigid arm's one step.
+    EXPECT_EQ(sim::substeps(tp.sim.truth, c, tp.sim.settings, sim::Mode::kContinuous), 1);
   }
 }
 
