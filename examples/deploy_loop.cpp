@@ -2,8 +2,8 @@
 // default; std::chrono::steady_clock and sleep_until), driving a simulated arm in place of the
 // robot: the problem's true plant, integrated by RK4 under the held u until the next sample, with
 // the problem's real loop around it (sim::LoopRun: the delay, the sensing, the drive, elastic
-// joints; docs/real-arm.md). Prints the tracking error and the time one step() takes. How a ros2_control controller or a
-// Python loop wraps the same class: docs/deploy.md.
+// joints; docs/real-arm.md). Prints the tracking error and the time one step() takes. How a
+// ros2_control controller or a Python loop wraps the same class: docs/deploy.md.
 //
 //   sltune_deploy_loop [PROBLEM] [--gains FILE] [--case NAME] [--seconds S] [--rate HZ]
 //
@@ -105,7 +105,9 @@ int run(const Plant& truth, control::SampledController<Plant>& c, const sim::Sce
     // The robot's part: u goes through the delay and the drive; the arm moves under the
     // torque it gets until the next sample.
     loop.command(u);
-    auto torque = [&](double s) { return loop.torque(static_cast<int>(std::lround((s - t) / (0.5 * hs)))); };
+    auto torque = [&](double s) {
+      return loop.torque(static_cast<int>(std::lround((s - t) / (0.5 * hs))));
+    };
     auto f = [&](double s, const Z& zs) {
       const V qs = zs.template head<N>(), qds = zs.template segment<N>(N);
       if constexpr (requires { truth.elastic(); })
@@ -113,8 +115,8 @@ int run(const Plant& truth, control::SampledController<Plant>& c, const sim::Sce
           return sim::elastic_rates(link, motor, link.config(qs), zs, torque(s),
                                     sc.disturbance.at<N>(s));
       Z dz = Z::Zero();
-      dz << qds, model::acceleration(truth, qs, qds, torque(s), sc.disturbance.at<N>(s)),
-          V::Zero(), V::Zero();
+      dz << qds, model::acceleration(truth, qs, qds, torque(s), sc.disturbance.at<N>(s)), V::Zero(),
+          V::Zero();
       return dz;
     };
     for (int j = 0; j < n_sub; ++j) z = sim::rk4_step(f, t + j * hs, z, hs);

@@ -159,6 +159,9 @@ uncertainty:
   training:
     - {method: sobol, count: 16, seed: 1}
   holdout: {method: uniform, count: 32, seed: 5}       # picks the best of the restarts
+  adversarial: {rounds: 2, plants: 4}  # 16 Sobol arms leave the springs' corners unseen: the
+                                       # box search adds the worst arms it finds (without:
+                                       # 2 of 128 validation arms diverge, docs/panda.md)
   validation: {method: uniform, count: 128, seed: 2}   # never seen by the tuner
 
 objective:

@@ -9,11 +9,11 @@
 
 #include "design_yaml.hpp"
 #include "problem_yaml.hpp"
-#include "task_reference.hpp"
 #include "sltune/error.hpp"
 #include "sltune/io/tune_file.hpp"
 #include "sltune/io/urdf_file.hpp"
 #include "sltune/sim/substeps.hpp"
+#include "task_reference.hpp"
 #include "text.hpp"
 
 namespace sltune::io {
@@ -48,7 +48,8 @@ void read_params(const YamlNode& n, Plant& plant, bool all) {
     if (!v) continue;
     const double x = v->number();
     const std::string expected = outside_domain(spec, x);
-    if (!expected.empty()) v->fail("expected " + expected + " for " + what + ", got " + v->string());
+    if (!expected.empty())
+      v->fail("expected " + expected + " for " + what + ", got " + v->string());
     plant.p[i] = x;
   }
   if constexpr (Plant::kInertiaCheck == model::InertiaCheck::kCorners)
@@ -82,15 +83,17 @@ void read_elastic(const YamlNode& n, const model::UrdfModel& model, std::vector<
   std::vector<bool> angular;
   for (const auto& b : model.bodies) angular.push_back(!b.prismatic);
   const Coords c{model.joints, angular};
-  const YamlNode k = n.at("stiffness", "the joints' stiffness in N m/rad (one value or {joint: value})");
+  const YamlNode k =
+      n.at("stiffness", "the joints' stiffness in N m/rad (one value or {joint: value})");
   const std::vector<double> K = read_per_coord(k, c, "a stiffness in N m/rad");
-  const std::vector<double> D = n.has("transmission_damping")
-                                    ? read_per_coord(n.at("transmission_damping", ""), c,
-                                                     "a damping in N m s/rad")
-                                    : std::vector<double>(c.names.size(), 0.0);
+  const std::vector<double> D =
+      n.has("transmission_damping")
+          ? read_per_coord(n.at("transmission_damping", ""), c, "a damping in N m s/rad")
+          : std::vector<double>(c.names.size(), 0.0);
   for (int i = 0; i < model.dof(); ++i) {
     if (!(K[i] > 0))
-      k.fail("expected a stiffness > 0 for joint '" + model.joints[i] + "' (every joint is elastic)");
+      k.fail("expected a stiffness > 0 for joint '" + model.joints[i] +
+             "' (every joint is elastic)");
     p[model.elastic_index() + 2 * i] = K[i];
     p[model.elastic_index() + 2 * i + 1] = D[i];
   }
@@ -113,8 +116,10 @@ sim::RealLoop read_loop(const YamlNode& root, const Coords& c, const sim::Proble
     s->expect_map(detail::keys("sensing"));
     if (auto q = s->find("position")) {
       q->expect_map(detail::keys("sensing.position"));
-      if (auto r = q->find("resolution")) loop.position_resolution = read_per_coord(*r, c, "a resolution");
-      if (auto w = q->find("noise")) loop.position_noise = read_per_coord(*w, c, "a standard deviation");
+      if (auto r = q->find("resolution"))
+        loop.position_resolution = read_per_coord(*r, c, "a resolution");
+      if (auto w = q->find("noise"))
+        loop.position_noise = read_per_coord(*w, c, "a standard deviation");
     }
     if (auto v = s->find("velocity")) {
       v->expect_map(detail::keys("sensing.velocity"));
@@ -122,8 +127,9 @@ sim::RealLoop read_loop(const YamlNode& root, const Coords& c, const sim::Proble
       loop.differenced = from.choice({"measured", "difference"}) == "difference";
       if (auto w = v->find("noise")) {
         if (loop.differenced)
-          w->fail("a differenced velocity has the position's noise and resolution; noise is for "
-                  "from: measured");
+          w->fail(
+              "a differenced velocity has the position's noise and resolution; noise is for "
+              "from: measured");
         loop.velocity_noise = read_per_coord(*w, c, "a standard deviation");
       }
       if (auto f = v->find("cutoff")) {
@@ -268,8 +274,8 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
     if (auto t = plant.find("true")) read_params(*t, truth, false);
     for (int i = 0; elastic && i < N; ++i)
       if (!(truth.armature(i) > 0))
-        elastic->fail("joint '" + model->joints[i] +
-                      "' has no motor inertia (joints." + model->joints[i] +
+        elastic->fail("joint '" + model->joints[i] + "' has no motor inertia (joints." +
+                      model->joints[i] +
                       ".armature is 0); an elastic joint's motor side needs one: set it in the "
                       "URDF (<drake:rotor_inertia>) or in plant.true");
     p.truth = truth;
@@ -277,7 +283,8 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
   };
   [&]<int... N>(std::integer_sequence<int, N...>) {
     (read(std::integral_constant<int, N + 1>{}), ...);
-  }(std::make_integer_sequence<int, model::kUrdfJoints>{});
+  }
+  (std::make_integer_sequence<int, model::kUrdfJoints>{});
 }
 
 sim::SimSettings read_settings(const YamlNode& sim) {
@@ -308,8 +315,8 @@ sim::SimSettings read_settings(const YamlNode& sim) {
     const std::string text = n->string();
     const double v = std::strtod(text.c_str(), &end);
     if (end == text.c_str() || *end != '\0' || !(v >= 1 && v <= 1000 && v == std::round(v)))
-      n->fail("expected auto or a whole number of RK4 steps per sample in [1, 1000], got '" +
-              text + "'");
+      n->fail("expected auto or a whole number of RK4 steps per sample in [1, 1000], got '" + text +
+              "'");
     set.substeps = static_cast<int>(v);
     if (static_cast<double>(set.steps) * set.substeps > kMaxSteps)
       n->fail("expected at most 1e8 RK4 steps in all; horizon / step x substeps is " +
@@ -325,8 +332,8 @@ std::string substeps_warning(const sim::Problem& p) {
   int need = p.settings.substeps;
   const sim::Scenario* where = nullptr;
   sim::Mode mode = sim::Mode::kContinuous;
-  const sim::Mode other = p.settings.mode == sim::Mode::kSampled ? sim::Mode::kContinuous
-                                                                  : sim::Mode::kSampled;
+  const sim::Mode other =
+      p.settings.mode == sim::Mode::kSampled ? sim::Mode::kContinuous : sim::Mode::kSampled;
   for (const sim::Scenario& c : p.cases)
     for (const sim::Mode m : {p.settings.mode, other}) {  // the problem's own mode first
       const sim::Stiffness s = sim::stiffness(p.truth, c, p.settings, m);
@@ -338,9 +345,9 @@ std::string substeps_warning(const sim::Problem& p) {
                                          : "'" + p.coordinates()[worst.coord] + "'";
   return std::to_string(p.settings.substeps) + " RK4 steps per sample are too few for case '" +
          where->name + "' (" + std::string(sim::to_string(mode)) + "): a mode at " +
-         detail::short_number(worst.rate) + " /s on " + on + " needs h lambda <= " +
-         format_number(sim::kStableRate) + " per step; substeps: " + std::to_string(need) +
-         " (or auto) keeps RK4 stable";
+         detail::short_number(worst.rate) + " /s on " + on +
+         " needs h lambda <= " + format_number(sim::kStableRate) +
+         " per step; substeps: " + std::to_string(need) + " (or auto) keeps RK4 stable";
 }
 
 /// A case of `p` (whose cases so far it must not repeat); `default_dist` and `default_init`

@@ -119,7 +119,8 @@ ordered_json verdict_json(const eval::Verdict& v) {
   out["reasons"] = v.adoption.reasons;
   ordered_json worse = ordered_json::array();
   for (const auto& w : v.adoption.worse)
-    worse.push_back({{"criterion", w.criterion}, {"ratio", json_number(w.ratio)}, {"where", w.where}});
+    worse.push_back(
+        {{"criterion", w.criterion}, {"ratio", json_number(w.ratio)}, {"where", w.where}});
   out["worse"] = worse;
   ordered_json sets = ordered_json::array();
   for (const auto& c : v.comparisons)
@@ -191,7 +192,6 @@ std::string box_markdown(const eval::Verdict& v) {
   }
   return s.str();
 }
-
 
 /// The effort limits of the true plant's URDF, per joint (empty for a plant not read from one),
 /// and the file.
@@ -319,7 +319,8 @@ std::string loop_text(const sim::RealLoop& l) {
     return detail::short_number(m, 3);
   };
   if (l.delay > 0) parts.push_back(std::to_string(l.delay) + "-sample delay");
-  if (l.any(l.position_resolution)) parts.push_back("encoders of " + largest(l.position_resolution));
+  if (l.any(l.position_resolution))
+    parts.push_back("encoders of " + largest(l.position_resolution));
   if (l.any(l.position_noise)) parts.push_back("position noise " + largest(l.position_noise));
   if (l.differenced)
     parts.push_back("velocity differenced" +
@@ -340,10 +341,10 @@ std::string comparisons_text(const std::vector<eval::Comparison>& cmps) {
   std::vector<std::string> parts;
   for (const auto& c : cmps) {
     const auto sum = eval::summarise(eval::dominance(c, 0, 1, 0));
-    parts.push_back(c.plant_set + ": mean ISE ratio <= " +
-                    detail::short_number(sum.ise_ratio_max, 3) + ", worst plant <= " +
-                    detail::short_number(sum.worst_ratio_max, 3) + ", peak |u| <= " +
-                    detail::short_number(sum.peak_ratio_max, 3) + "x, " +
+    parts.push_back(c.plant_set +
+                    ": mean ISE ratio <= " + detail::short_number(sum.ise_ratio_max, 3) +
+                    ", worst plant <= " + detail::short_number(sum.worst_ratio_max, 3) +
+                    ", peak |u| <= " + detail::short_number(sum.peak_ratio_max, 3) + "x, " +
                     std::to_string(sum.diverged) + " diverged");
   }
   return detail::join(parts, "; ");
@@ -354,8 +355,7 @@ std::string verdict_line(const eval::Verdict& v) {
   std::ostringstream s;
   s << (v.adoption.adopt ? "verdict: adopt" : "verdict: do not adopt as is") << " (against the "
     << "problem's own gains" << (v.loop.empty() ? "" : ", on the real loop: " + v.loop) << "; "
-    << comparisons_text(v.comparisons) << "); "
-    << eval::worse_line(v.adoption.worse);
+    << comparisons_text(v.comparisons) << "); " << eval::worse_line(v.adoption.worse);
   const eval::BoxCheck& b = v.box;
   if (b.run)
     s << "; box: " << b.search_plants << " plants searched and " << b.certificate_plants
@@ -429,10 +429,10 @@ std::string tune_report_json(const tune::TuneProblem& problem, const tune::TuneO
     if (r.substeps[2 * c] > 0)
       steps[problem.sim.cases[c].name] = {{"continuous", r.substeps[2 * c]},
                                           {"sampled", r.substeps[2 * c + 1]}};
-  j["substeps"] = {{"setting", problem.sim.settings.substeps == 0
-                                   ? ordered_json("auto")
-                                   : ordered_json(problem.sim.settings.substeps)},
-                   {"training", steps}};
+  j["substeps"] = {
+      {"setting", problem.sim.settings.substeps == 0 ? ordered_json("auto")
+                                                     : ordered_json(problem.sim.settings.substeps)},
+      {"training", steps}};
   j["evaluations"] = r.evals;
   j["seconds"] = r.seconds;
   j["rollouts"] = r.rollouts;
@@ -480,8 +480,7 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
   s << "Against the problem's own gains, " << eval::worse_line(v.adoption.worse) << ".\n\n";
   if (!v.loop.empty())
     s << "Judged on the real loop: " << v.loop << " (docs/real-arm.md). On the ideal loop, "
-      << "without any of these, the same sets compare so: " << comparisons_text(v.ideal)
-      << ".\n\n";
+      << "without any of these, the same sets compare so: " << comparisons_text(v.ideal) << ".\n\n";
   s << box_markdown(v);
   const bool one = r.designs.size() == 1;
   const size_t n = problem.sim.coordinates().size();

@@ -9,12 +9,12 @@
 
 #include <algorithm>
 
+#include "rollout_stats.hpp"
 #include "simd.hpp"
 #include "sltune/error.hpp"
 #include "sltune/sim/fast_rollout.hpp"
 #include "sltune/sim/real_loop.hpp"
 #include "sltune/sim/rk4.hpp"
-#include "rollout_stats.hpp"
 
 namespace sltune::sim {
 namespace {
@@ -58,8 +58,8 @@ typename Lanes<T>::Mask still_alive(typename Lanes<T>::Mask alive, const Vec<T, 
 template <class Plant, typename T, typename P, typename D>
 void run_loop(const typename Plant::template With<P>& truth, const Plant& nominal,
               const LaneDisturbance<P, Plant::kDof>& dist, const Scenario& sc, const CaseGrid& g,
-              const SimSettings& set, const control::Design<D>& d,
-              Accumulator<T, Plant::kDof>& acc, const std::uint64_t* keys) {
+              const SimSettings& set, const control::Design<D>& d, Accumulator<T, Plant::kDof>& acc,
+              const std::uint64_t* keys) {
   constexpr int N = Plant::kDof;
   using L = Lanes<T>;
   using V = Vec<T, N>;
@@ -97,8 +97,7 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
   if constexpr (kCanFlex)
     if (elastic) {
       V th, thd;
-      elastic_start(link, V(y.template segment<N>(0)), V(y.template segment<N>(N)), th,
-                            thd);
+      elastic_start(link, V(y.template segment<N>(0)), V(y.template segment<N>(N)), th, thd);
       y.template segment<N>(3 * N + 2) = th;
       y.template segment<N>(4 * N + 2) = thd;
     }
@@ -125,20 +124,20 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
     bool stepped = false;
     if constexpr (kCanFlex)
       if (elastic) {
-      auto f = [&](int gi, const Z& zs) {
-        return elastic_rates(link, motor, nominal.config(V(zs.template segment<N>(0))), zs,
-                                     loop.torque(gi - gk), dist.at(g.t[gi]));
-      };
-      Z z;
-      z << qk, qdk, y.template segment<2 * N>(3 * N + 2);
-      for (int j = 0; j < n_sub; ++j) {
-        const int gj = gk + 2 * j;
-        z = rk4_step(f, gj + 1, gj + 2, z, hs, f(gj, z));
+        auto f = [&](int gi, const Z& zs) {
+          return elastic_rates(link, motor, nominal.config(V(zs.template segment<N>(0))), zs,
+                               loop.torque(gi - gk), dist.at(g.t[gi]));
+        };
+        Z z;
+        z << qk, qdk, y.template segment<2 * N>(3 * N + 2);
+        for (int j = 0; j < n_sub; ++j) {
+          const int gj = gk + 2 * j;
+          z = rk4_step(f, gj + 1, gj + 2, z, hs, f(gj, z));
+        }
+        next.template segment<2 * N>(0) = z.template segment<2 * N>(0);
+        next.template segment<2 * N>(3 * N + 2) = z.template segment<2 * N>(2 * N);
+        stepped = true;
       }
-      next.template segment<2 * N>(0) = z.template segment<2 * N>(0);
-      next.template segment<2 * N>(3 * N + 2) = z.template segment<2 * N>(2 * N);
-      stepped = true;
-    }
     if (!stepped) {
       using Xp = Vec<T, 2 * N>;
       auto f = [&](int gi, const Xp& xs) {

@@ -1,5 +1,10 @@
 #include "sltune/sim/problem.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <utility>
+
+#include "sltune/sim/substeps.hpp"
+
 namespace sltune::sim {
 
 int Problem::dof() const {
@@ -54,6 +59,31 @@ std::vector<std::string> trace_columns(const Problem& problem) {
     for (const char* prefix : {"q_meas:", "qdot_meas:", "torque:"})
       for (const auto& n : c) cols.push_back(prefix + n);
   return cols;
+}
+
+Stiffness spring_modes(const Eigen::MatrixXd& inv, const Eigen::VectorXd& stiffness,
+                       const Eigen::VectorXd& damping) {
+  const int n = static_cast<int>(stiffness.size());
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(2 * n, 2 * n), D = K;
+  for (int i = 0; i < n; ++i)
+    for (const auto& [to, v] : {std::pair{&K, stiffness(i)}, std::pair{&D, damping(i)}}) {
+      (*to)(i, i) = (*to)(n + i, n + i) = v;
+      (*to)(i, n + i) = (*to)(n + i, i) = -v;
+    }
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(4 * n, 4 * n);
+  a.topRightCorner(2 * n, 2 * n).setIdentity();
+  a.bottomLeftCorner(2 * n, 2 * n) = -inv * K;
+  a.bottomRightCorner(2 * n, 2 * n) = -inv * D;
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(a);
+  Stiffness out;
+  if (eig.info() != Eigen::Success) return out;
+  for (int j = 0; j < 4 * n; ++j) {
+    const double rate = std::abs(eig.eigenvalues()(j));
+    if (rate <= out.rate) continue;
+    out.rate = rate;
+    eig.eigenvectors().col(j).head(n).cwiseAbs().maxCoeff(&out.coord);
+  }
+  return out;
 }
 
 }  // namespace sltune::sim

@@ -5,11 +5,11 @@
 
 #include <cmath>
 
+#include "rollout_stats.hpp"
 #include "sltune/sim/real_loop.hpp"
 #include "sltune/sim/rk4.hpp"
 #include "sltune/sim/rollout.hpp"
 #include "sltune/sim/substeps.hpp"
-#include "rollout_stats.hpp"
 
 namespace sltune::sim {
 namespace detail {
@@ -76,7 +76,9 @@ RolloutResult<T> rollout_loop(const Plant& truth, const Plant& nominal, const Sc
       for (int i = 0; i < N; ++i) motor[i] = truth.armature(i);
     }
   // The grid point of time tx within the sample that starts at t (LoopRun::torque).
-  auto point = [&](double t, double tx) { return static_cast<int>(std::lround((tx - t) / (0.5 * hs))); };
+  auto point = [&](double t, double tx) {
+    return static_cast<int>(std::lround((tx - t) / (0.5 * hs)));
+  };
 
   V q, qd, dhat, th = V::Zero(), thd = V::Zero();
   for (int i = 0; i < N; ++i) {

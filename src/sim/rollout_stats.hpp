@@ -139,8 +139,8 @@ class Accumulator {
       const T m =
           delay_ == 0
               ? sampled_margin(control::sampled_loop(alpha_d_, k1d_, k2d_, k1, k2, h_, gain_))
-              : schur_margin(
-                    control::delayed_loop(alpha_d_, k1d_, k2d_, k1, k2, h_, gain_, delay_, learns_));
+              : schur_margin(control::delayed_loop(alpha_d_, k1d_, k2d_, k1, k2, h_, gain_, delay_,
+                                                   learns_));
       sampled_min_ = k == 0 ? m : L::select(alive, L::min(sampled_min_, m), sampled_min_);
     }
     if (pulse_coord_ >= 0) watch_pulse(alive, k * h_, L::abs(e1(pulse_coord_)));

@@ -586,9 +586,11 @@ TEST(ProblemFile, RealLoopRefusals) {
       {"timing: {lag: 1}\n", "lag", {"unknown key 'lag'", "delay"}},
       {"sensing: {position: {resolution: -1}}\n", "-1", {"expected a number >= 0"}},
       {"sensing: {position: {noise: {z: 1}}}\n", "z: 1", {"unknown", "'z'"}},
-      {"sensing: {velocity: {from: difference, noise: 0.1}}\n", "0.1",
+      {"sensing: {velocity: {from: difference, noise: 0.1}}\n",
+       "0.1",
        {"noise is for from: measured"}},
-      {"sensing: {velocity: {from: measured, cutoff: 100}}\n", "100",
+      {"sensing: {velocity: {from: measured, cutoff: 100}}\n",
+       "100",
        {"cutoff filters a differenced velocity"}},
       {"sensing: {velocity: {from: encoder}}\n", "encoder", {"measured", "difference"}},
       {"sensing: {velocity: {noise: 0.1}}\n", "{noise", {"missing key 'from'"}},
@@ -599,13 +601,17 @@ TEST(ProblemFile, RealLoopRefusals) {
   for (const Bad& b : cases) {
     SCOPED_TRACE(b.add);
     const std::string text = base + b.add;
-    EXPECT_TRUE(FailsAt(text, PositionOf(text, b.marker, 0, 1 + [&] {
-                          int n = 0;  // the marker's occurrences in the base text
-                          for (size_t at = base.find(b.marker); at != std::string::npos;
-                               at = base.find(b.marker, at + 1))
-                            ++n;
-                          return n;
-                        }()),
+    EXPECT_TRUE(FailsAt(text,
+                        PositionOf(
+                            text, b.marker, 0,
+                            1 +
+                                [&] {
+                                  int n = 0;  // the marker's occurrences in the base text
+                                  for (size_t at = base.find(b.marker); at != std::string::npos;
+                                       at = base.find(b.marker, at + 1))
+                                    ++n;
+                                  return n;
+                                }()),
                         b.phrases));
   }
 }

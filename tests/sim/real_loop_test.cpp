@@ -2,6 +2,9 @@
 // the delayed loop's stability limit from its own state map, the elastic joint's frequency from
 // the two-mass formula, the noise-driven variance from the discrete Lyapunov equation, the rate
 // limit and the lag from their definitions, and the fast path against the reference rollout.
+#include "sltune/sim/real_loop.hpp"
+
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -9,11 +12,7 @@
 #include <filesystem>
 #include <random>
 
-#include <ceres/jet.h>
-
 #include "../../src/sim/rollout_stats.hpp"
-#include "sltune/sim/real_loop.hpp"
-#include "sltune/sim/substeps.hpp"
 #include "../test_util.hpp"
 #include "sltune/error.hpp"
 #include "sltune/eval/sampling.hpp"
@@ -21,6 +20,7 @@
 #include "sltune/io/tune_file.hpp"
 #include "sltune/sim/fast_rollout.hpp"
 #include "sltune/sim/problem.hpp"
+#include "sltune/sim/substeps.hpp"
 
 namespace {
 
@@ -53,8 +53,11 @@ sim::Problem OneJoint(const std::string& extra, const std::string& plant = "", d
   test::WriteFile(dir / "one.urdf", OneJointUrdf(izz));
   const std::string text =
       "name: one\n"
-      "plant: {model: urdf, file: " + (dir / "one.urdf").string() + plant + "}\n"
-      "simulation: {step: " + std::to_string(h) + ", horizon: " + std::to_string(horizon) +
+      "plant: {model: urdf, file: " +
+      (dir / "one.urdf").string() + plant +
+      "}\n"
+      "simulation: {step: " +
+      std::to_string(h) + ", horizon: " + std::to_string(horizon) +
       ", mode: sampled, settling_time: " + std::to_string(horizon / 2) + "}\n" + extra +
       "cases:\n"
       "  - name: c\n"
@@ -112,26 +115,32 @@ TEST(RealLoop, DelayMovesTheStabilityLimitToTheDelayedLoopsRoot) {
     const double limit = LargestStableK2(k1, h, delay);
     EXPECT_LT(limit, previous);  // each sample of delay lowers it
     previous = limit;
-    const auto inside = sim::simulate(p, p.cases[0], FixedGains(k1, 0.97 * limit), sim::Mode::kSampled);
+    const auto inside =
+        sim::simulate(p, p.cases[0], FixedGains(k1, 0.97 * limit), sim::Mode::kSampled);
     EXPECT_FALSE(inside.diverged);
     EXPECT_LT(std::abs(inside.final_error(0)), 1e-8);
-    const auto past = sim::simulate(p, p.cases[0], FixedGains(k1, 1.03 * limit), sim::Mode::kSampled);
+    const auto past =
+        sim::simulate(p, p.cases[0], FixedGains(k1, 1.03 * limit), sim::Mode::kSampled);
     EXPECT_TRUE(past.diverged);
     // The sampled loop's margin (the tuner's constraint) names the same limit at gain 1.
     sim::Problem q = p;
     q.settings.sampled_gain = 1;
-    EXPECT_GT(value_of(sim::simulate(q, q.cases[0], FixedGains(k1, 0.97 * limit),
-                                     sim::Mode::kSampled).sampled_margin_min), 0);
-    EXPECT_LT(value_of(sim::simulate(q, q.cases[0], FixedGains(k1, 1.03 * limit),
-                                     sim::Mode::kSampled).sampled_margin_min), 0);
+    EXPECT_GT(
+        value_of(sim::simulate(q, q.cases[0], FixedGains(k1, 0.97 * limit), sim::Mode::kSampled)
+                     .sampled_margin_min),
+        0);
+    EXPECT_LT(
+        value_of(sim::simulate(q, q.cases[0], FixedGains(k1, 1.03 * limit), sim::Mode::kSampled)
+                     .sampled_margin_min),
+        0);
   }
 }
 
 // The whole loop with d_hat's learning and a gain margin G, N samples late: state (e, e', d_hat -
 // d, w_{k-1}, a_{k-1} ... a_{k-N}), a_k = -G (k1 e + k2 e') + (d_hat - d), w_k = a_{k-N}, d_hat by
 // an Euler step of (14) with e2' by backward difference (w_{k-1}).
-double FullDelayedRadius(const control::Design<double>& d, double k1, double k2, double h,
-                         double G, int delay) {
+double FullDelayedRadius(const control::Design<double>& d, double k1, double k2, double h, double G,
+                         int delay) {
   const int n = 4 + delay;
   Eigen::MatrixXd A(n, n);
   for (int j = 0; j < n; ++j) {
@@ -166,8 +175,8 @@ TEST(RealLoop, DelayedMarginIsPositiveExactlyWhenTheLoopIsStable) {
     const double G = log_uniform(1, 3);
     const double rho = FullDelayedRadius(d, k1, k2, h, G, delay);
     if (std::abs(rho - 1) < 1e-6) continue;
-    const double m =
-        sim::schur_margin(control::delayed_loop(d.alpha_d, d.k1d, d.k2d, k1, k2, h, G, delay, true));
+    const double m = sim::schur_margin(
+        control::delayed_loop(d.alpha_d, d.k1d, d.k2d, k1, k2, h, G, delay, true));
     EXPECT_EQ(m > 0, rho < 1) << "delay " << delay << " h " << h << " k1 " << k1 << " k2 " << k2
                               << " alpha_d " << d.alpha_d << ": margin " << m << ", radius " << rho;
     EXPECT_LE(m, 1);
@@ -184,14 +193,13 @@ TEST(RealLoop, DelayedMarginIsPositiveExactlyWhenTheLoopIsStable) {
 TEST(RealLoop, ElasticJointSwingsAtTheTwoMassFrequency) {
   const double Jl = 0.5, Jm = 0.2, K = 400, h = 1e-3;
   const double omega = std::sqrt(K * (1 / Jl + 1 / Jm));
-  const sim::Problem p = OneJoint(
-      "disturbance: {pulses: [{coord: j, magnitude: 1, from: 0, to: 0.005}]}\n",
-      ", elastic: {stiffness: " + std::to_string(K) + "}, nominal: {joints.j.armature: " +
-          std::to_string(Jm) + "}",
-      h, 3, Jl);
+  const sim::Problem p =
+      OneJoint("disturbance: {pulses: [{coord: j, magnitude: 1, from: 0, to: 0.005}]}\n",
+               ", elastic: {stiffness: " + std::to_string(K) +
+                   "}, nominal: {joints.j.armature: " + std::to_string(Jm) + "}",
+               h, 3, Jl);
   sim::Trace trace(1, p.settings.steps + 1);
-  const auto r = sim::simulate(p, p.cases[0], FixedGains(0, 0), sim::Mode::kSampled,
-                               &trace);
+  const auto r = sim::simulate(p, p.cases[0], FixedGains(0, 0), sim::Mode::kSampled, &trace);
   ASSERT_FALSE(r.diverged);
   std::vector<double> dd, t;
   for (int k = 10; k + 1 < trace.used; ++k) {
@@ -214,10 +222,11 @@ TEST(RealLoop, StiffSpringsTendToTheRigidArm) {
   const auto base = sim::simulate(rigid, rigid.cases[0], d, sim::Mode::kSampled);
   double previous = INFINITY;
   for (double K : {1e3, 1e4, 1e5, 1e6}) {
-    const sim::Problem p = OneJoint(
-        "", ", elastic: {stiffness: " + std::to_string(K) +
-                ", transmission_damping: 1}, nominal: {joints.j.armature: 0.2}",
-        0.01, 5);
+    const sim::Problem p =
+        OneJoint("",
+                 ", elastic: {stiffness: " + std::to_string(K) +
+                     ", transmission_damping: 1}, nominal: {joints.j.armature: 0.2}",
+                 0.01, 5);
     const auto r = sim::simulate(p, p.cases[0], d, sim::Mode::kSampled);
     ASSERT_FALSE(r.diverged) << K;
     const double gap = std::abs(r.whole.ise(0) - base.whole.ise(0));
@@ -234,8 +243,8 @@ TEST(RealLoop, StiffSpringsTendToTheRigidArm) {
 TEST(RealLoop, VelocityNoiseGivesTheLyapunovVariance) {
   const double h = 0.01, k1 = 100, k2 = 14, sigma = 0.05;
   const sim::Problem p = OneJoint(
-      "sensing: {velocity: {from: measured, noise: " + std::to_string(sigma) + "}, seed: 3}\n",
-      "", h, 2010);
+      "sensing: {velocity: {from: measured, noise: " + std::to_string(sigma) + "}, seed: 3}\n", "",
+      h, 2010);
   const auto r = sim::simulate(p, p.cases[0], FixedGains(k1, k2), sim::Mode::kSampled);
   ASSERT_FALSE(r.diverged);
   // q'' = -k1 q - k2 (q' + n) under the hold.
@@ -403,8 +412,9 @@ TEST(RealLoop, ElasticJointRefusals) {
   has(", elastic: {stiffness: 100, damping: 1}, nominal: {joints.j.armature: 0.1}",
       "transmission_damping");
   // Loaded, the parameters are the plant's, named as the uncertainty names them.
-  const sim::Problem p = OneJoint("", ", elastic: {stiffness: 100, transmission_damping: 2}, "
-                                      "nominal: {joints.j.armature: 0.1}");
+  const sim::Problem p = OneJoint("",
+                                  ", elastic: {stiffness: 100, transmission_damping: 2}, "
+                                  "nominal: {joints.j.armature: 0.1}");
   EXPECT_TRUE(p.settings.loop.elastic);
   const auto& truth = std::get<model::UrdfRobotT<1>>(p.truth);
   EXPECT_EQ(truth.stiffness(0), 100);

@@ -2,6 +2,8 @@
 // one step per sample diverges, a fixed count that is too small warns, the substepped run
 // converges to a fine-step run at fourth order, the armature read from a Drake-style
 // transmission makes the wrist slow again, and the shipped problems need one step.
+#include "sltune/sim/substeps.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,7 +17,6 @@
 #include "sltune/io/problem_file.hpp"
 #include "sltune/io/tune_file.hpp"
 #include "sltune/sim/problem.hpp"
-#include "sltune/sim/substeps.hpp"
 #include "wrist.hpp"
 
 namespace {
@@ -70,10 +71,10 @@ TEST_F(Substeps, RefusesWhatIsNotACount) {
   const std::string urdf = Write("wrist.urdf", test::WristUrdf());
   for (const char* bad : {"0", "2.5", "autos", "1001"}) {
     const std::string path = Write("bad.yaml", test::WristProblem(urdf, bad));
-    EXPECT_TRUE(test::ThrowsConfigErrorAt([&] { io::load_problem(path); }, path,
-                                          test::PositionOf(test::ReadFile(path),
-                                                           std::string("substeps: ") + bad, 10),
-                                          {"expected auto or a whole number"}))
+    EXPECT_TRUE(test::ThrowsConfigErrorAt(
+        [&] { io::load_problem(path); }, path,
+        test::PositionOf(test::ReadFile(path), std::string("substeps: ") + bad, 10),
+        {"expected auto or a whole number"}))
         << bad;
   }
 }
@@ -157,7 +158,8 @@ TEST(SubstepsShipped, PandasSpringsSetItsSteps) {
   const auto& truth = std::get<model::UrdfRobotT<7>>(tp.sim.truth);
   for (const auto& c : tp.sim.cases) {
     const sim::Stiffness s = sim::elastic_stiffness(truth, c, tp.sim.settings);
-    for (int i = 0; i < 7; ++i) EXPECT_GE(s.rate, std::sqrt(truth.stiffness(i) / truth.armature(i)));
+    for (int i = 0; i < 7; ++i)
+      EXPECT_GE(s.rate, std::sqrt(truth.stiffness(i) / truth.armature(i)));
     EXPECT_EQ(sim::substeps(tp.sim.truth, c, tp.sim.settings, sim::Mode::kSampled),
               sim::substeps_for(s.rate, tp.sim.settings.step));
     // The continuous reading has no loop: the rigid arm's one step.

@@ -16,9 +16,8 @@ namespace sltune::control {
 template <typename T>
 struct Design {
   static constexpr int kSize = 7;
-  static constexpr std::array<std::string_view, kSize> kNames{"k1d",     "k2d",     "alpha1",
-                                                              "alpha2",  "alpha_d", "k1_0",
-                                                              "k2_0"};
+  static constexpr std::array<std::string_view, kSize> kNames{"k1d",     "k2d",  "alpha1", "alpha2",
+                                                              "alpha_d", "k1_0", "k2_0"};
   T k1d{1}, k2d{1}, alpha1{0}, alpha2{0}, alpha_d{0}, k1_0{1}, k2_0{1};
   static constexpr std::array<T Design::*, kSize> kMembers{
       &Design::k1d,     &Design::k2d,  &Design::alpha1, &Design::alpha2,
@@ -141,7 +140,8 @@ struct LearningRates {
   Vec<T, N> dhatdot;
 };
 
-/// Eq. (11) c = e2' + k2d e2 + k1d e1, then (13) k_i' = alpha_i c^T e_i and (14) d_hat' = -alpha_d c.
+/// Eq. (11) c = e2' + k2d e2 + k1d e1, then (13) k_i' = alpha_i c^T e_i and (14) d_hat' = -alpha_d
+/// c.
 template <typename T, int N, typename D>
 LearningRates<T, N> learning_rates(const Design<D>& d, const Vec<T, N>& e1, const Vec<T, N>& e2,
                                    const Vec<T, N>& e2dot) {

@@ -61,8 +61,7 @@ class LoopRun {
   static constexpr int W = L::kWidth;
 
   /// `plant_keys`: W keys, lane l's plant_key; `substeps` RK4 steps per sample of `set.step`.
-  LoopRun(const SimSettings& set, const Scenario& sc, int substeps,
-          const std::uint64_t* plant_keys)
+  LoopRun(const SimSettings& set, const Scenario& sc, int substeps, const std::uint64_t* plant_keys)
       : loop_(set.loop), h_(set.step), ring_(set.loop.delay + 1) {
     const std::uint64_t c = case_key(sc.name);
     for (int l = 0; l < W; ++l) keys_[l] = mix(mix(mix(loop_.seed) ^ plant_keys[l]) ^ c);
@@ -169,8 +168,8 @@ void elastic_start(const Link& link, const Vec<T, N>& q, const Vec<T, N>& qd, Ve
 /// `motor` the motor inertias B, `config` q's trigonometry.
 template <class Link, class Motor, typename T, typename D, int N = Link::kDof>
 Vec<T, 4 * N> elastic_rates(const Link& link, const Motor& motor,
-                            const typename Link::template Config<T>& config,
-                            const Vec<T, 4 * N>& z, const Vec<T, N>& u, const Vec<D, N>& d) {
+                            const typename Link::template Config<T>& config, const Vec<T, 4 * N>& z,
+                            const Vec<T, N>& u, const Vec<D, N>& d) {
   Vec<T, N> tau;
   for (int i = 0; i < N; ++i)
     tau(i) = link.stiffness(i) * (z(2 * N + i) - z(i)) +

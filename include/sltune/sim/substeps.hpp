@@ -73,46 +73,34 @@ Stiffness plant_stiffness(const Plant& plant, const Scenario& sc, const SimSetti
   return out;
 }
 
-/// Elastic joints (SimSettings::loop.elastic, sampled): the fastest mode of the linearised
-/// link-and-motor system [M 0; 0 B] x'' + [D -D; -D D] x' + [K -K; -K K] x = 0 (M the link
-/// side's inertia, B the motors', K and D the springs' diagonals) over the run's
-/// configurations: the largest |eigenvalue| of its first-order form, on the joint its
-/// eigenvector moves most.
+/// The fastest mode of the linear system [M 0; 0 B] x'' + [D -D; -D D] x' + [K -K; -K K] x = 0
+/// of n links and their n motors: `inertia_inverse` the 2n x 2n inverse of its mass matrix,
+/// `stiffness` and `damping` K and D (n each); the largest |eigenvalue| of its first-order
+/// form, on the joint its eigenvector moves most (src/sim/problem.cpp: one eigen-solver for
+/// every joint count).
+Stiffness spring_modes(const Eigen::MatrixXd& inertia_inverse, const Eigen::VectorXd& stiffness,
+                       const Eigen::VectorXd& damping);
+
+/// Elastic joints (SimSettings::loop.elastic, sampled): spring_modes of the link side (M) and
+/// the motors (B, the armature) over the run's configurations.
 template <class Plant>
 Stiffness elastic_stiffness(const Plant& plant, const Scenario& sc, const SimSettings& set) {
   Stiffness out;
   if constexpr (requires { plant.elastic(); }) {
     constexpr int N = Plant::kDof;
     using V = Vec<double, N>;
-    using A = Eigen::Matrix<double, 4 * N, 4 * N>;
     const Plant link = plant.link_side();
+    Eigen::VectorXd K(N), D(N);
+    for (int i = 0; i < N; ++i) K(i) = plant.stiffness(i), D(i) = plant.transmission_damping(i);
     for_each_configuration<N>(sc, set, [&](const V& q) {
       Mat<double, N> M;
       V F;
       link.dynamics(q, V::Zero().eval(), M, F);
-      Eigen::Matrix<double, 2 * N, 2 * N> inv = Eigen::Matrix<double, 2 * N, 2 * N>::Zero(), K = inv,
-                                          D = inv;
-      inv.template topLeftCorner<N, N>() = M.inverse();
-      for (int i = 0; i < N; ++i) {
-        inv(N + i, N + i) = 1.0 / plant.armature(i);
-        for (const auto& [to, v] : {std::pair{&K, plant.stiffness(i)},
-                                    std::pair{&D, plant.transmission_damping(i)}}) {
-          (*to)(i, i) = (*to)(N + i, N + i) = v;
-          (*to)(i, N + i) = (*to)(N + i, i) = -v;
-        }
-      }
-      A a = A::Zero();
-      a.template topRightCorner<2 * N, 2 * N>().setIdentity();
-      a.template bottomLeftCorner<2 * N, 2 * N>() = -inv * K;
-      a.template bottomRightCorner<2 * N, 2 * N>() = -inv * D;
-      const Eigen::EigenSolver<A> eig(a);
-      if (eig.info() != Eigen::Success) return;
-      for (int j = 0; j < 4 * N; ++j) {
-        const double rate = std::abs(eig.eigenvalues()(j));
-        if (rate <= out.rate) continue;
-        out.rate = rate;
-        eig.eigenvectors().col(j).head(N).cwiseAbs().maxCoeff(&out.coord);
-      }
+      Eigen::MatrixXd inv = Eigen::MatrixXd::Zero(2 * N, 2 * N);
+      inv.topLeftCorner(N, N) = M.inverse();
+      for (int i = 0; i < N; ++i) inv(N + i, N + i) = 1.0 / plant.armature(i);
+      const Stiffness s = spring_modes(inv, K, D);
+      if (s.rate > out.rate) out = s;
     });
   }
   return out;
@@ -144,14 +132,14 @@ Stiffness stiffness(const Plant& plant, const Scenario& sc, const SimSettings& s
     const Stiffness link = plant_stiffness(plant.link_side(), sc, set);
     const Stiffness spring = elastic_stiffness(plant, sc, set);
     return spring.rate > std::max(rigid.rate, link.rate) ? spring
-           : link.rate > rigid.rate                       ? link
-                                                          : rigid;
+           : link.rate > rigid.rate                      ? link
+                                                         : rigid;
   }
   return rigid;
 }
 
-inline Stiffness stiffness(const model::AnyPlant& plant, const Scenario& sc,
-                           const SimSettings& set, Mode mode) {
+inline Stiffness stiffness(const model::AnyPlant& plant, const Scenario& sc, const SimSettings& set,
+                           Mode mode) {
   return std::visit([&](const auto& p) { return stiffness(p, sc, set, mode); }, plant);
 }
 
@@ -163,7 +151,8 @@ inline int substeps_for(double rate, double step) {
 /// The substeps a run of `plant` uses in `mode`: settings.substeps, or (0) what it needs.
 template <class Plant>
 int substeps(const Plant& plant, const Scenario& sc, const SimSettings& set, Mode mode) {
-  return set.substeps > 0 ? set.substeps : substeps_for(stiffness(plant, sc, set, mode).rate, set.step);
+  return set.substeps > 0 ? set.substeps
+                          : substeps_for(stiffness(plant, sc, set, mode).rate, set.step);
 }
 
 }  // namespace sltune::sim
