@@ -156,12 +156,13 @@ uncertainty:
     joints.panda_joint6.transmission_damping: {relative: 0.333}
     joints.panda_joint7.transmission_damping: {relative: 0.333}
   include: [true]
-  training:
-    - {method: sobol, count: 16, seed: 1}
+  training:                 # 23 Sobol arms and the true one: three full batches of 8 (AVX-512)
+    - {method: sobol, count: 23, seed: 1}
   holdout: {method: uniform, count: 32, seed: 5}       # picks the best of the restarts
-  adversarial: {rounds: 2, plants: 4}  # 16 Sobol arms leave the springs' corners unseen: the
-                                       # box search adds the worst arms it finds (without:
-                                       # 2 of 128 validation arms diverge, docs/panda.md)
+  adversarial: {rounds: 2, plants: 4, points: 256, iterations: 0}
+                            # the Sobol arms leave corners of the springs unseen: a search of
+                            # 256 box points adds the worst arms it finds (without it the
+                            # tuned gains are refused: docs/panda.md)
   validation: {method: uniform, count: 128, seed: 2}   # never seen by the tuner
 
 objective:
@@ -190,5 +191,6 @@ design:                     # a decade past what the loop allows
 optimizer:
   stages: [nlopt:LN_SBPLX, nlopt:LN_COBYLA]
   max_evals: 300
+  stall_evals: 60           # a stage ends after 60 evaluations without 0.1 % of gain
   restarts: 1
   seed: 1

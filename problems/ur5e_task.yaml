@@ -5,6 +5,13 @@
 # the part to one right of it with a 1.5 Hz weave of the wrist across the seam; its velocities
 # and accelerations come from the cubic spline through the samples). The arms, payload,
 # friction, limits and baseline gains of ur5e_robust.yaml, with the motors' inertia added.
+# The arm is the real one's loop at its real rate (docs/real-arm.md): the e-Series controller's
+# 500 Hz cycle, driven in torque through ur_rtde's RTDEControlInterface (PolyScope 5.22+) or
+# ros2_control's UR driver at the same rate. The torque computed from the state read at one 2 ms
+# cycle reaches the joints at the next (timing.delay 1: the RTDE round trip within the cycle);
+# the velocity is the controller's own actual_qd, with a white noise of 1e-3 rad/s assumed
+# (Universal Robots publishes no figure); the drives clip at the URDF's efforts. The continuous
+# reading has no loop, so the objective is the sampled one.
 name: ur5e_task
 description: UR5e, a waypoint pick-and-place and a recorded weld path, 0-5 kg payload, +-20 % links, friction
 
@@ -31,11 +38,19 @@ plant:
     joints.wrist_3_joint.viscous: 0.02
 
 simulation:
-  step: 0.01                # s: RK4 step and sampling time (100 Hz)
+  step: 0.002               # s: the sampling time (500 Hz, RTDE's and ros2_control's rate)
   horizon: 10               # s
-  mode: continuous
+  mode: sampled
   settling_time: 5
   divergence_bound: 1000
+
+timing: {delay: 1}          # the torque from cycle k acts from cycle k + 1
+
+sensing:
+  velocity: {from: measured, noise: 0.001}   # rad/s (std): actual_qd, noise assumed
+
+drive:
+  saturation: urdf          # the drives clip at the URDF's efforts
 
 disturbance:                # acceleration level, rad/s^2
   constant: {shoulder_pan_joint: 0.2, shoulder_lift_joint: 0.2, elbow_joint: 0.2,
@@ -116,7 +131,7 @@ uncertainty:
   validation: {method: uniform, count: 256, seed: 2}   # never seen by the tuner
 
 objective:
-  modes: [continuous, sampled]
+  modes: [sampled]          # the robot's loop (the continuous reading has none)
   aggregate: mean
   normalise: problem_gains  # a case's cost is 1 when the tuned gains do as well as the baseline
   combine: worst            # improve on the baseline in every case and mode

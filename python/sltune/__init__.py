@@ -256,7 +256,7 @@ class TuneProblem:
     options = property(lambda self: dict(self._core.options),
                        doc="The problem file's optimizer section, every tune option: stages, "
                            "max_evals (per stage), multistart, restarts, seed, xtol_rel, "
-                           "ftol_rel, time_limit, per_case, threads.")
+                           "ftol_rel, time_limit, stall_evals, stall_rel, per_case, threads.")
     description = property(lambda self: self._core.description)
 
     @property

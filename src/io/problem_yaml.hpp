@@ -47,7 +47,7 @@ inline const std::map<std::string, std::vector<std::string>>& problem_keys() {
       {"uncertainty.parameters (an absolute range)", {"min", "max"}},
       {"uncertainty.disturbance_scale", {"min", "max"}},
       {"uncertainty sample sets", {"method", "count", "seed", "role"}},
-      {"uncertainty.adversarial", {"rounds", "plants"}},
+      {"uncertainty.adversarial", {"rounds", "plants", "points", "iterations"}},
       {"objective", {"modes", "error_weights", "effort_weights", "case_weights", "aggregate",
                      "divergence_penalty", "normalise", "combine"}},
       {"constraints", {"condition21_margin", "condition21_along_run", "peak_u", "peak_u_relative",

@@ -218,14 +218,20 @@ eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
   if (auto h = un.find("holdout")) u.holdout = sets(*h);
   if (auto a = un.find("adversarial")) {
     a->expect_map(detail::keys("uncertainty.adversarial"));
-    auto count = [&](const char* key, const char* what, long most) {
+    auto count = [&](const char* key, const char* what, long least, long most) {
       const YamlNode n = a->at(key, what);
       const long v = n.integer();
-      if (v < 1 || v > most) n.fail("expected an integer from 1 to " + std::to_string(most));
+      if (v < least || v > most)
+        n.fail("expected an integer from " + std::to_string(least) + " to " +
+               std::to_string(most));
       return static_cast<int>(v);
     };
-    u.adversarial_rounds = count("rounds", "the rounds of the worst-case search", 20);
-    u.adversarial_plants = count("plants", "the plants each round adds", 64);
+    u.adversarial_rounds = count("rounds", "the rounds of the worst-case search", 1, 20);
+    u.adversarial_plants = count("plants", "the plants each round adds", 1, 64);
+    if (a->find("points"))
+      u.adversarial_points = count("points", "the search's Sobol points", 1, 65536);
+    if (a->find("iterations"))
+      u.adversarial_iterations = count("iterations", "the search's compass iterations", 0, 40);
     if (u.dims() == 0) a->fail("adversarial: needs uncertainty.parameters (a box to search)");
   }
   return u;
@@ -426,13 +432,15 @@ tune::TuneOptions read_options(const YamlNode& on, const eval::EvalSpec& spec) {
   count("multistart", o.multistart);
   count("restarts", o.restarts);
   count("threads", o.threads);
+  count("stall_evals", o.stall_evals);
   if (auto v = on.find("time_limit")) o.time_limit = v->number();
-  for (const char* field : {"max_evals", "multistart", "restarts", "time_limit"})
+  for (const char* field : {"max_evals", "multistart", "restarts", "time_limit", "stall_evals"})
     if (auto v = on.find(field)) require(*v, o.field_error(field));
   if (auto v = on.find("restarts")) require(*v, o.restarts_error(spec));
   if (o.threads < 0) on.at("threads", "").fail("expected a whole number >= 0");
   if (auto v = on.find("xtol_rel")) o.xtol_rel = v->non_negative();
   if (auto v = on.find("ftol_rel")) o.ftol_rel = v->non_negative();
+  if (auto v = on.find("stall_rel")) o.stall_rel = v->non_negative();
   if (auto v = on.find("seed")) o.seed = read_seed(*v);
   if (auto v = on.find("per_case")) o.per_case = read_flag(*v);
   return o;

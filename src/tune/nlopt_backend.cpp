@@ -44,7 +44,7 @@ double finite(double v) { return std::isfinite(v) ? v : 1e30; }
 
 double objective(unsigned n, const double* x, double* grad, void* data) {
   Search& search = *static_cast<Search*>(data);
-  if (search.stopped()) throw nlopt::forced_stop();
+  if (search.stopped() || search.stalled()) throw nlopt::forced_stop();
   const eval::Evaluation& e = search.evaluate(x, grad != nullptr);
   if (grad != nullptr) {
     search.to_x_gradient(e.gradient, x, grad);
@@ -58,7 +58,7 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
 void constraints(unsigned m, double* result, unsigned n, const double* x, double* grad,
                  void* data) {
   Search& search = *static_cast<Search*>(data);
-  if (search.stopped()) throw nlopt::forced_stop();
+  if (search.stopped() || search.stalled()) throw nlopt::forced_stop();
   const bool epigraph = static_cast<int>(n) == search.n() + 1;
   const eval::Evaluation& e = search.evaluate(x, grad != nullptr);
   const unsigned mc = static_cast<unsigned>(e.constraints.size());
@@ -76,7 +76,8 @@ void constraints(unsigned m, double* result, unsigned n, const double* x, double
 
 /// The epigraph objective: t, the last entry of x.
 double epigraph_objective(unsigned n, const double* x, double* grad, void* data) {
-  if (static_cast<Search*>(data)->stopped()) throw nlopt::forced_stop();
+  const Search& search = *static_cast<Search*>(data);
+  if (search.stopped() || search.stalled()) throw nlopt::forced_stop();
   if (grad != nullptr) {
     std::fill(grad, grad + n, 0.0);
     grad[n - 1] = 1.0;
@@ -161,6 +162,8 @@ std::string run_nlopt(Search& search, const Stage& stage, const std::vector<doub
   try {
     return result_text(opt.optimize(x, f));
   } catch (const nlopt::forced_stop&) {
+    if (search.stalled())
+      return "stalled (no gain over the last " + std::to_string(o.stall_evals) + " evaluations)";
     return "stopped by user";
   } catch (const nlopt::roundoff_limited&) {
     return "roundoff limited";

@@ -2,6 +2,7 @@
 #include "search.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace sltune::tune::detail {
 
@@ -72,6 +73,7 @@ const eval::Evaluation& Search::evaluate(const double* x, bool gradient) {
     best_gradient_ = gradient;
   }
   history.push_back({*evals_total_, stage, cached_.objective, violation, best_value, feasible});
+  if (stall_rule_) stage_best_.push_back(best_feasible ? best_value : HUGE_VAL);
   if (progress_) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
@@ -79,6 +81,18 @@ const eval::Evaluation& Search::evaluate(const double* x, bool gradient) {
         {stage_name, *evals_total_, budget_, best_value, best_feasible, best_violation, elapsed});
   }
   return cached_;
+}
+
+void Search::begin_stage(bool local) {
+  stall_rule_ = local && options.stall_evals > 0;
+  stage_best_.clear();
+}
+
+bool Search::stalled() const {
+  const size_t w = static_cast<size_t>(options.stall_evals);
+  if (!stall_rule_ || stage_best_.size() <= w) return false;
+  const double before = stage_best_[stage_best_.size() - 1 - w], now = stage_best_.back();
+  return std::isfinite(before) && now >= before - options.stall_rel * std::abs(before);
 }
 
 void Search::complete_best() {

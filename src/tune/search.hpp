@@ -28,6 +28,12 @@ class Search {
   /// Chain rule to x space: g[j] = dg/ddesign[free[j]] * ddesign/dx[j].
   void to_x_gradient(const std::vector<double>& dg, const double* x, double* out) const;
   bool stopped() const { return (stop_ != nullptr && stop_->load()) || log_failure != nullptr; }
+  /// A stage's run begins: the stall rule (TuneOptions::stall_evals) counts from here, for a
+  /// local stage only (a global one's budget is its sampling).
+  void begin_stage(bool local);
+  /// The stall rule holds: the best feasible objective has fallen by no more than stall_rel
+  /// (relative) over the stage's last stall_evals evaluations.
+  bool stalled() const;
   /// At the end of a search: the best point's evaluation in full (those the optimisers ask for
   /// hold no per-rollout outcomes, replayed ones neither constraint names nor peak ratios).
   void complete_best();
@@ -63,6 +69,8 @@ class Search {
   eval::Evaluation cached_;
   EvaluationLog* log_;
   bool best_gradient_ = false;  ///< the best point was evaluated with gradients (same values again)
+  bool stall_rule_ = false;       ///< the stage is local and the rule is on
+  std::vector<double> stage_best_;  ///< the best feasible objective after each of the stage's evaluations
 };
 
 }  // namespace sltune::tune::detail

@@ -92,6 +92,7 @@ std::string TuneOptions::field_error(const std::string& field) const {
   if (field == "multistart") return multistart < 1 ? "expected a whole number >= 1" : "";
   if (field == "restarts") return restarts < 1 ? "expected a whole number >= 1" : "";
   if (field == "time_limit") return time_limit >= 0 ? "" : "expected a time >= 0 s";
+  if (field == "stall_evals") return stall_evals < 0 ? "expected a whole number >= 0" : "";
   SLTUNE_DEMAND(false);
   return "";
 }
@@ -101,7 +102,8 @@ void TuneOptions::validate(const DesignSpace& space, const eval::EvalSpec& spec,
   auto check = [&](const std::string& field, const std::string& why) {
     if (!why.empty()) throw ConfigError(where, field + ": " + why);
   };
-  for (const char* field : {"stages", "max_evals", "multistart", "restarts", "time_limit"})
+  for (const char* field :
+       {"stages", "max_evals", "multistart", "restarts", "time_limit", "stall_evals"})
     check(std::string("optimizer.") + field, field_error(field));
   check("optimizer.restarts", restarts_error(spec));
   for (const auto& s : stages) check("optimizer", stage_error(s, spec));

@@ -84,6 +84,7 @@ std::vector<std::string> run_stages(detail::Search& search, const std::vector<St
       for (int left = per_start; !search.stopped();) {
         const size_t before = search.history.size();
         const double violation = search.has_best ? search.best_violation : HUGE_VAL;
+        search.begin_stage(stage.local());
         term = detail::backend(stage).run(search, stage, from, left);
         left -= static_cast<int>(search.history.size() - before);
         if (!stage.local() || search.best_feasible || left < 10 ||
@@ -284,6 +285,8 @@ bool DesignTuner::add_worst_plants(int round) {
   eval::VerifyOptions vo;
   vo.seed = eval::stream_seed(c_.options.seed, 7000 + round);
   vo.threads = c_.options.threads;
+  vo.search_points = c_.problem.eval.uncertainty.adversarial_points;
+  vo.polish_iterations = c_.problem.eval.uncertainty.adversarial_iterations;
   AdversarialRound r;
   r.added = eval::worst_plants(c_.problem.sim, c_.problem.eval, set, plants_,
                                c_.problem.eval.uncertainty.adversarial_plants, vo);

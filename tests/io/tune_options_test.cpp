@@ -43,7 +43,7 @@ TEST(TuneOptions, EveryOptionIsInTheFingerprintTheReportAndTheReader) {
   const eval::Verdict v = app::verdict(tp, r, 2);
   const std::string base = io::journal_fingerprint(tp.sim.source, tp.options);
   const std::vector<std::string> names = tune::option_names();
-  ASSERT_EQ(names.size(), 10u);
+  ASSERT_EQ(names.size(), 12u);
   std::string section = "optimizer:\n";
   for (size_t k = 0; k < names.size(); ++k) {
     SCOPED_TRACE(names[k]);

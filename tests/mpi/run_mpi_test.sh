@@ -3,7 +3,8 @@
 #   tune        mpiexec -np 2 tunes ppr_robust (short budget, 2 restarts) to the same gains and
 #               journal, compares them with the paper's to the same compare.json, and runs the
 #               same --front
-#   evaluation  4096 plants under every aggregation, values, gradients, residuals: same bytes
+#   evaluation  4096 plants under every aggregation, values, gradients, residuals: same bytes;
+#               on a noisy real loop (sensing, drive) the same bytes and the same tuned gains
 #   resume      a journal cut short continues with another rank count to the same gains
 #   failure     a failing rank, a rank off rank 0's path, a crashing rank and an unwritable
 #               --out end the run, never hang
@@ -49,6 +50,20 @@ case $check in
       mpi "$n" "$probe" "$src/problems/ppr_robust.yaml" 4096 >"$work/n$n.txt"
       same "$work/one.txt" "$work/n$n.txt" "evaluation with $n ranks differs from one process"
     done
+    # The real loop's noise is a function of (seed, plant, case, sample, joint) alone: the same
+    # bits on any rank count, and so the same tune.
+    { cat "$src/problems/ppr_robust.yaml"
+      printf 'sensing: {position: {noise: 1e-4}, velocity: {from: measured, noise: 1e-3}, seed: 7}\ndrive: {lag: 0.002, rate_limit: 2000}\n'
+    } >"$work/loop.yaml"
+    "$probe" "$work/loop.yaml" 1024 >"$work/loop1.txt"
+    mpi 2 "$probe" "$work/loop.yaml" 1024 >"$work/loop2.txt"
+    same "$work/loop1.txt" "$work/loop2.txt" "with a noisy real loop, 2 ranks differ from one process"
+    args=(tune "$work/loop.yaml" --max-evals 20 --restarts 1 --no-box)
+    "$sltune" "${args[@]}" --threads 1 --out "$work/l1" >/dev/null
+    OMP_NUM_THREADS=2 "$sltune" "${args[@]}" --threads 2 --out "$work/l2" >/dev/null
+    mpi 2 "$sltune" "${args[@]}" --out "$work/l3" >/dev/null
+    same "$work/l1/gains.yaml" "$work/l2/gains.yaml" "with a noisy real loop, 2 threads tune other gains"
+    same "$work/l1/gains.yaml" "$work/l3/gains.yaml" "with a noisy real loop, 2 ranks tune other gains"
     ;;
   resume)
     args=(tune "$src/tests/data/tiny_tune.yaml" --max-evals 60)

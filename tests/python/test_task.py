@@ -25,9 +25,11 @@ def test_waypoints_are_reached_and_the_recorded_path_followed():
     weld = p.simulate("weld", "continuous")
     assert not weld["diverged"]
     samples = np.genfromtxt(WELD, delimiter=",", skip_header=1)
-    # The CSV's samples are the sample times: the spline passes through every one.
-    assert samples.shape[0] == weld["reference"].shape[0]
-    assert np.max(np.abs(weld["reference"] - samples[:, 1:])) < 1e-12
+    # The CSV's 100 Hz samples are every fifth sample time at 500 Hz: the spline passes through
+    # every one.
+    every = int(round(0.01 / p.step))
+    assert every == 5 and samples.shape[0] == weld["reference"][::every].shape[0]
+    assert np.max(np.abs(weld["reference"][::every] - samples[:, 1:])) < 1e-12
     assert weld["summary"]["substeps"] == 1
 
 

@@ -86,8 +86,17 @@ TEST(Adversarial, SettingsAreReadAndBadOnesRefused) {
       WithUncertainty("adversarial: {rounds: 2, plants: 3}"), source_path("tests/data/x.yaml"));
   EXPECT_EQ(tp.eval.uncertainty.adversarial_rounds, 2);
   EXPECT_EQ(tp.eval.uncertainty.adversarial_plants, 3);
+  EXPECT_EQ(tp.eval.uncertainty.adversarial_points, 1024);  // verify's search by default
+  EXPECT_EQ(tp.eval.uncertainty.adversarial_iterations, 40);
+  const tune::TuneProblem light = io::load_tune_problem_text(
+      WithUncertainty("adversarial: {rounds: 1, plants: 2, points: 64, iterations: 0}"),
+      source_path("tests/data/x.yaml"));
+  EXPECT_EQ(light.eval.uncertainty.adversarial_points, 64);
+  EXPECT_EQ(light.eval.uncertainty.adversarial_iterations, 0);
   for (const char* bad : {"adversarial: {rounds: 0, plants: 3}", "adversarial: {rounds: 2}",
-                          "adversarial: {rounds: 2, plants: 3, size: 1}"}) {
+                          "adversarial: {rounds: 2, plants: 3, size: 1}",
+                          "adversarial: {rounds: 2, plants: 3, points: 0}",
+                          "adversarial: {rounds: 2, plants: 3, iterations: -1}"}) {
     SCOPED_TRACE(bad);
     try {
       io::load_tune_problem_text(WithUncertainty(bad), source_path("tests/data/x.yaml"));

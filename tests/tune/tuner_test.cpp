@@ -445,6 +445,34 @@ TEST(Tune, PipelineRunsEveryStage) {
   EXPECT_LE(r.evals, 2 * o.max_evals + 1);
 }
 
+// The stall rule: a local stage ends at the first evaluation after which its best feasible
+// objective has fallen by no more than stall_rel over the last stall_evals evaluations; up to
+// there the run is the one without the rule, evaluation for evaluation.
+TEST(Tune, AStalledStageStopsAtTheFirstWindowWithoutGain) {
+  const TuneProblem& p = Tiny();
+  ASSERT_TRUE(StartOf(p).eval.feasible(1e-6));
+  TuneOptions o = Options(400);
+  o.xtol_rel = o.ftol_rel = 0;  // the rule alone ends the stage
+  const TuneResult free_run = sltune::tune::tune(p, o);
+  o.stall_evals = 12;
+  o.stall_rel = 1e-3;
+  const TuneResult r = sltune::tune::tune(p, o);
+  ASSERT_EQ(r.terminations.size(), 1u);
+  EXPECT_NE(r.terminations[0].find("stalled"), std::string::npos) << r.terminations[0];
+  const auto& h = r.history[0];
+  const auto& f = free_run.history[0];
+  ASSERT_LT(h.size(), f.size()) << free_run.terminations[0];
+  for (size_t i = 0; i < h.size(); ++i) EXPECT_TRUE(SameBits(h[i].value, f[i].value)) << i;
+  // Entry 0 is the start; the stage's evaluations are 1.. (every best is feasible: the start is).
+  auto stalled_at = [&](size_t i) {  // after the stage's evaluation at history index i
+    const size_t w = static_cast<size_t>(o.stall_evals);
+    return i >= w + 1 && h[i].best >= h[i - w].best - o.stall_rel * std::abs(h[i - w].best);
+  };
+  EXPECT_TRUE(stalled_at(h.size() - 1));
+  for (size_t i = 1; i + 1 < h.size(); ++i) EXPECT_FALSE(stalled_at(i)) << i;
+  EXPECT_TRUE(SameBits(r.objectives[0], h.back().best));
+}
+
 TEST(Tune, MultistartRuns) {
   const TuneProblem& p = Tiny();
   const Start start = StartOf(p);

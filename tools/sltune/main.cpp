@@ -72,9 +72,10 @@ int run_simulate(const Common& c, const std::vector<std::string>& case_names,
   std::printf("   (after t = %g s)\n", p.settings.settling_time);
   for (const auto& run : runs) {
     const auto& r = run.result;
+    char status[32] = "ok";
+    if (r.diverged) std::snprintf(status, sizeof status, "t=%g", r.t_fail);  // t=0.95
     std::printf("%-12s %-10s %-9s", run.scenario->name.c_str(),
-                std::string(sim::to_string(mode)).c_str(),
-                r.diverged ? ("t=" + io::format_number(r.t_fail)).c_str() : "ok");
+                std::string(sim::to_string(mode)).c_str(), status);
     for (int i = 0; i < p.dof(); ++i)
       std::printf(" %12.3e", r.settled.samples && !r.diverged
                                  ? std::sqrt(r.settled.sum_sq(i) / r.settled.samples)

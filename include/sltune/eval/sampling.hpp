@@ -39,8 +39,11 @@ struct Uncertainty {
   std::vector<SampleSetSpec> holdout;
   /// Adversarial training (uncertainty.adversarial): after the runs of the pipeline, up to
   /// `adversarial_rounds` times, the worst-case search of the box adds up to `adversarial_plants`
-  /// plants worse for the design than every training plant, and the tune goes on from it.
+  /// plants worse for the design than every training plant, and the tune goes on from it. The
+  /// search: `adversarial_points` Sobol points of the box, then `adversarial_iterations` compass
+  /// iterations per target (eval::VerifyOptions' search_points and polish_iterations).
   int adversarial_rounds = 0, adversarial_plants = 0;
+  int adversarial_points = 1024, adversarial_iterations = 40;
 
   int dims() const;
 };

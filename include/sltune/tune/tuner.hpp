@@ -38,15 +38,18 @@ struct TuneOptions {
   double time_limit = 0;  ///< s per stage, 0 = none
   double xtol_rel = 1e-4;
   double ftol_rel = 1e-6;
+  /// The stall rule: a local NLopt stage ends when its best feasible objective has not fallen
+  /// by more than stall_rel (relative) over its last stall_evals evaluations (0: no rule).
+  int stall_evals = 0;
+  double stall_rel = 1e-3;
   int multistart = 1;  ///< local stages: start point + (n - 1) Sobol points
   std::uint64_t seed = 1;
   int threads = 0;        ///< rollouts in parallel; <= 0: OpenMP default
   bool per_case = false;  ///< one design per case instead of one for all
   int restarts = 1;       ///< seeded runs of the whole pipeline (> 1 needs held-out plants)
 
-  /// What is wrong with option `field` ("stages", "max_evals", "multistart", "restarts" or
-  /// "time_limit")
-  /// taken on its own, or "" when nothing is.
+  /// What is wrong with option `field` ("stages", "max_evals", "multistart", "restarts",
+  /// "time_limit" or "stall_evals") taken on its own, or "" when nothing is.
   std::string field_error(const std::string& field) const;
   /// Why `restarts` cannot be used with `spec` (no held-out plants to choose by), or "".
   std::string restarts_error(const eval::EvalSpec& spec) const;
@@ -72,6 +75,8 @@ void option_fields(O& o, F&& f) {
   f("xtol_rel", o.xtol_rel, true);
   f("ftol_rel", o.ftol_rel, true);
   f("time_limit", o.time_limit, true);
+  f("stall_evals", o.stall_evals, true);
+  f("stall_rel", o.stall_rel, true);
   f("per_case", o.per_case, true);
   f("threads", o.threads, false);  // the same bits at any thread count
 }
