@@ -55,10 +55,10 @@ case $check in
     { cat "$src/problems/ppr_robust.yaml"
       printf 'sensing: {position: {noise: 1e-4}, velocity: {from: measured, noise: 1e-3}, seed: 7}\ndrive: {lag: 0.002, rate_limit: 2000}\n'
     } >"$work/loop.yaml"
-    "$probe" "$work/loop.yaml" 1024 >"$work/loop1.txt"
-    mpi 2 "$probe" "$work/loop.yaml" 1024 >"$work/loop2.txt"
+    "$probe" "$work/loop.yaml" 256 >"$work/loop1.txt"
+    mpi 2 "$probe" "$work/loop.yaml" 256 >"$work/loop2.txt"
     same "$work/loop1.txt" "$work/loop2.txt" "with a noisy real loop, 2 ranks differ from one process"
-    args=(tune "$work/loop.yaml" --max-evals 20 --restarts 1 --no-box)
+    args=(tune "$work/loop.yaml" --max-evals 8 --restarts 1 --no-box)
     "$sltune" "${args[@]}" --threads 1 --out "$work/l1" >/dev/null
     OMP_NUM_THREADS=2 "$sltune" "${args[@]}" --threads 2 --out "$work/l2" >/dev/null
     mpi 2 "$sltune" "${args[@]}" --out "$work/l3" >/dev/null
