@@ -1,7 +1,7 @@
 // The SL controller as deployed: control::SampledController in a plain fixed-rate loop (1 kHz by
 // default; std::chrono::steady_clock and sleep_until), driving a simulated arm in place of the
 // robot: the problem's true plant, integrated by RK4 under the held u until the next sample, with
-// the problem's real loop around it (sim::LoopRun: the delay, the sensing, the drive, elastic
+// the problem's real loop around it (sim::Robot: the delay, the sensing, the drive, elastic
 // joints; docs/real-arm.md). Prints the tracking error and the time one step() takes. How a
 // ros2_control controller or a Python loop wraps the same class: docs/deploy.md.
 //
@@ -13,7 +13,6 @@
 // records, checked by its SHA-256). Exit 0, or 1 when the arm left the problem's bound.
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,8 +21,7 @@
 #include "sltune/control/sampled_controller.hpp"
 #include "sltune/io/controller_file.hpp"
 #include "sltune/io/problem_file.hpp"
-#include "sltune/sim/real_loop.hpp"
-#include "sltune/sim/rk4.hpp"
+#include "sltune/sim/robot.hpp"
 #include "sltune/sim/substeps.hpp"
 #include "sltune/sltune.hpp"
 
@@ -44,27 +42,9 @@ int run(const Plant& truth, control::SampledController<Plant>& c, const sim::Sce
   set.steps = std::max(1, static_cast<int>(std::lround(seconds / h)));
   set.substeps = 0;
   const int n_sub = sim::substeps(truth, sc, set, sim::Mode::kSampled);  // RK4 kept stable
-  const double hs = h / n_sub;
-  // The robot's loop: what the controller reads, what the joint gets of its command.
-  const std::uint64_t key = sim::plant_key(truth.p);
-  sim::LoopRun<double, N> loop(set, sc, n_sub, &key);
-  // z = (q, q') and, with elastic joints, the motors' (theta, theta') behind the springs.
-  using Z = Vec<double, 4 * N>;
-  Z z = Z::Zero();
-  for (int i = 0; i < N; ++i) z(i) = sc.q0[i], z(N + i) = sc.qd0[i];
-  Plant link = truth;
-  std::array<double, N> motor{};
-  bool elastic = false;
-  if constexpr (requires { truth.elastic(); })
-    if (set.loop.elastic) {
-      elastic = true;
-      link = truth.link_side();
-      for (int i = 0; i < N; ++i) motor[i] = truth.armature(i);
-      V th, thd;
-      sim::elastic_start(link, V(z.template head<N>()), V(z.template segment<N>(N)), th, thd);
-      z.template segment<N>(2 * N) = th;
-      z.template segment<N>(3 * N) = thd;
-    }
+  // The arm: the problem's true plant inside its real loop (what the controller reads, what the
+  // joint gets of its command, elastic joints' motors).
+  sim::Robot<Plant> robot(truth, sc, set, n_sub);
 
   std::printf("%d joints at %g Hz for %g s (%d RK4 steps of the arm per sample)\n", N, 1 / h,
               set.steps * h, n_sub);
@@ -79,9 +59,9 @@ int run(const Plant& truth, control::SampledController<Plant>& c, const sim::Sce
     const double t = k * h;
     V r, rd, rdd;
     for (int i = 0; i < N; ++i) sc.reference[i].eval(t, r(i), rd(i), rdd(i));
-    const V q = z.template head<N>(), qd = z.template segment<N>(N);
+    const V q = robot.q();
     V qm, qdm;
-    loop.measure(k, q, qd, qm, qdm);  // the encoders and the driver's velocity
+    robot.read(qm, qdm);  // the encoders and the driver's velocity
 
     const auto t0 = Clock::now();
     const V u = c.step(qm, qdm, r, rd, rdd);  // the control loop's one call
@@ -96,7 +76,8 @@ int run(const Plant& truth, control::SampledController<Plant>& c, const sim::Sce
     if (k % report_every == 0 || k == set.steps)
       std::printf("%8.3f %14.4e %14.4e %14.3f %14.3f %6d\n", t, std::sqrt(sum_sq / samples), max_e,
                   step_us / samples, max_us, late);
-    if (!(z.template head<2 * N>().cwiseAbs().maxCoeff() <= set.max_abs_state)) {
+    if (!(std::max(q.cwiseAbs().maxCoeff(), robot.qd().cwiseAbs().maxCoeff()) <=
+          set.max_abs_state)) {
       std::printf("the arm left |q|, |q'| <= %g at t = %g s\n", set.max_abs_state, t);
       return 1;
     }
@@ -104,23 +85,7 @@ int run(const Plant& truth, control::SampledController<Plant>& c, const sim::Sce
 
     // The robot's part: u goes through the delay and the drive; the arm moves under the
     // torque it gets until the next sample.
-    loop.command(u);
-    auto torque = [&](double s) {
-      return loop.torque(static_cast<int>(std::lround((s - t) / (0.5 * hs))));
-    };
-    auto f = [&](double s, const Z& zs) {
-      const V qs = zs.template head<N>(), qds = zs.template segment<N>(N);
-      if constexpr (requires { truth.elastic(); })
-        if (elastic)
-          return sim::elastic_rates(link, motor, link.config(qs), zs, torque(s),
-                                    sc.disturbance.at<N>(s));
-      Z dz = Z::Zero();
-      dz << qds, model::acceleration(truth, qs, qds, torque(s), sc.disturbance.at<N>(s)), V::Zero(),
-          V::Zero();
-      return dz;
-    };
-    for (int j = 0; j < n_sub; ++j) z = sim::rk4_step(f, t + j * hs, z, hs);
-    loop.end_sample(2 * n_sub);
+    robot.step(u);
 
     next += period;
     if (Clock::now() > next) ++late;  // the sample's work took longer than the period

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -18,6 +19,7 @@
 #include "sltune/control/sampled_controller.hpp"
 #include "sltune/eval/sampling.hpp"
 #include "sltune/io/controller_file.hpp"
+#include "sltune/io/yaml_reader.hpp"
 #include "sltune/sltune.hpp"
 
 namespace py = pybind11;
@@ -384,7 +386,8 @@ py::dict run(PyTuneProblem& p, std::optional<std::string> out,
   if (!out && resume) throw py::value_error("resume=True needs the folder of the run: out=...");
   if (front_from && (!out || front.empty()))
     throw py::value_error("front_from=... needs a front and its folder: front=[...], out=...");
-  if (resume && overwrite) throw py::value_error("resume=True and overwrite=True exclude each other");
+  if (resume && overwrite)
+    throw py::value_error("resume=True and overwrite=True exclude each other");
   const std::optional<tune::FrontOf> kind = tune::front_of(front_of);
   if (!kind)
     throw py::value_error("front_of: expected 'peak' or 'settled', got '" + front_of + "'");
@@ -535,10 +538,9 @@ void def_tune_problem(py::module_& m) {
       .def_property_readonly("options",
                              [](const PyTuneProblem& p) {
                                py::dict d;
-                               tune::option_fields(p.tp.options,
-                                                   [&](const char* name, const auto& v, bool) {
-                                                     d[name] = v;
-                                                   });
+                               tune::option_fields(
+                                   p.tp.options,
+                                   [&](const char* name, const auto& v, bool) { d[name] = v; });
                                return d;
                              })
       .def("space", &PyTuneProblem::space)
@@ -579,6 +581,71 @@ void def_tune_problem(py::module_& m) {
         options_of(p, stages, max_evals, multistart, restarts, per_case, 0, std::nullopt)
             .validate(p.tp.space, p.tp.eval, p.tp.sim.source);
       });
+}
+
+/// A problem's true plant (or it with some parameters changed) stepped a sample at a time.
+void def_robot(py::module_& m) {
+  using Vector = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  py::class_<sim::AnyRobot>(m, "Robot")
+      .def(py::init([](const PyProblem& p, int c, const std::map<std::string, double>& set,
+                       bool nominal) {
+             if (c < 0 || c >= static_cast<int>(p.p.cases.size()))
+               throw py::index_error("no such case");
+             model::AnyPlant plant = nominal ? p.p.nominal : p.p.truth;
+             std::visit(
+                 [&](auto& pl) {
+                   std::vector<std::string> names;
+                   for (const auto& q : pl.params()) names.emplace_back(q.name);
+                   for (const auto& [name, value] : set) {
+                     const auto at = std::find(names.begin(), names.end(), name);
+                     if (at == names.end())
+                       throw py::value_error("Robot: no parameter '" + name + "' of the plant" +
+                                             io::suggestion(name, names));
+                     pl.p[at - names.begin()] = value;
+                   }
+                 },
+                 plant);
+             return sim::AnyRobot(p.p, c, plant);
+           }),
+           py::arg("problem"), py::arg("case"), py::arg("set"), py::arg("nominal"))
+      .def("read",
+           [](sim::AnyRobot& r) {
+             VecX<double> q, qd;
+             r.read(q, qd);
+             return py::make_tuple(array<double>(q, {q.size()}), array<double>(qd, {qd.size()}));
+           })
+      .def("step",
+           [](sim::AnyRobot& r, const Vector& u) {
+             if (u.ndim() != 1)
+               throw py::value_error("Robot.step: expected a 1-D array of " +
+                                     std::to_string(r.dof()) + " numbers, one per joint");
+             try {
+               r.step({u.data(), static_cast<size_t>(u.shape(0))});
+             } catch (const ArgumentError& e) {
+               throw py::value_error(e.what());
+             }
+           })
+      .def("reset", &sim::AnyRobot::reset)
+      .def_property_readonly("q",
+                             [](const sim::AnyRobot& r) {
+                               const VecX<double> v = r.q();
+                               return array<double>(v, {v.size()});
+                             })
+      .def_property_readonly("qdot",
+                             [](const sim::AnyRobot& r) {
+                               const VecX<double> v = r.qd();
+                               return array<double>(v, {v.size()});
+                             })
+      .def_property_readonly("torque",
+                             [](const sim::AnyRobot& r) {
+                               const VecX<double> v = r.torque();
+                               return array<double>(v, {v.size()});
+                             })
+      .def_property_readonly("sample", &sim::AnyRobot::sample)
+      .def_property_readonly("diverged", &sim::AnyRobot::diverged)
+      .def_property_readonly("dof", &sim::AnyRobot::dof)
+      .def_property_readonly("substeps", &sim::AnyRobot::substeps)
+      .def_property_readonly("sample_time", &sim::AnyRobot::sample_time);
 }
 
 /// The deployed controller (io::load_controller): step() takes dof() numbers each, returns u.
@@ -661,8 +728,7 @@ void def_functions(py::module_& m) {
       },
       py::arg("problem"), py::arg("labels"), py::arg("designs"), py::arg("paper"),
       py::arg("points"), py::arg("iterations"), py::arg("epsilon"), py::arg("beta"),
-      py::arg("budget"), py::arg("seed"), py::arg("threads"), py::arg("out"),
-      py::arg("overwrite"));
+      py::arg("budget"), py::arg("seed"), py::arg("threads"), py::arg("out"), py::arg("overwrite"));
   m.def(
       "read_gains",
       [](const std::string& path, const PyProblem* p) {
@@ -706,4 +772,5 @@ PYBIND11_MODULE(_core, m) {
   def_tune_problem(m);
   def_functions(m);
   def_controller(m);
+  def_robot(m);
 }

@@ -21,6 +21,7 @@
 #include "sltune/model/any_plant.hpp"
 #include "sltune/sim/problem.hpp"
 #include "sltune/sim/real_loop.hpp"
+#include "sltune/sim/robot.hpp"
 #include "sltune/sim/rollout.hpp"
 #include "sltune/tune/tuner.hpp"
 #include "sltune/version.hpp"

@@ -33,7 +33,7 @@ from . import _core
 
 __all__ = [
     "ConfigError", "OutputError", "Problem", "TuneProblem", "DesignSpace", "TuneResult",
-    "Controller",
+    "Controller", "Robot",
     "load_problem", "load_tune_problem", "tune", "compare", "verify", "read_gains", "write_gains",
     "plot",
     "DESIGN_NAMES", "FEASIBILITY_TOLERANCE", "__version__",
@@ -582,6 +582,63 @@ class Controller:
 
     def __repr__(self) -> str:
         return f"<sltune.Controller {self.dof} joints at {self.sample_time} s>"
+
+
+class Robot:
+    """A problem's simulated arm for a control loop to drive, one sample at a time: the plant
+    of the ``sampled`` reading, with the problem's RK4 substeps, the case's disturbance and the
+    real loop around it (its delay, sensing and drive, elastic joints: docs/real-arm.md).
+
+    ``Robot(problem, case, plant=None)``: the case's initial state on the problem's true plant;
+    ``plant``: ``"nominal"`` for the controller's own model, or a dict of parameter -> value
+    (names as ``Problem.truth`` lists them: a plant of the uncertainty box, say) set on the
+    true plant. Each sample: ``q, qdot = robot.read()`` (what the controller reads: through the
+    sensing, if the problem has one), then ``robot.write(u)`` (or ``step(u)``) runs the sample
+    under command u. ``q``, ``qdot``: the true state; ``torque``: what the joints got at the
+    last sample's start; ``t``, ``sample``; ``running()``: inside the case's horizon and not
+    diverged; ``reset()``: back to the start. A ``Controller`` on ``read()`` writing its u
+    reproduces ``Problem.simulate(case, "sampled")`` bit for bit.
+    """
+
+    def __init__(self, problem: Problem, case: str, plant: Union[str, Mapping[str, float], None] = None):
+        if isinstance(problem, TuneProblem):
+            problem = problem.problem
+        if case not in problem.cases:
+            raise ValueError(f"no case {case!r} in problem {problem.name}; "
+                             f"cases: {', '.join(problem.cases)}")
+        if plant not in (None, "nominal") and not isinstance(plant, Mapping):
+            raise ValueError(f"plant: expected None, 'nominal' or a dict of parameters, got {plant!r}")
+        overrides = dict(plant) if isinstance(plant, Mapping) else {}
+        self._core = _core.Robot(problem._core, problem.cases.index(case),
+                                 {str(k): float(v) for k, v in overrides.items()}, plant == "nominal")
+        self._steps = problem.steps
+
+    def read(self) -> Tuple[np.ndarray, np.ndarray]:
+        return self._core.read()
+
+    def step(self, u: Any) -> None:
+        self._core.step(u)
+
+    write = step
+
+    def running(self) -> bool:
+        return self._core.sample < self._steps and not self._core.diverged
+
+    def reset(self) -> None:
+        self._core.reset()
+
+    q = property(lambda self: self._core.q)
+    qdot = property(lambda self: self._core.qdot)
+    torque = property(lambda self: self._core.torque)
+    sample = property(lambda self: self._core.sample)
+    t = property(lambda self: self._core.sample * self._core.sample_time)
+    diverged = property(lambda self: self._core.diverged)
+    dof = property(lambda self: self._core.dof)
+    substeps = property(lambda self: self._core.substeps)
+    sample_time = property(lambda self: self._core.sample_time)
+
+    def __repr__(self) -> str:
+        return f"<sltune.Robot {self.dof} joints at {self.sample_time} s, sample {self.sample}>"
 
 
 def read_gains(path: PathLike, problem: Union[Problem, TuneProblem, None] = None) -> Dict[str, Any]:

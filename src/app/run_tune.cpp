@@ -81,8 +81,8 @@ void write_set(const TunedSet& s, const tune::TuneOptions& options, const std::s
   io::write_file_atomic(s.dir + "/report.md",
                         io::tune_report_markdown(s.problem, options, s.result, s.verdict));
   io::write_file_atomic(s.dir + "/condition21_slice.csv",
-                        io::condition21_slice_csv(tune::condition21_slice(
-                            s.problem.space, s.result.designs.front())));
+                        io::condition21_slice_csv(
+                            tune::condition21_slice(s.problem.space, s.result.designs.front())));
 }
 
 /// The journal of --from: the finished tune whose result is the front's point at the problem's
@@ -117,7 +117,8 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
     options.validate(problem.space, problem.eval, problem.sim.source);
     io::check_node_name(run.node_name, "--node-name");
     if (!leader()) return;
-    const std::string fingerprint = io::journal_fingerprint(problem.sim.source, options, problem.sim.reference_files);
+    const std::string fingerprint =
+        io::journal_fingerprint(problem.sim.source, options, problem.sim.reference_files);
     if (run.resume && (front || !files))
       throw ConfigError(files ? run.out : problem.sim.source,
                         front ? "--resume: a --front run keeps no journal to resume"
@@ -148,8 +149,11 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
   out.out = run.out;
   out.front = front;
   const auto add = [&](double budget, std::string dir, tune::TuneResult result) {
-    out.sets.push_back({budget, files ? std::move(dir) : std::string(),
-                        tune::at_budget(problem, run.front_of, budget), std::move(result), {}});
+    out.sets.push_back({budget,
+                        files ? std::move(dir) : std::string(),
+                        tune::at_budget(problem, run.front_of, budget),
+                        std::move(result),
+                        {}});
   };
   if (front) {
     for (auto& p : tune::tune_front(problem, options, run.front, run.front_of, progress, stop, log))
@@ -158,7 +162,8 @@ TuneRun run_tune(const tune::TuneProblem& problem, const tune::TuneOptions& opti
     add(0, run.out, tune::tune(problem, options, progress, stop, log));
   }
   for (TunedSet& s : out.sets) {
-    s.verdict = verdict(s.problem, s.result, options.threads, run.box);
+    s.verdict = verdict(s.problem, s.result, options.threads, run.box,
+                        leader() ? run.steps : eval::StepFn{});
     out.interrupted = out.interrupted || s.result.interrupted;
   }
   if (!files) return out;

@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <string>
 
@@ -52,21 +53,48 @@ ProgressLine::ProgressLine(std::FILE* to)
     : to_(to),
       tty_(::isatty(::fileno(to)) != 0),
       every_(tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(10000)),
-      last_(std::chrono::steady_clock::now() - (tty_ ? every_ : std::chrono::milliseconds(0))) {}
+      t0_(std::chrono::steady_clock::now()),
+      last_(t0_ - (tty_ ? every_ : std::chrono::milliseconds(0))) {}
 
-void ProgressLine::operator()(const tune::Progress& p) {
+bool ProgressLine::due(bool new_stage) {
   const auto now = std::chrono::steady_clock::now();
-  const bool next_stage = shown_ && p.stage != stage_;  // in a run long enough to be shown
-  stage_ = p.stage;
-  if (now - last_ < every_ && !next_stage) return;
+  if (now - last_ < every_ && !(shown_ && new_stage)) return false;  // a stage of a shown run
   last_ = now;
   shown_ = true;
-  const double eta = p.evals > 0 ? p.elapsed / p.evals * (p.max_evals - p.evals) : 0;
+  return true;
+}
+
+void ProgressLine::operator()(const tune::Progress& p) {
+  rate_ = p.evals > 0 ? p.elapsed / p.evals : 0;
+  evals_ = p.evals;
+  tune_end_ = std::chrono::steady_clock::now();
+  const bool next_stage = p.stage != stage_;
+  stage_ = p.stage;
+  if (!due(next_stage)) return;
+  // At most the budget's evaluations, then the verdict of a tune that used them all.
+  const double eta = rate_ * (p.max_evals - p.evals + after_fixed_ + after_share_ * p.max_evals);
   char state[32];
   std::snprintf(state, sizeof state, p.feasible ? "feasible" : "infeasible by %.3g", p.violation);
   std::fprintf(to_, "%s%-16s eval %5d/%-5d best %-11.5g %-22s %6.1f s  ETA <= %5.0f s %s",
                tty_ ? "\r" : "", p.stage.c_str(), p.evals, p.max_evals, p.best, state, p.elapsed,
                eta, tty_ ? "" : "\n");
+  std::fflush(to_);
+}
+
+void ProgressLine::step(const std::string& what, int done, int total) {
+  const bool next_stage = what != stage_;
+  stage_ = what;
+  if (!due(next_stage)) return;
+  const auto now = std::chrono::steady_clock::now();
+  const double elapsed = std::chrono::duration<double>(now - t0_).count();
+  char eta[40] = "";
+  const double after = after_fixed_ + after_share_ * evals_;  // the verdict of this tune
+  if (rate_ > 0 && after > 0)
+    std::snprintf(
+        eta, sizeof eta, "  ETA %5.0f s",
+        std::max(0.0, rate_ * after - std::chrono::duration<double>(now - tune_end_).count()));
+  std::fprintf(to_, "%s%s (step %d of %d)  %6.1f s%s%s", tty_ ? "\r" : "", what.c_str(), done + 1,
+               total, elapsed, eta, tty_ ? "\x1b[K" : "\n");
   std::fflush(to_);
 }
 

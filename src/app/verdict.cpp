@@ -7,6 +7,7 @@
 
 #include "sltune/io/outputs.hpp"
 #include "sltune/io/tune_report.hpp"
+#include "sltune/io/verify_report.hpp"
 
 namespace sltune::app {
 namespace {
@@ -38,22 +39,14 @@ std::vector<eval::LabelledGains> neighbours(const tune::TuneProblem& problem,
   for (int k = 0; k < control::Design<double>::kSize; ++k) {
     if (problem.space.p[k].fixed) continue;
     for (double f : {1.01, 0.99}) {
-      eval::LabelledGains n{std::string(control::Design<double>::kNames[k]) +
-                                (f > 1 ? " +1%" : " -1%"),
-                            tuned.per_case};
+      eval::LabelledGains n{
+          std::string(control::Design<double>::kNames[k]) + (f > 1 ? " +1%" : " -1%"),
+          tuned.per_case};
       for (auto& d : n.per_case) d[k] *= f;
       out.push_back(std::move(n));
     }
   }
   return out;
-}
-
-/// "m1 = 3.2, ..." of a plant of the box.
-std::string plant_text(const eval::Verification& v, const eval::BoxPoint& p) {
-  std::string s;
-  for (size_t i = 0; i < v.parameters.size() && i < p.values.size(); ++i)
-    s += (i ? ", " : "") + v.parameters[i] + " = " + io::format_number(p.values[i]);
-  return s;
 }
 
 eval::BoxCheck check_box(const tune::TuneProblem& problem, const eval::LabelledGains& tuned,
@@ -77,7 +70,7 @@ eval::BoxCheck check_box(const tune::TuneProblem& problem, const eval::LabelledG
     const eval::WorstCase& w = cell.worst.back();  // the divergence target
     if (w.metrics.diverged)
       b.diverging.push_back(v.cases[cm / nm] + " " + v.modes[cm % nm] + " at " +
-                            plant_text(v, w.plant));
+                            io::box_point_text(v, w.plant, " = "));
     b.certificate_diverged = std::max(b.certificate_diverged, cell.cert_diverged);
     b.divergence_bound =
         std::max(b.divergence_bound,
@@ -140,18 +133,49 @@ eval::VerifyOptions box_options(const tune::TuneProblem& problem, double rollout
   return o;
 }
 
+VerdictCost verdict_cost(const tune::TuneProblem& problem, bool box) {
+  const eval::Uncertainty& u = problem.eval.uncertainty;
+  auto count = [&](const std::vector<eval::SampleSetSpec>& sets) {
+    double n = 0;
+    for (const eval::SampleSetSpec& s : sets)
+      n += s.method == eval::Sampling::kCorners ? std::ldexp(1.0, u.dims()) : s.count;
+    return n;
+  };
+  const double training = std::max(1.0, count(u.training) + static_cast<double>(u.include.size()));
+  const double judged = count(u.validation) + 1;  // and the true plant
+  int free = 0;
+  for (const tune::ParamSpace& p : problem.space.p) free += p.fixed ? 0 : 1;
+  const double sets = 2 * (problem.sim.settings.loop.active() ? 2 : 1) + (box ? 2 * free + 2 : 0);
+  return {sets * judged / training, box ? kBoxShare : 0};
+}
+
 eval::Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& r, int threads,
-                      bool box) {
+                      bool box, const eval::StepFn& progress) {
+  const bool ideal_too = problem.sim.settings.loop.active();
+  const bool judged = box && !r.interrupted;  // the box and the neighbourhood too
+  // verify's steps: the search, a compass search per (case, mode), the certificate
+  const int box_steps =
+      judged && problem.eval.uncertainty.dims() > 0
+          ? 2 + static_cast<int>(problem.sim.cases.size() * problem.eval.objective.modes.size())
+          : 0;
+  const int steps = 1 + (ideal_too ? 1 : 0) + box_steps + (judged ? 1 : 0);
+  int done = 0;
+  auto step = [&](const std::string& what) {
+    if (progress) progress("verdict: " + what, done, steps);
+    ++done;
+  };
   const eval::LabelledGains tuned = tuned_gains(problem, r);
   eval::Verdict v;
+  step("the validation plants and the true plant");
   v.comparisons = eval::compare_standard(problem.sim, problem.eval,
                                          {tuned, eval::problem_gains(problem.sim)}, threads);
   v.adoption = eval::adoption(v.comparisons, 0, problem.eval.constraints);
-  if (problem.sim.settings.loop.active()) {
+  if (ideal_too) {
+    step("the same on the ideal loop");
     sim::Problem ideal = problem.sim;
     ideal.settings.loop = {};
-    v.ideal = eval::compare_standard(ideal, problem.eval,
-                                     {tuned, eval::problem_gains(problem.sim)}, threads);
+    v.ideal = eval::compare_standard(ideal, problem.eval, {tuned, eval::problem_gains(problem.sim)},
+                                     threads);
     v.loop = io::loop_text(problem.sim.settings.loop);
   }
   // A stopped tune is written at once: its best gains are judged on the validation plants.
@@ -159,8 +183,16 @@ eval::Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& 
     v.box.not_run = r.interrupted ? "interrupted" : "--no-box";
     return v;
   }
-  v.box = check_box(problem, tuned,
-                    box_options(problem, kBoxShare * static_cast<double>(r.rollouts), threads));
+  eval::VerifyOptions o =
+      box_options(problem, kBoxShare * static_cast<double>(r.rollouts), threads);
+  const int before = done;
+  if (progress)
+    o.progress = [&](const std::string& what, int k, int) {
+      progress("verdict: " + what, before + k, steps);
+    };
+  v.box = check_box(problem, tuned, o);
+  done = before + box_steps;
+  step("the neighbourhood of the gains");
   v.neighbourhood = check_neighbourhood(problem, tuned, threads);
   auto refuse = [&](std::string reason) {
     v.adoption.adopt = false;
@@ -168,12 +200,13 @@ eval::Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& 
   };
   for (const std::string& d : v.box.diverging)
     refuse("the box search found a plant on which the tuned gains diverge: " + d);
-  if (v.box.run && v.box.certificate_diverged >
-                       v.box.certificate_allowed * v.box.certificate_plants)
+  if (v.box.run &&
+      v.box.certificate_diverged > v.box.certificate_allowed * v.box.certificate_plants)
     refuse(std::to_string(v.box.certificate_diverged) + " of " +
            std::to_string(v.box.certificate_plants) +
            " i.i.d. plants of the box diverge in one (case, mode) (constraints."
-           "certificate_divergence allows " + io::format_number(v.box.certificate_allowed) + ")");
+           "certificate_divergence allows " +
+           io::format_number(v.box.certificate_allowed) + ")");
   if (!v.neighbourhood.diverged.empty())
     refuse("neighbouring gains diverge on the validation plants or the true plant: " +
            joined(v.neighbourhood.diverged));

@@ -170,6 +170,7 @@ Verification frame(const sim::Problem& problem, const EvalSpec& spec,
           v.parameters.emplace_back(plant.params()[r.index].name);
           v.lower.push_back(r.lo);
           v.upper.push_back(r.hi);
+          v.nominal.push_back(plant.p[r.index]);
         }
       },
       problem.nominal);
@@ -177,6 +178,7 @@ Verification frame(const sim::Problem& problem, const EvalSpec& spec,
     v.parameters.emplace_back("disturbance");
     v.lower.push_back(u.disturbance_lo);
     v.upper.push_back(u.disturbance_hi);
+    v.nominal.push_back(1);
   }
   const Constraints& con = spec.constraints;
   // The certificate's plants are unseen by the tuner: the budget is what the verdict allows
@@ -207,6 +209,11 @@ void search(Verification& v, const sim::Problem& problem, const EvalSpec& spec,
   const std::vector<double> sobol =
       unit_points(Sampling::kSobol, options.search_points, dims, stream_seed(options.seed, 1));
   for (int i = 0; i < options.search_points; ++i) global.push_back(unit_row(sobol, i, dims));
+  const int steps = 1 + ns * nc * nm + (options.certificate ? 1 : 0);
+  auto step = [&](const std::string& what, int done) {
+    if (options.progress) options.progress(what, done, steps);
+  };
+  step("box search, " + std::to_string(global.size()) + " plants", 0);
   const std::vector<PlantSample> global_plants = box_plants(problem, u, global, "search");
   const Comparison g = compare(problem, spec, sets, global_plants, "search", options.threads);
   v.rollouts += static_cast<long long>(global.size()) * ns * nc * nm;
@@ -227,6 +234,9 @@ void search(Verification& v, const sim::Problem& problem, const EvalSpec& spec,
           worst.push_back({names[t], point_of(u, global_plants[best], global[best]), at[best],
                            target_value(at[best], static_cast<int>(t), n)});
         }
+        step("compass search" + std::string(ns > 1 ? ", " + sets[s].label : "") + ", " +
+                 problem.cases[c].name + " " + std::string(sim::to_string(spec.objective.modes[m])),
+             1 + (s * nc + c) * nm + m);
         const OneGroup one(problem, spec, c, m);
         const std::vector<LabelledGains> set{{sets[s].label, {sets[s].per_case[c]}}};
         long long ran = 0;
@@ -255,6 +265,9 @@ void certify(Verification& v, const sim::Problem& problem, const EvalSpec& spec,
   const int dims = spec.uncertainty.dims(), ns = static_cast<int>(sets.size()), n = problem.dof();
   const int ncm = static_cast<int>(v.cells[0].size());
   v.certificate_plants = certificate_size(options.epsilon, options.beta);
+  if (options.progress)
+    options.progress("certificate, " + std::to_string(v.certificate_plants) + " plants",
+                     1 + ns * ncm, 2 + ns * ncm);
   const std::vector<double> iid =
       unit_points(Sampling::kUniform, v.certificate_plants, dims, stream_seed(options.seed, 2));
   std::vector<std::vector<double>> cert_units;

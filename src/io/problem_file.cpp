@@ -252,7 +252,11 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
   const YamlNode file = plant.at("file", "the URDF file, relative to the problem file");
   std::filesystem::path path = file.string();
   if (path.is_relative()) path = std::filesystem::path(plant.file()).parent_path() / path;
-  if (!std::filesystem::is_regular_file(path)) file.fail("no URDF file " + path.string());
+  if (!std::filesystem::is_regular_file(path))
+    file.fail("no URDF file " + path.string() +
+              (std::filesystem::path(file.string()).is_relative()
+                   ? " (a relative path is taken from the problem file's folder)"
+                   : ""));
   if (auto g = plant.find("gravity")) set.gravity = read_vector3(*g, "[x, y, z] in m/s^2");
   if (auto pl = plant.find("payload")) {
     pl->expect_map(detail::keys("plant.payload"));
@@ -264,7 +268,16 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
   if (auto v = plant.find("coulomb_velocity")) set.coulomb_velocity = v->positive();
   const auto elastic = plant.find("elastic");
   set.elastic = elastic.has_value();
-  const auto model = load_urdf(path.string(), set);
+  std::shared_ptr<const model::UrdfModel> model;
+  try {
+    model = load_urdf(path.string(), set);
+  } catch (const UnknownPayloadLink& e) {  // at the problem file's key, with the URDF's links
+    plant.at("payload", "")
+        .at("link", "")
+        .fail("no link '" + set.payload_link + "' in " + path.filename().string() +
+              "; its links: " + detail::join(e.links, ", ") +
+              suggestion(set.payload_link, e.links));
+  }
   auto read = [&]<int N>(std::integral_constant<int, N>) {
     if (model->dof() != N) return;
     model::UrdfRobotT<N> nominal{model, model->nominal};

@@ -12,6 +12,31 @@
 namespace sltune::io {
 namespace {
 
+/// What a training constraint's value is, with its unit (report.md's constraint table).
+std::string constraint_meaning(const std::string& name) {
+  auto is = [&](const char* prefix) { return name.rfind(prefix, 0) == 0; };
+  if (name == "condition21")
+    return "the margin condition (21) asks for at (k1_0, k2_0) minus the margin there, over "
+           "max(1, the margin asked for)";
+  if (name == "condition21_along_run")
+    return "the largest shortfall of condition (21) along the training runs";
+  if (name == "sampled_margin")
+    return "minus the sampled loop's smallest margin at the gain margin (docs/controller.md): "
+           "-1 far from the limit, 0 on it";
+  if (is("peak_u:"))
+    return "the largest peak |u| of a training run over its limit, minus 1 (-0.2: 20 % under "
+           "the limit)";
+  if (is("joint_limit:"))
+    return "the joint's largest excursion past its URDF limits, as a fraction of its range "
+           "(-0.05: it stayed 5 % of the range inside them)";
+  if (is("worst_cost:"))
+    return "the worst training plant's cost over the reference's worst, minus the allowance";
+  if (is("settled_rms:")) return "the settled RMS error over the reference's, minus the allowance";
+  if (name == "no_divergence")
+    return "each diverged training run adds 2 - t_fail / T; -0.5 when none diverges";
+  return "";
+}
+
 using nlohmann::ordered_json;
 using D = control::Design<double>;
 using detail::json_number;
@@ -562,10 +587,10 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
       << ". Training objective " << detail::short_number(r.objectives[i]) << ", "
       << r.evaluations[i].diverged << " diverged training rollouts.\n\n";
     const eval::Evaluation& e = r.evaluations[i];
-    s << "| constraint (<= 0 when met) | value |\n|---|---|\n";
+    s << "| constraint (<= 0 when met) | value | what the value is |\n|---|---|---|\n";
     for (size_t k = 0; k < e.constraints.size(); ++k)
-      s << "| " << e.constraint_names[k] << " | " << detail::short_number(e.constraints[k])
-        << " |\n";
+      s << "| " << e.constraint_names[k] << " | " << detail::short_number(e.constraints[k]) << " | "
+        << constraint_meaning(e.constraint_names[k]) << " |\n";
     s << "\n";
   }
   s << "Stages ended: ";

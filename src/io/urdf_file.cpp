@@ -16,8 +16,10 @@
 #include <sstream>
 
 #include "sltune/error.hpp"
-#include "sltune/model/any_plant.hpp"
 #include "sltune/io/outputs.hpp"
+#include "sltune/io/yaml_reader.hpp"
+#include "sltune/model/any_plant.hpp"
+#include "text.hpp"
 
 namespace sltune::io {
 namespace {
@@ -76,8 +78,15 @@ class Reader {
     check_bodies();
     read_armature();
     read_sigmoid_friction();
-    if (!settings_.payload_link.empty() && m->payload_body < 0)
-      fail("no link '" + settings_.payload_link + "' for the payload");
+    if (!settings_.payload_link.empty() && m->payload_body < 0) {
+      std::vector<std::string> links;
+      for (const auto& [name, link] : urdf->links_) links.push_back(name);
+      throw UnknownPayloadLink(path_,
+                               "no link '" + settings_.payload_link +
+                                   "' for the payload; its links: " + detail::join(links, ", ") +
+                                   suggestion(settings_.payload_link, links),
+                               links);
+    }
     name_params();
     return m;
   }
@@ -355,8 +364,8 @@ class Reader {
       if (rotor == nullptr && gear == nullptr) continue;  // nothing of the motor's inertia
       const TiXmlElement* joint = t->FirstChildElement("joint");
       const char* name = joint != nullptr ? joint->Attribute("name") : nullptr;
-      const auto at = std::find(model_->joints.begin(), model_->joints.end(),
-                                name != nullptr ? name : "");
+      const auto at =
+          std::find(model_->joints.begin(), model_->joints.end(), name != nullptr ? name : "");
       if (at == model_->joints.end())
         throw ConfigError(path_, t->Row(), t->Column(),
                           "a <transmission> with drake:rotor_inertia or drake:gear_ratio names " +
@@ -366,8 +375,9 @@ class Reader {
       const size_t j = static_cast<size_t>(at - model_->joints.begin());
       if (given[j])
         throw ConfigError(path_, t->Row(), t->Column(),
-                          "joint '" + *at + "' has a second <transmission> with a rotor inertia; "
-                          "expected one per joint");
+                          "joint '" + *at +
+                              "' has a second <transmission> with a rotor inertia; "
+                              "expected one per joint");
       given[j] = true;
       auto value = [&](const TiXmlElement* e, double fallback) {
         if (e == nullptr) return fallback;
@@ -396,8 +406,8 @@ class Reader {
       const TiXmlElement* e = j->FirstChildElement("sltune:sigmoid_friction");
       if (e == nullptr) continue;
       const char* name = j->Attribute("name");
-      const auto at = std::find(model_->joints.begin(), model_->joints.end(),
-                                name != nullptr ? name : "");
+      const auto at =
+          std::find(model_->joints.begin(), model_->joints.end(), name != nullptr ? name : "");
       if (at == model_->joints.end())
         throw ConfigError(path_, e->Row(), e->Column(),
                           "<sltune:sigmoid_friction> on a joint that is not a coordinate; "

@@ -27,13 +27,6 @@ double worst_ratio(double a, double b) {
   return std::isfinite(a) && std::isfinite(b) && b != 0 ? a / b : NAN;
 }
 
-std::string plant_text(const eval::Verification& v, const eval::BoxPoint& p) {
-  std::vector<std::string> t;
-  for (size_t j = 0; j < v.parameters.size(); ++j)
-    t.push_back(v.parameters[j] + " " + short_number(p.values[j], 4));
-  return detail::join(t, ", ");
-}
-
 /// What the global stage of the search ran: "the box's 32 corners and 1024 Sobol points", or
 /// "1024 Sobol points; no corners: 24 dimensions, more than 10".
 std::string search_text(const eval::Verification& v) {
@@ -62,6 +55,31 @@ std::vector<std::string> conditions(const eval::Verification& v) {
 }
 
 }  // namespace
+
+std::string box_point_text(const eval::Verification& v, const eval::BoxPoint& p,
+                           const std::string& sep) {
+  constexpr size_t kMaxShown = 6;
+  const size_t n = v.parameters.size();
+  std::vector<size_t> order;
+  std::vector<double> off(n, 0.0);
+  for (size_t j = 0; j < n; ++j) {
+    if (j >= v.nominal.size())
+      off[j] = 1;  // a verification made without the model's values: in the box's order
+    else if (v.upper[j] > v.lower[j])
+      off[j] = std::abs(p.values[j] - v.nominal[j]) / (v.upper[j] - v.lower[j]);
+    if (n <= kMaxShown || off[j] > 0) order.push_back(j);
+  }
+  if (n > kMaxShown)
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return off[a] > off[b]; });
+  std::vector<std::string> t;
+  for (size_t k = 0; k < order.size() && k < kMaxShown; ++k)
+    t.push_back(v.parameters[order[k]] + sep + short_number(p.values[order[k]], 4));
+  if (order.size() > kMaxShown)
+    t.push_back("and " + std::to_string(order.size() - kMaxShown) + " more off nominal");
+  if (t.empty()) return "the nominal model";
+  return detail::join(t, ", ");
+}
 
 std::string verification_json(const eval::Verification& v) {
   ordered_json j;
@@ -153,7 +171,7 @@ std::string verification_markdown(const eval::Verification& v) {
         o << "| " << targets[t].target << " |";
         for (size_t s = 0; s < v.sets.size(); ++s) {
           const eval::WorstCase& w = v.at(static_cast<int>(s), c, m).worst[t];
-          o << " " << value_text(w.value) << " | " << plant_text(v, w.plant) << " |";
+          o << " " << value_text(w.value) << " | " << box_point_text(v, w.plant) << " |";
         }
         if (two)
           o << " "
@@ -173,8 +191,9 @@ std::string verification_markdown(const eval::Verification& v) {
     o << ", or a peak |u_i| exceeds " << short_number(v.budget, 3) << " × "
       << (two ? "the reference's" : "the set's own") << " worst case over the box ("
       << (v.options.budget > 0 ? "--budget"
-                             : "the problem's budget for unseen plants: peak_u_unseen, else "
-                               "peak_u_relative") << ")";
+                               : "the problem's budget for unseen plants: peak_u_unseen, else "
+                                 "peak_u_relative")
+      << ")";
   o << ".";
   if (!(v.budget > 0))
     o << " No relative peak condition: the problem sets no constraints.peak_u_relative or "
@@ -214,9 +233,9 @@ std::string verification_summary(const eval::Verification& v) {
           worst = v.cases[c] + " " + v.modes[m];
         }
       }
-    o << v.sets[s] << ": " << (diverging == 0 ? std::string("no diverging plant found")
-                                               : "diverges in " + std::to_string(diverging) +
-                                                     " (case, mode)s")
+    o << v.sets[s] << ": "
+      << (diverging == 0 ? std::string("no diverging plant found")
+                         : "diverges in " + std::to_string(diverging) + " (case, mode)s")
       << "; certificate: at most " << violations << " of " << v.certificate_plants
       << " violate, P(violation) <= " << short_number(bound, 3) << " at "
       << short_number(100 * (1 - v.options.beta), 3) << " % (worst: " << worst << ")\n";

@@ -168,6 +168,14 @@ TEST(SampledController, AnyPlantStepsThroughSpansAsTheTypedOne) {
     EXPECT_NE(std::string(e.what()).find("qdot has 5 numbers; expected 6"), std::string::npos)
         << e.what();
   }
+  // Several of a wrong size: the first in the call's order is named.
+  try {
+    any.step({q.data(), 5}, {qd.data(), 6}, {r.data(), 6}, {rd.data(), 6}, {rdd.data(), 5});
+    ADD_FAILURE() << "5-vectors for a 6-joint arm were taken";
+  } catch (const ArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("step: q has 5 numbers; expected 6"), std::string::npos)
+        << e.what();
+  }
 }
 
 // g(q) = dV/dq, the potential's gradient (an independent path: the centres of mass in the root

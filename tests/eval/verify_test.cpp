@@ -296,6 +296,33 @@ TEST_F(Verify, TheReportSaysWhetherTheSearchRanTheCorners) {
       << w;
 }
 
+// A worst plant of a large box is named by the parameters farthest from the controller's model
+// (relative to their range, farthest first), six at most, and a count of the rest off nominal.
+TEST(VerifyReport, AWorstPlantOfALargeBoxNamesItsSixFarthestParameters) {
+  eval::Verification v;
+  v.sets = {"tuned"};
+  v.cases = {"c"};
+  v.modes = {"sampled"};
+  eval::BoxPoint plant;
+  for (int k = 0; k < 12; ++k) {
+    std::string name = "p";  // not "p" + std::to_string(k): GCC 12's false -Wrestrict
+    name += std::to_string(k);
+    v.parameters.push_back(name);
+    v.lower.push_back(0);
+    v.upper.push_back(k == 11 ? 100 : 1);  // p11: off by 2 of a range of 100
+    v.nominal.push_back(0.5);
+    // p0 and p1 at nominal; the others off by 0.05 k (p11 by 0.02 of its range)
+    plant.values.push_back(k < 2 ? 0.5 : k == 11 ? 2.5 : 0.05 * (10 - k));
+  }
+  v.cells = {{eval::VerifyCell{}}};
+  v.cells[0][0].worst.push_back({"ise", plant, {}, 1.0});
+  const std::string md = io::verification_markdown(v);
+  EXPECT_NE(md.find("| ise | 1 | p10 0, p9 0.05, p8 0.1, p7 0.15, p6 0.2, p5 0.25, and 4 more off "
+                    "nominal |"),
+            std::string::npos)
+      << md;
+}
+
 TEST_F(Verify, OneAndTwoThreadsGiveTheSameReport) {
   eval::VerifyOptions o = options_;
   o.threads = 1;

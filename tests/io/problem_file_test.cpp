@@ -573,6 +573,26 @@ TEST(ProblemFile, RealLoopSectionsLoad) {
   EXPECT_FALSE(sltune::io::load_problem_text(kBase, "base.yaml").settings.loop.active());
 }
 
+// A URDF plant's refusals say where in the problem file and what is there instead: the
+// payload's link (the URDF's links, the nearest name), a missing URDF (resolved how).
+TEST(ProblemFile, UrdfPlantRefusalsNameTheKeyAndWhatIsThere) {
+  const std::string urdf = source_path("robots/ur5e.urdf");
+  auto problem = [&](const std::string& file, const std::string& link) {
+    return "name: t\nplant:\n  model: urdf\n  file: " + file + "\n  payload: {link: " + link +
+           ", mass: 1}\nsimulation: {step: 0.01, horizon: 1}\ncases:\n  - name: c\n"
+           "    reference: {shoulder_pan_joint: {constant: 0}}\n"
+           "    gains: {k1d: 1, k2d: 2, alpha1: 1, alpha2: 0.5, alpha_d: 1, k1_0: 1, k2_0: 1}\n";
+  };
+  const std::string typo = problem(urdf, "tool_0");
+  EXPECT_TRUE(FailsAt(typo, PositionOf(typo, "tool_0"),
+                      {"no link 'tool_0' in ur5e.urdf", "its links: ", "base_link", "wrist_3_link",
+                       "(did you mean 'tool0'?)"}));
+  const std::string missing = problem("robots/none.urdf", "tool0");
+  EXPECT_TRUE(FailsAt(missing, PositionOf(missing, "robots/none.urdf"),
+                      {"no URDF file robots/none.urdf",
+                       "a relative path is taken from the problem file's folder"}));
+}
+
 TEST(ProblemFile, RealLoopRefusals) {
   const std::string base(kBase);
   struct Bad {

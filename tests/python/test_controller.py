@@ -113,3 +113,49 @@ def test_on_a_real_loop_the_controller_steps_on_what_it_read(tmp_path):
     assert not np.array_equal(run["q_meas"], run["q"])
     effort = np.array([87, 87, 87, 87, 12, 12, 12])
     assert (np.abs(run["torque"]) <= effort).all()
+
+
+@pytest.mark.parametrize("problem, case", [(UR5E, "pick_place"),
+                                           (os.path.join(ROOT, "problems", "panda_robust.yaml"),
+                                            "pick_place")])
+def test_the_controller_driving_the_robot_is_the_simulated_run_bit_for_bit(tmp_path, problem, case):
+    """deploy.md's Python loop against sltune.Robot: read, step the controller, write. The UR5e
+    is the ideal sampled loop, the Panda its real one (delay, encoders, filtered velocity, drive,
+    elastic joints): every u, q and q' is simulate's, and the run ends with the case's horizon."""
+    p = sltune.load_problem(problem)
+    c = sltune.Controller(gain_file(tmp_path, p, case), case=case)
+    robot = sltune.Robot(p, case)
+    run = p.simulate(case, mode="sampled")
+    assert robot.substeps == run["summary"]["substeps"] and robot.sample_time == p.step
+    h, k = c.sample_time, 0
+    while True:
+        assert np.array_equal(robot.q, run["q"][k]) and np.array_equal(robot.qdot, run["qdot"][k]), k
+        q, qd = robot.read()
+        r, rd, rdd = (a[0] for a in p.reference(case, k * h))
+        u = c.step(q, qd, r, rd, rdd)
+        assert np.array_equal(u, run["u"][k]), k
+        if not robot.running():
+            break
+        robot.write(u)
+        k += 1
+    assert k == p.steps and not robot.diverged
+    robot.reset()
+    assert robot.sample == 0 and np.array_equal(robot.q, run["q"][0])
+
+
+def test_a_robot_of_another_plant_and_its_refusals():
+    """A plant of the box (a heavier part) moves otherwise under the same torque; unknown
+    parameters, cases and torques of another length are refused in one line."""
+    p = sltune.load_problem(UR5E)
+    true, heavy = sltune.Robot(p, "track"), sltune.Robot(p, "track", {"payload.mass": 5.0})
+    u = np.full(6, 10.0)
+    for r in (true, heavy):
+        r.read()
+        r.step(u)
+    assert not np.array_equal(true.q, heavy.q)
+    with pytest.raises(ValueError, match=r"no parameter 'payload\.mas'.*did you mean 'payload\.mass'"):
+        sltune.Robot(p, "track", {"payload.mas": 1.0})
+    with pytest.raises(ValueError, match="no case 'trak'"):
+        sltune.Robot(p, "trak")
+    with pytest.raises(ValueError, match="u has 5 numbers; expected 6"):
+        true.step(np.zeros(5))

@@ -12,6 +12,7 @@ in a folder where problems/ and robots/ are the repository's; a block whose firs
 gets those names from the test (a robot's SDK, say), each described at STAND_INS below."""
 import os
 import re
+import time
 
 import numpy as np
 import pytest
@@ -153,7 +154,8 @@ PYTHON_BLOCKS = blocks("python")
 
 
 @pytest.mark.parametrize("page,line,text", PYTHON_BLOCKS, ids=[f"{p}:{n}" for p, n, _ in PYTHON_BLOCKS])
-def test_python_block_runs(page, line, text, sandbox):
+def test_python_block_runs(page, line, text, sandbox, monkeypatch):
+    monkeypatch.setattr(time, "sleep", lambda seconds: None)  # a loop's real-time pacing
     first = text.split("\n", 1)[0].strip()
     names = [n.strip() for n in first[len("# stand-ins:"):].split(",")] if first.startswith("# stand-ins:") else []
     scope = stand_ins(names, sandbox)

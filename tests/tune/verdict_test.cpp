@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "../test_util.hpp"
 #include "sltune/eval/sampling.hpp"
@@ -64,7 +66,26 @@ TEST(Verdict, RefusesGainsThatDivergeOnTheBoxThoughNotOnTheValidationPlants) {
   EXPECT_FALSE(HasReason(quick, "box"));
   EXPECT_NE(io::verdict_line(quick).find("box: not run (--no-box"), std::string::npos);
 
-  const eval::Verdict full = app::verdict(tp, r, 2, true);
+  std::vector<std::tuple<std::string, int, int>> steps;
+  const eval::Verdict full = app::verdict(
+      tp, r, 2, true,
+      [&](const std::string& what, int done, int total) { steps.emplace_back(what, done, total); });
+  // Its steps as they start, numbered 0..N-1 of N: the validation plants, verify's (the search,
+  // a compass search per (case, mode), the certificate), the neighbourhood.
+  const std::vector<std::string> expected{"the validation plants",
+                                          "box search",
+                                          "compass search, case_I sampled",
+                                          "compass search, case_III sampled",
+                                          "certificate",
+                                          "neighbourhood"};
+  ASSERT_EQ(steps.size(), expected.size());
+  for (size_t i = 0; i < steps.size(); ++i) {
+    const auto& [what, done, total] = steps[i];
+    EXPECT_EQ(what.rfind("verdict: ", 0), 0u) << what;
+    EXPECT_NE(what.find(expected[i]), std::string::npos) << what;
+    EXPECT_EQ(done, static_cast<int>(i)) << what;
+    EXPECT_EQ(total, static_cast<int>(expected.size())) << what;
+  }
   ASSERT_TRUE(full.box.run);
   EXPECT_FALSE(full.adoption.adopt);
   ASSERT_FALSE(full.box.diverging.empty());

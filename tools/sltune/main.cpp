@@ -119,6 +119,13 @@ int run_tune(const Common& c, const TuneArgs& a) {
   run.front_from = a.from;
   run.front_of = *tune::front_of(a.front_of);  // CLI11 admits only the two names
   run.progress = std::ref(line);
+  run.steps = [&line](const std::string& what, int done, int total) {
+    line.step(what, done, total);
+  };
+  if (a.front.empty()) {
+    const app::VerdictCost cost = app::verdict_cost(tp, run.box);
+    line.set_after(cost.fixed, cost.share);
+  }
   run.stop = signals.flag();
   const app::TuneRun r = app::run_tune(tp, o, run);
   line.finish();
@@ -169,7 +176,13 @@ int run_verify(const Common& c, const CheckArgs& a) {
   const std::vector<eval::LabelledGains> sets = load_sets(tp, a.gains, a.paper);
   if (sets.empty())
     throw ConfigError(c.problem, "verify needs a gain set: --gains A, --paper, or both");
-  const app::VerifyRun r = app::run_verify(tp, sets, a.options, a.out, a.overwrite);
+  app::ProgressLine line(stderr);
+  eval::VerifyOptions o = a.options;
+  o.progress = [&line](const std::string& what, int done, int total) {
+    line.step("verify: " + what, done, total);
+  };
+  const app::VerifyRun r = app::run_verify(tp, sets, o, a.out, a.overwrite);
+  line.finish();
   std::printf("%s", (a.tables ? r.markdown : r.summary).c_str());
   // A sign-off: 1 when a set of --gains (not the problem's own, there for comparison) diverges
   // on a plant the search found or violates on a certificate plant.
@@ -265,8 +278,7 @@ void add_tune(CLI::App& app, Commands& c) {
   t->add_option("--threads", a.threads, "parallel rollouts (default: all cores)");
   t->add_option("--seed", a.seed, "seed of the optimiser")->check(CLI::NonNegativeNumber);
   t->add_option("--max-evals", a.max_evals, "evaluations per stage")->check(CLI::PositiveNumber);
-  t->add_option("--multistart", a.multistart, "starts of local stages")
-      ->check(CLI::PositiveNumber);
+  t->add_option("--multistart", a.multistart, "starts of local stages")->check(CLI::PositiveNumber);
   t->add_option("--restarts", a.restarts,
                 "seeded runs of the pipeline, the best on the held-out plants kept")
       ->check(CLI::PositiveNumber);
@@ -281,7 +293,8 @@ void add_tune(CLI::App& app, Commands& c) {
               "search, the certificate and the neighbourhood of the gains");
   t->add_option("--node-name", a.node_name,
                 "the ROS 2 node of gains.yaml (its top key; default sl_controller)");
-  t->add_option("--front", a.front, "budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
+  t->add_option("--front", a.front,
+                "budgets, e.g. 1.0,1.05,1.1,1.2: one tune each (DIR/front.json)")
       ->delimiter(',');
   t->add_option("--front-of", a.front_of,
                 "with --front: what the budgets are, peak (constraints.peak_u_relative, the "

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sltune/eval/compare.hpp"
+#include "sltune/eval/verify.hpp"
 #include "sltune/tune/tuner.hpp"
 
 namespace sltune::app {
@@ -31,6 +32,7 @@ struct RunOptions {
   /// is the front's point at the problem's own budget (its journal replayed, not tuned again).
   std::string front_from{};
   tune::ProgressFn progress{};  ///< after every evaluation (on rank 0 only)
+  eval::StepFn steps{};         ///< as each step of the verdict starts (on rank 0 only)
   /// Set (by a signal, a GUI, another thread) to stop before the next evaluation: the best gains
   /// so far are written and the reports marked interrupted.
   const std::atomic<bool>* stop = nullptr;
@@ -43,9 +45,9 @@ struct RunOptions {
 
 /// One tuned gain set and where its files went.
 struct TunedSet {
-  double budget = 0;           ///< the front's budget; 0 for a single tune
-  std::string dir;             ///< gains.yaml, report.json, report.md, condition21_slice.csv
-  tune::TuneProblem problem;   ///< the problem at this set's budget (tune::at_budget)
+  double budget = 0;          ///< the front's budget; 0 for a single tune
+  std::string dir;            ///< gains.yaml, report.json, report.md, condition21_slice.csv
+  tune::TuneProblem problem;  ///< the problem at this set's budget (tune::at_budget)
   tune::TuneResult result;
   eval::Verdict verdict;  ///< against the problem's own gains, on validation and the true plant
 };

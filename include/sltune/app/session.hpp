@@ -20,16 +20,28 @@ class ProgressLine {
  public:
   explicit ProgressLine(std::FILE* to);
   void operator()(const tune::Progress& p);
+  /// The work after the tune (its verdict: app::verdict_cost), in evaluations: `fixed` plus
+  /// `share` times the tune's; the tune's ETA includes it.
+  void set_after(double fixed, double share) { after_fixed_ = fixed, after_share_ = share; }
+  /// A step of a run without evaluations (the verdict, verify): "WHAT (step K of N)", the time
+  /// since the line was made and, after a tune, the verdict's ETA at the tune's own rate.
+  void step(const std::string& what, int done, int total);
   /// Ends the redrawn line (on a terminal).
   void finish();
 
  private:
+  bool due(bool new_stage);  ///< whether to show a line now (and then from now on)
+
   std::FILE* to_;
   bool tty_;
   std::chrono::steady_clock::duration every_;
-  std::chrono::steady_clock::time_point last_;
+  std::chrono::steady_clock::time_point t0_, last_;
   bool shown_ = false;
-  std::string stage_;  ///< the stage last shown
+  std::string stage_;                               ///< the stage last shown
+  double after_fixed_ = 0, after_share_ = 0;        ///< the work after the tune (set_after)
+  double rate_ = 0;                                 ///< s per evaluation, of the tune so far
+  int evals_ = 0;                                   ///< the tune's evaluations so far
+  std::chrono::steady_clock::time_point tune_end_;  ///< the last evaluation's time
 };
 
 /// SIGINT and SIGTERM ask the run to stop while the object lives (the previous handlers are

@@ -25,7 +25,17 @@ eval::VerifyOptions box_options(const tune::TuneProblem& problem, double rollout
 /// neighbourhood: a set diverging on a plant of the box, on more of the certificate's plants
 /// than constraints.certificate_divergence allows, or with a diverging neighbour is not adopted.
 /// An interrupted result is judged on the validation plants alone (it is written at once).
+/// `progress` hears each step as it starts (the validation plants, the ideal loop, the box's
+/// steps, the neighbourhood), as "verdict: ...".
 eval::Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& result,
-                      int threads = 0, bool box = true);
+                      int threads = 0, bool box = true, const eval::StepFn& progress = {});
+
+/// What a tune's verdict costs in evaluations of the training set (its rollouts over one
+/// evaluation's): `fixed` (the validation and true plants for two sets, again on the ideal loop,
+/// the neighbourhood's sets) plus `share` times the tune's evaluations (the box). For an ETA.
+struct VerdictCost {
+  double fixed = 0, share = 0;
+};
+VerdictCost verdict_cost(const tune::TuneProblem& problem, bool box = true);
 
 }  // namespace sltune::app

@@ -155,8 +155,11 @@ class AnySampledController {
           auto in = [](std::span<const double> x, const char* name) {
             return detail::typed<V>(x, "step", name);
           };
-          return VecX<double>(
-              c.step(in(q, "q"), in(qd, "qdot"), in(r, "r"), in(rd, "rdot"), in(rdd, "rddot")));
+          // One declaration, its declarators in order: the first argument of a wrong size is
+          // the one named (a call's arguments are evaluated in no set order).
+          const V vq = in(q, "q"), vqd = in(qd, "qdot"), vr = in(r, "r"), vrd = in(rd, "rdot"),
+                  vrdd = in(rdd, "rddot");
+          return VecX<double>(c.step(vq, vqd, vr, vrd, vrdd));
         },
         c_);
   }

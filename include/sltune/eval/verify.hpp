@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,10 @@ namespace sltune::eval {
 
 /// The worst-case search starts at the box's 2^d corners only up to this many dimensions.
 inline constexpr int kMaxCornerDims = 10;
+
+/// What a long run is doing: step `done` of `total` starts, described by `what` ("box search",
+/// "compass search, case_I sampled", "certificate").
+using StepFn = std::function<void(const std::string& what, int done, int total)>;
 
 struct VerifyOptions {
   int search_points = 1024;    ///< Sobol points of the box (after its corners, up to 2^10)
@@ -28,6 +33,7 @@ struct VerifyOptions {
   std::uint64_t seed = 1;
   int threads = 0;
   bool certificate = true;  ///< false: the worst-case search alone
+  StepFn progress{};        ///< called as each step starts (on the calling thread)
 };
 
 /// One point of the uncertainty box: its unit coordinates and what they make of the nominal model.
@@ -62,6 +68,7 @@ struct VerifyCell {
 struct Verification : ResultAxes {
   std::vector<std::string> parameters;         ///< the box's dimensions ("m1", ..., "disturbance")
   std::vector<double> lower, upper;            ///< their ranges
+  std::vector<double> nominal;                 ///< their values in the controller's model
   std::vector<std::vector<VerifyCell>> cells;  ///< [set][case * modes + mode]
   VerifyOptions options;
   double budget = 0;               ///< the certificate's relative peak budget (0: none)

@@ -4,7 +4,9 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "sltune/error.hpp"
 #include "sltune/model/urdf_robot.hpp"
 
 namespace sltune::io {
@@ -33,5 +35,16 @@ struct UrdfSettings {
 /// coordinates or none.
 std::shared_ptr<const model::UrdfModel> load_urdf(const std::string& path,
                                                   const UrdfSettings& settings = {});
+
+/// load_urdf's refusal of a payload link the URDF has not: its message names the URDF, the
+/// link, the URDF's links and the nearest name; `links` holds them for a reader that places the
+/// refusal at the problem file's own key.
+class UnknownPayloadLink : public ConfigError {
+ public:
+  UnknownPayloadLink(const std::string& file, const std::string& detail,
+                     std::vector<std::string> link_names)
+      : ConfigError(file, detail), links(std::move(link_names)) {}
+  std::vector<std::string> links;  ///< the URDF's links
+};
 
 }  // namespace sltune::io

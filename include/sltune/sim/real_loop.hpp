@@ -4,12 +4,14 @@
 // the fast one and a user's own simulated robot (examples/deploy_loop.cpp) share it.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string_view>
 #include <vector>
 
+#include "sltune/control/sl_controller.hpp"
 #include "sltune/model/plant.hpp"
 #include "sltune/sim/lanes.hpp"
 #include "sltune/sim/rollout.hpp"
@@ -51,8 +53,8 @@ inline double normal(std::uint64_t key) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
-/// The loop of one run (every lane of T: one plant each). Before the time loop it allocates the
-/// delay line; inside it, nothing.
+/// The loop of one run (every lane of T: one plant each). It allocates nothing without a lag
+/// (with one, the lag's weights before the time loop); inside the time loop, nothing.
 template <typename T, int N>
 class LoopRun {
  public:
@@ -62,7 +64,7 @@ class LoopRun {
 
   /// `plant_keys`: W keys, lane l's plant_key; `substeps` RK4 steps per sample of `set.step`.
   LoopRun(const SimSettings& set, const Scenario& sc, int substeps, const std::uint64_t* plant_keys)
-      : loop_(set.loop), h_(set.step), ring_(set.loop.delay + 1) {
+      : loop_(set.loop), h_(set.step), ring_size_(set.loop.delay + 1) {
     const std::uint64_t c = case_key(sc.name);
     for (int l = 0; l < W; ++l) keys_[l] = mix(mix(mix(loop_.seed) ^ plant_keys[l]) ^ c);
     if (loop_.lag > 0)
@@ -107,9 +109,9 @@ class LoopRun {
   /// the first one: a drive that held the arm at rest until the controller started.
   void command(const V& u) {
     if (!started_)
-      for (V& slot : ring_) slot = u;
+      for (int s = 0; s < ring_size_; ++s) ring_[s] = u;
     ring_[head_] = u;
-    head_ = (head_ + 1) % static_cast<int>(ring_.size());
+    head_ = (head_ + 1) % ring_size_;
     V c = ring_[head_];  // the oldest: the command of `delay` samples ago
     for (int i = 0; i < N; ++i) {
       if (const double r = at(loop_.rate_limit, i); r > 0 && started_) {  // libfranka limitRate
@@ -143,7 +145,8 @@ class LoopRun {
   double h_, alpha_;
   std::uint64_t keys_[W];
   std::vector<double> weight_;  ///< e^(-(t - t_k) / lag) at the sample's grid points
-  std::vector<V> ring_;
+  std::array<V, control::kMaxDelay + 1> ring_;  ///< the delay line: its first ring_size_ slots
+  int ring_size_;
   int head_ = 0;
   bool started_ = false;
   V sent_, applied_;  ///< the drive's target this sample; the torque at t_k
