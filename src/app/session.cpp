@@ -82,10 +82,12 @@ void ProgressLine::operator()(const tune::Progress& p) {
 }
 
 void ProgressLine::step(const std::string& what, int done, int total) {
-  const bool next_stage = what != stage_;
-  stage_ = what;
-  if (!due(next_stage)) return;
+  // A step starts a line once a second at most: a front's replayed verdicts, whose steps take
+  // milliseconds, print none but the first.
   const auto now = std::chrono::steady_clock::now();
+  const bool shown_run = shown_ && now - last_ >= std::chrono::seconds(1);
+  stage_ = what;
+  if (!due(shown_run)) return;
   const double elapsed = std::chrono::duration<double>(now - t0_).count();
   char eta[40] = "";
   const double after = after_fixed_ + after_share_ * evals_;  // the verdict of this tune
