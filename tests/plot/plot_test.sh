@@ -8,7 +8,8 @@
 # check_report.py checks that every figure exists, decodes, is 1600x1000 px and that report.md and
 # report.html show each one. render_failure.py: a figure that cannot be rendered (in any of the
 # processes that render them) is named once and left out, exit 1. Also checks that a folder with
-# nothing to plot exits 2.
+# nothing to plot exits 2, and (test_folders.py, pytest) that runs are found in any folder, one
+# report per problem, and what cannot be placed is refused in one line.
 #
 # Usage: tests/plot/plot_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
@@ -84,6 +85,12 @@ if [[ $rc -eq 2 && $(printf '%s\n' "$out" | wc -l) -eq 1 ]]; then
   ok "an empty folder: exit 2, one line ($out)"
 else
   bad "an empty folder: expected exit 2 and one line, got exit $rc and: $out"
+fi
+
+if "$py" -m pytest -q -p no:cacheprovider "$src/tests/plot/test_folders.py" >"$work/folders.log" 2>&1; then
+  ok "test_folders.py: $(tail -n 1 "$work/folders.log")"
+else
+  bad "test_folders.py:"; cat "$work/folders.log"
 fi
 
 if [[ $fail -ne 0 ]]; then

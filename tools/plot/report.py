@@ -8,7 +8,7 @@ import os
 import re
 
 from .style import write_atomic
-from .inputs import DESIGN_KEYS, diverged_text, fmt, num, plural, result_name, unique
+from .inputs import DESIGN_KEYS, diverged_text, fmt, num, plural, rel, result_name, unique
 
 
 def h(level, text):
@@ -400,7 +400,7 @@ def verify_section(ver, records, root):
     return blocks
 
 
-def verdict_section(report):
+def verdict_section(report, tune_md="tune/report.md"):
     """The tune report's verdict (report.json): adopt or not, why, and the summaries."""
     v = (report or {}).get("verdict")
     if not isinstance(v, dict):
@@ -420,7 +420,7 @@ def verdict_section(report):
                       "mean ISE ratio (largest)", "worst-plant ISE ratio (largest)",
                       "settled RMS ratio (largest)", "peak |u| ratio (largest)", "diverged"], rows),
                para("Largest and mean over case and mode; per case and mode in the tuning "
-                    "report (`tune/report.md`) and the comparison below.")]
+                    "report (`%s`) and the comparison below." % tune_md)]
     return blocks
 
 
@@ -453,15 +453,18 @@ def figure_blocks(records, root):
             for r in records if os.path.isfile(r["path"])]
 
 
-def build(data, figs):
-    root, sim_sets = data.root, data.sim_sets
+def build(data, figs, out, note=""):
+    """The report's title and blocks; its figures linked relative to `out`, where it is written."""
+    root, sim_sets = out, data.sim_sets
     title = "sltune report"
     names = sorted({s.problem for s in sim_sets} |
                    ({data.report["problem"]} if data.report and data.report.get("problem") else set()))
     if names:
         title += ": " + ", ".join(names)
-    blocks = [h(1, title), para("Written by `tools/plot` from `%s`." % os.path.abspath(root))]
-    blocks += verdict_section(data.report)
+    blocks = [h(1, title),
+              para("Written by `tools/plot` from `%s`.%s" % (os.path.abspath(data.root), note))]
+    blocks += verdict_section(data.report, rel(os.path.join(data.tune_dir, "report.md"), data.root)
+                              if data.tune_dir else "tune/report.md")
     # One figure under the verdict: the tuned gains against the others on a case, the
     # configuration's figure of the last case (the paper's large pulse) where there is one.
     lead = [r for r in figs["overlay"] if r["path"].endswith("_q.png")][-1:]
@@ -486,10 +489,10 @@ def build(data, figs):
     return title, blocks
 
 
-def write(root, data, figs):
-    """Writes DIR/report.md and DIR/report.html."""
-    title, blocks = build(data, figs)
+def write(out, data, figs, note=""):
+    """Writes OUT/report.md and OUT/report.html (OUT: DIR, or a problem's report folder)."""
+    title, blocks = build(data, figs, out, note)
     markdown = render_markdown(blocks).encode("utf-8")
-    page = render_html(blocks, root, title).encode("utf-8")
-    write_atomic(os.path.join(root, "report.md"), lambda f: f.write(markdown))
-    write_atomic(os.path.join(root, "report.html"), lambda f: f.write(page))
+    page = render_html(blocks, out, title).encode("utf-8")
+    write_atomic(os.path.join(out, "report.md"), lambda f: f.write(markdown))
+    write_atomic(os.path.join(out, "report.html"), lambda f: f.write(page))
