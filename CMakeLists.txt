@@ -120,6 +120,7 @@ foreach(group "reference;rollout_impl.hpp;ROLLOUT;1;2;3;4;5;6;7"
 endforeach()
 
 add_library(sltune
+  src/control/loop_poles.cpp
   src/sim/robot.cpp
   src/sim/rollout.cpp
   src/sim/fast_rollout.cpp

@@ -16,6 +16,7 @@ add_executable(sltune_tests
   sim/jet_rollout_test.cpp
   sim/substeps_test.cpp
   sim/sampled_margin_test.cpp
+  sim/bandwidth_test.cpp
   sim/real_loop_test.cpp
   sim/task_reference_test.cpp
   io/problem_file_test.cpp

@@ -24,6 +24,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -708,7 +709,15 @@ def plot(folder: PathLike) -> List[str]:
     if script is None:
         raise ConfigError(f"{candidates[-1]}: plot package not found", candidates[-1])
     python = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+    started = time.time()
     subprocess.run([python, script, folder], check=True)
-    figures = os.path.join(folder, "figures")
-    return sorted(os.path.join(figures, f) for f in os.listdir(figures)
-                  if f.endswith(".png")) if os.path.isdir(figures) else []
+    # One report's figures/ in folder, or with runs of several problems one per problem in a
+    # report_PROBLEM/ folder under that problem's runs: what this run wrote.
+    out = []
+    for top, dirs, files in os.walk(folder):
+        dirs[:] = [d for d in dirs if not d.startswith(".")]
+        if os.path.basename(top) != "figures":
+            continue
+        out += [os.path.join(top, f) for f in files if f.endswith(".png")
+                and os.path.getmtime(os.path.join(top, f)) >= started - 1]
+    return sorted(out)

@@ -198,8 +198,7 @@ std::string TuneRun::summary() const {
       }
       s << "\n";
     }
-    if (const std::string b = io::at_bounds_line(t.problem.space, t.result); !b.empty())
-      s << b << "\n";
+    if (const std::string b = io::at_bounds_line(t.problem, t.result); !b.empty()) s << b << "\n";
     if (!t.dir.empty())
       s << "wrote " << t.dir << "/gains.yaml, report.json, report.md, condition21_slice.csv\n";
   }

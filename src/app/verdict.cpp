@@ -170,6 +170,8 @@ eval::Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& 
   v.comparisons = eval::compare_standard(problem.sim, problem.eval,
                                          {tuned, eval::problem_gains(problem.sim)}, threads);
   v.adoption = eval::adoption(v.comparisons, 0, problem.eval.constraints);
+  v.poles = eval::loop_poles(problem.sim, problem.eval.objective.modes,
+                             {tuned, eval::problem_gains(problem.sim)});
   if (ideal_too) {
     step("the same on the ideal loop");
     sim::Problem ideal = problem.sim;

@@ -277,6 +277,26 @@ std::vector<Dominance> dominance(const Comparison& c, int a, int b, int resample
   return out;
 }
 
+std::vector<LoopPoles> loop_poles(const sim::Problem& problem, const std::vector<sim::Mode>& modes,
+                                  const std::vector<LabelledGains>& sets) {
+  std::vector<LoopPoles> out;
+  const double h = problem.settings.step;
+  for (size_t c = 0; c < problem.cases.size(); ++c)
+    for (sim::Mode m : modes)
+      for (const LabelledGains& g : sets) {
+        const control::Design<double>& d = g.per_case[c];
+        const sim::RolloutResult<double> r = sim::simulate(problem, problem.cases[c], d, m);
+        auto at = [&](double k1, double k2) {
+          return m == sim::Mode::kSampled
+                     ? control::sampled_poles(d, k1, k2, h, problem.settings.loop.delay)
+                     : control::continuous_poles(d, k1, k2);
+        };
+        out.push_back({problem.cases[c].name, std::string(sim::to_string(m)), g.label,
+                       at(d.k1_0, d.k2_0), at(r.final_k1, r.final_k2), d.alpha_d != 0, r.diverged});
+      }
+  return out;
+}
+
 LabelledGains problem_gains(const sim::Problem& problem) {
   LabelledGains l{"problem gains", {}};
   for (const auto& c : problem.cases) l.per_case.push_back(c.design);
@@ -411,10 +431,10 @@ std::string adoption_markdown(const Adoption& ad, const std::string& a, const st
               " x (the problem's settled-RMS allowance" +
               (ad.settled > 1 ? ": it accepts more settled error than the reference's" : "") +
               "), ";
-  std::string s = "Adopt " + a + " over " + b +
-                  " (the tune's verdict: no divergence, lower mean ISE, a worst plant no costlier, " +
-                  settled + "the problem's peak budgets and joint limits): " +
-                  (ad.adopt ? "yes" : "no") + "\n";
+  std::string s =
+      "Adopt " + a + " over " + b +
+      " (the tune's verdict: no divergence, lower mean ISE, a worst plant no costlier, " + settled +
+      "the problem's peak budgets and joint limits): " + (ad.adopt ? "yes" : "no") + "\n";
   for (const std::string& r : ad.reasons) s += "- " + r + "\n";
   return s + "\n" + a + " against " + b + ", " + worse_line(ad.worse) + "\n";
 }

@@ -53,6 +53,16 @@ void add_sampled_margin(const EvaluatorState& st, const std::vector<Summary>& gr
   if (std::isfinite(g.a)) out.add("sampled_margin", g);
 }
 
+/// Every pole of the learned loop at every sample of every limited training run, in either
+/// reading, slower than constraints.bandwidth: minus its smallest margin, <= 0 when met.
+void add_bandwidth(const EvaluatorState& st, const std::vector<Summary>& groups,
+                   ConstraintList& out) {
+  if (!(st.in.bandwidth > 0)) return;
+  Jet g(-INFINITY);
+  for (const Summary& q : groups) g = std::max(g, q.bandwidth);
+  if (std::isfinite(g.a)) out.add("bandwidth", g);
+}
+
 /// Per (case, mode, coordinate) with a limit: the largest peak over its limit, minus 1 (none
 /// with dominance: it scores the peaks instead).
 void add_peak_limits(const EvaluatorState& st, const std::vector<Summary>& groups,
@@ -87,8 +97,9 @@ void add_worst_costs(const EvaluatorState& st, const std::vector<Summary>& group
   if (st.reference.empty() || !(relative > 0)) return;
   for (int g = 0; g < st.groups(); ++g) {
     if (!(st.reference.worst[g] > 0)) continue;
-    out.add("worst_cost:" + group_name(st, g),
-            groups[g].worst_cost * (st.scale_of(g * st.in.size()) / st.reference.worst[g]) - relative);
+    out.add(
+        "worst_cost:" + group_name(st, g),
+        groups[g].worst_cost * (st.scale_of(g * st.in.size()) / st.reference.worst[g]) - relative);
   }
 }
 
@@ -137,6 +148,7 @@ void add_constraints(const EvaluatorState& st, const std::vector<Summary>& group
   ConstraintList out{e, st.free};
   add_condition21(st, groups, designs, out);
   add_sampled_margin(st, groups, out);
+  add_bandwidth(st, groups, out);
   add_peak_limits(st, groups, out);
   add_joint_limits(st, groups, out);
   add_worst_costs(st, groups, out);

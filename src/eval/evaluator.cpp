@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "evaluator_state.hpp"
 #include "sltune/error.hpp"
@@ -43,6 +44,7 @@ detail::JobResult job_result(const sim::RolloutResult<T>& r, const Objective& ob
   }
   s.margin_min = widen(r.margin_min);
   s.sampled_margin = widen(r.sampled_margin_min);
+  s.bandwidth_margin = widen(r.bandwidth_margin_min);
   T sq(0.0);
   for (int i = 0; i < r.settled.sum_sq.size(); ++i) sq += r.settled.sum_sq(i);
   using std::sqrt;
@@ -317,6 +319,7 @@ EvaluatorState::EvaluatorState(const sim::Problem& problem, const EvalSpec& spec
     throw ArgumentError("Evaluator: no modes in the objective, expected at least one");
   const Constraints& con = spec.constraints;
   in.sampled_gain = con.sampled_gain_margin;
+  in.bandwidth = 2 * std::numbers::pi * con.bandwidth_hz;
   const size_t n = static_cast<size_t>(dof());
   if (!con.joint_lower.empty() || !con.joint_upper.empty()) {
     if (con.joint_lower.size() != n || con.joint_upper.size() != n)

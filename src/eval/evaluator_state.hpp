@@ -76,8 +76,9 @@ struct JobResult {
   Jet cost;
   VecX<Jet> peak_u, q_min, q_max;
   Jet margin_min;
-  Jet sampled_margin;  ///< the sampled loop's smallest margin (+inf: not measured)
-  Jet settled_rms;  ///< RMS of the error vector over the settled window
+  Jet sampled_margin;    ///< the sampled loop's smallest margin (+inf: not measured)
+  Jet bandwidth_margin;  ///< the bandwidth's smallest margin (+inf: not measured)
+  Jet settled_rms;       ///< RMS of the error vector over the settled window
   bool diverged = false;
   double t_fail = 0;
   VecX<double> ise;
@@ -89,7 +90,8 @@ struct JobResult {
 struct Summary {
   AggregationPart<Jet> cost;
   Jet margin{-kInf}, worst_cost{-kInf};
-  Jet sampled{-kInf};  ///< the largest of minus the sampled loop's margin over the limited jobs
+  Jet sampled{-kInf};    ///< the largest of minus the sampled loop's margin over the limited jobs
+  Jet bandwidth{-kInf};  ///< the largest of minus the bandwidth's margin over the limited jobs
   int diverged = 0, converged_both = 0;
   std::vector<Jet> excess;          ///< per coordinate: largest peak over its limit, minus 1
   std::vector<Jet> counted_excess;  ///< the same over the counted jobs (dominance)
@@ -107,7 +109,8 @@ void fields(S& s, F&& f) {
 }
 template <FieldsOf<Summary> S, class F>
 void fields(S& s, F&& f) {
-  f(s.cost), f(s.margin), f(s.sampled), f(s.worst_cost), f(s.diverged), f(s.converged_both), f(s.excess);
+  f(s.cost), f(s.margin), f(s.sampled), f(s.bandwidth), f(s.worst_cost), f(s.diverged),
+      f(s.converged_both), f(s.excess);
   f(s.counted_excess), f(s.limited), f(s.excursion), f(s.peak), f(s.reference_peak);
   f(s.settled_rms), f(s.reference_rms), f(s.t_fail);
 }

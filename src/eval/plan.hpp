@@ -74,6 +74,7 @@ struct RolloutInputs {
                              ///< two modes when their substeps agree)
   bool scaled = false;       ///< some plant scales the disturbance
   double sampled_gain = 0;   ///< SimSettings::sampled_gain of the sampled runs
+  double bandwidth = 0;      ///< SimSettings::bandwidth of every run [rad/s]
 };
 
 /// `into` (a copy of `base`) with base's disturbance times `factor`, without allocating; the
@@ -145,6 +146,7 @@ void run_items(const RolloutInputs& in, const Plan& plan, const Share& share, in
             b.settings = in.problem.settings;
             b.settings.mode = place.mode;
             if (place.mode == sim::Mode::kSampled) b.settings.sampled_gain = in.sampled_gain;
+            b.settings.bandwidth = in.bandwidth;
             const auto t0 = std::chrono::steady_clock::now();
             run(b);
             if (seconds != nullptr)

@@ -22,6 +22,7 @@ void merge(Summary& into, const Summary& next, const EvaluatorState& st, int gro
         static_cast<size_t>(st.cost_jobs[group]));
   into.margin = std::max(into.margin, next.margin);
   into.sampled = std::max(into.sampled, next.sampled);
+  into.bandwidth = std::max(into.bandwidth, next.bandwidth);
   into.worst_cost = std::max(into.worst_cost, next.worst_cost);
   into.diverged += next.diverged;
   into.converged_both += next.converged_both;
@@ -130,6 +131,8 @@ Summary summarise(const EvaluatorState& st, int first, int last, const JobResult
     if (con.condition21_along_run)
       q.margin = std::max(q.margin, Jet((con.condition21_margin - s.margin_min) / mscale));
     if (std::isfinite(s.sampled_margin.a)) q.sampled = std::max(q.sampled, Jet(-s.sampled_margin));
+    if (std::isfinite(s.bandwidth_margin.a))
+      q.bandwidth = std::max(q.bandwidth, Jet(-s.bandwidth_margin));
     for (int i = 0; i < dof && !con.joint_lower.empty(); ++i)
       q.excursion[i] = std::max(
           q.excursion[i], Jet(con.joint_excursion(i, s.q_min(i), s.q_max(i)) / con.joint_range(i)));

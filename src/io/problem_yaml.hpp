@@ -53,8 +53,10 @@ inline const std::map<std::string, std::vector<std::string>>& problem_keys() {
       {"constraints", {"condition21_margin", "condition21_along_run", "peak_u", "peak_u_relative",
                        "peak_u_relative_to", "peak_u_unseen", "worst_cost_relative",
                        "settled_rms_relative", "settled_rms_unseen", "no_divergence",
-                       "joint_limits", "sampled_gain_margin", "certificate_divergence"}},
+                       "joint_limits", "sampled_gain_margin", "certificate_divergence",
+                       "bandwidth"}},
       {"constraints.peak_u (of the URDF)", {"urdf"}},
+      {"constraints.bandwidth", {"max_hz"}},
       {"design (a parameter's box)", {"min", "max", "scale"}},
       {"design (a fixed parameter)", {"fixed"}},
   };

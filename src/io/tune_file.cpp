@@ -113,8 +113,7 @@ std::string gigabytes(double bytes) {
 int read_count(const YamlNode& c, const sim::Problem& p) {
   const long count = c.integer();
   const long most = std::numeric_limits<int>::max() / (2 * static_cast<long>(p.cases.size()));
-  if (count < 1 || count > most)
-    c.fail("expected a count from 1 to " + std::to_string(most));
+  if (count < 1 || count > most) c.fail("expected a count from 1 to " + std::to_string(most));
   const double need = eval::evaluation_bytes(p, count), have = machine_memory();
   if (need > have)
     c.fail("expected a count whose evaluation fits in memory: " + std::to_string(count) +
@@ -222,8 +221,7 @@ eval::Uncertainty read_uncertainty(const YamlNode& un, const sim::Problem& p) {
       const YamlNode n = a->at(key, what);
       const long v = n.integer();
       if (v < least || v > most)
-        n.fail("expected an integer from " + std::to_string(least) + " to " +
-               std::to_string(most));
+        n.fail("expected an integer from " + std::to_string(least) + " to " + std::to_string(most));
       return static_cast<int>(v);
     };
     u.adversarial_rounds = count("rounds", "the rounds of the worst-case search", 1, 20);
@@ -369,6 +367,14 @@ eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
       u->fail("expected a ratio >= constraints.settled_rms_relative (the allowance it relaxes)");
   }
   if (auto j = cn.find("joint_limits"); j && read_flag(*j)) read_joint_limits(*j, p, con);
+  if (auto b = cn.find("bandwidth")) {
+    b->expect_map(detail::keys("constraints.bandwidth"));
+    const YamlNode f = b->at("max_hz", "the largest natural frequency of the loop's poles [Hz]");
+    con.bandwidth_hz = f.positive();
+    if (p.settings.step * con.bandwidth_hz >= 0.5)
+      f.fail("expected a frequency below the sample rate's Nyquist frequency (" +
+             detail::short_number(0.5 / p.settings.step) + " Hz)");
+  }
   return con;
 }
 

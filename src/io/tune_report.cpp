@@ -18,6 +18,10 @@ std::string constraint_meaning(const std::string& name) {
   if (name == "condition21")
     return "the margin condition (21) asks for at (k1_0, k2_0) minus the margin there, over "
            "max(1, the margin asked for)";
+  if (name == "bandwidth")
+    return "minus the smallest margin of the learned loop's poles against constraints.bandwidth "
+           "along the training runs (docs/controller.md): -1 far below max_hz, 0 with the "
+           "fastest on it";
   if (name == "condition21_along_run")
     return "the largest shortfall of condition (21) along the training runs";
   if (name == "sampled_margin")
@@ -129,6 +133,55 @@ double largest(const std::vector<double>& v, size_t k, size_t n) {
   return m;
 }
 
+/// "pair 4.21 Hz (zeta 0.71)": a pole's natural frequency and damping ratio.
+std::string pole_text(const control::LoopPole& p) {
+  return (p.pair ? "pair " : "") + detail::short_number(p.hz, 3) + " Hz (ζ " +
+         detail::short_number(p.zeta, 2) + ")";
+}
+
+/// The loop's own poles, then the rest (the hold's and the delay's) summed up.
+std::string poles_text(const std::vector<control::LoopPole>& p, bool learning) {
+  const size_t own = static_cast<size_t>(control::own_poles(p, learning));
+  std::vector<std::string> parts;
+  for (size_t i = 0; i < own; ++i) parts.push_back(pole_text(p[i]));
+  std::string s = detail::join(parts, ", ");
+  int rest = 0;
+  for (size_t i = own; i < p.size(); ++i) rest += p[i].pair ? 2 : 1;
+  if (rest > 0)
+    s += "; the hold's and the delay's " + std::to_string(rest) + " from " +
+         detail::short_number(p[own].hz, 3) + " Hz";
+  return s;
+}
+
+/// The loop's poles of the tuned and the problem's own gains, for report.md.
+std::string poles_markdown(const eval::Verdict& v, const eval::Constraints& con) {
+  if (v.poles.empty()) return "";
+  std::ostringstream s;
+  s << "### The loop's poles on the true plant\n\n"
+       "Each pole of the learned loop (d_hat's included) as its natural frequency and damping "
+       "ratio, at the initial gains and at the last gains of the run (docs/controller.md); in the "
+       "sampled reading as s = ln(z) / h, the hold's and the delay's poles summed up. "
+    << (con.bandwidth_hz > 0
+            ? "Training held every pole of the continuous reading's loop below " +
+                  detail::short_number(con.bandwidth_hz, 4) + " Hz (constraints.bandwidth).\n\n"
+            : std::string("No bandwidth limit was set (constraints.bandwidth)."
+                          "\n\n"))
+    << "| case, mode | gains | at the start | at the end |\n|---|---|---|---|\n";
+  for (const eval::LoopPoles& p : v.poles)
+    s << "| " << p.case_name << ", " << p.mode << " | " << p.set << " | "
+      << poles_text(p.start, p.learning) << " | " << (p.diverged ? "diverged; before that " : "")
+      << poles_text(p.end, p.learning) << " |\n";
+  s << "\n";
+  return s.str();
+}
+
+ordered_json poles_json(const std::vector<control::LoopPole>& p) {
+  ordered_json out = ordered_json::array();
+  for (const control::LoopPole& x : p)
+    out.push_back({{"hz", json_number(x.hz)}, {"zeta", json_number(x.zeta)}, {"pair", x.pair}});
+  return out;
+}
+
 ordered_json summary_json(const eval::VerdictSummary& s) {
   return {{"ise_ratio_mean", json_number(s.ise_ratio_mean)},
           {"ise_ratio_max", json_number(s.ise_ratio_max)},
@@ -173,6 +226,15 @@ ordered_json verdict_json(const eval::Verdict& v) {
                                      {"confidence", json_number(1 - b.beta)},
                                      {"rollouts", b.rollouts},
                                      {"seconds", json_number(b.seconds)}};
+  ordered_json poles = ordered_json::array();
+  for (const eval::LoopPoles& p : v.poles)
+    poles.push_back({{"case", p.case_name},
+                     {"mode", p.mode},
+                     {"set", p.set},
+                     {"diverged", p.diverged},
+                     {"start", poles_json(p.start)},
+                     {"end", poles_json(p.end)}});
+  out["poles"] = poles;
   const eval::Neighbourhood& n = v.neighbourhood;
   out["neighbourhood"] = !n.run ? ordered_json(nullptr)
                                 : ordered_json{{"designs", n.designs},
@@ -319,15 +381,68 @@ ordered_json at_bounds_json(const tune::DesignSpace& space, const tune::TuneResu
 
 }  // namespace
 
-std::string at_bounds_line(const tune::DesignSpace& space, const tune::TuneResult& result) {
+namespace {
+
+/// The largest value of `b`'s parameter, the design's others held, at which the loop at the
+/// initial gains stays under max_hz in each of the problem's readings (the bandwidth is
+/// increasing in each gain and rate); its value itself when the training runs' bandwidth
+/// constraint is within 1e-3 of active, or for a parameter the initial loop does not depend on
+/// (alpha1, alpha2) infinity otherwise.
+double bandwidth_allows(const tune::TuneProblem& problem, const tune::TuneResult& result,
+                        const tune::AtBound& b, double max_hz) {
+  const eval::Evaluation& e = result.evaluations[b.design];
+  for (size_t k = 0; k < e.constraints.size(); ++k)
+    if (e.constraint_names[k] == "bandwidth" && e.constraints[k] > -1e-3) return b.value;
+  const std::string_view name = b.name();
+  if (name == "alpha1" || name == "alpha2") return INFINITY;
+  auto fastest = [&](double x) {
+    control::Design<double> d = result.designs[b.design];
+    d[b.index] = x;
+    double hz = 0;
+    for (sim::Mode m : problem.eval.objective.modes) {
+      if (m == sim::Mode::kContinuous) {
+        hz = std::max(hz, control::continuous_poles(d, d.k1_0, d.k2_0).back().hz);
+        continue;
+      }
+      const auto p = control::sampled_poles(d, d.k1_0, d.k2_0, problem.sim.settings.step,
+                                            problem.sim.settings.loop.delay);
+      hz = std::max(hz, p[control::own_poles(p, d.alpha_d != 0) - 1].hz);
+    }
+    return hz;
+  };
+  if (!(fastest(b.value) < max_hz)) return b.value;
+  double lo = b.value, hi = b.value;
+  while (fastest(hi) < max_hz)
+    if ((hi *= 2) > 1e12 * b.value) return INFINITY;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (fastest(mid) < max_hz ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+}  // namespace
+
+std::string at_bounds_line(const tune::TuneProblem& problem, const tune::TuneResult& result) {
+  const tune::DesignSpace& space = problem.space;
+  const double max_hz = problem.eval.constraints.bandwidth_hz;
   std::vector<std::string> parts;
   for (const tune::AtBound& b : tune::at_bounds(space, result)) {
     const std::string name(b.name());
     std::string t = (b.case_name.empty() ? "" : b.case_name + ": ") + name + " = " +
                     detail::short_number(b.value, 6) + " (" + (b.upper ? "upper" : "lower");
+    const double most =
+        b.upper && max_hz > 0 ? bandwidth_allows(problem, result, b, max_hz) : INFINITY;
     // A learning rate's minimum of 0 switches its learning off: there is nothing below it.
     if (!b.upper && space.p[b.index].lo == 0)
       t += ", 0: no learning)";
+    else if (!(most > b.value * (1 + 1e-3)))
+      t += "; the loop is at its bandwidth of " + detail::short_number(max_hz, 4) +
+           " Hz (constraints.bandwidth): a wider bound would not be used)";
+    else if (std::isfinite(most))
+      t += "; widen design." + name + ".max to at most " + detail::short_number(most, 3) +
+           ": beyond, the loop at the initial gains is faster than " +
+           detail::short_number(max_hz, 4) + " Hz)";
     else
       t += "; widen design." + name + (b.upper ? ".max" : ".min") + " if the robot allows)";
     parts.push_back(t);
@@ -506,7 +621,7 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
   if (!v.loop.empty())
     s << "Judged on the real loop: " << v.loop << " (docs/real-arm.md). On the ideal loop, "
       << "without any of these, the same sets compare so: " << comparisons_text(v.ideal) << ".\n\n";
-  s << box_markdown(v);
+  s << box_markdown(v) << poles_markdown(v, problem.eval.constraints);
   const bool one = r.designs.size() == 1;
   const size_t n = problem.sim.coordinates().size();
   for (const auto& c : v.comparisons) {
@@ -560,7 +675,7 @@ std::string tune_report_markdown(const tune::TuneProblem& problem, const tune::T
             : "; each case's cost is relative to a robot that never moves (1)")
     << "\n";
   s << "- result: " << r.brief() << "\n";
-  if (const std::string b = at_bounds_line(problem.space, r); !b.empty()) s << "- " << b << "\n";
+  if (const std::string b = at_bounds_line(problem, r); !b.empty()) s << "- " << b << "\n";
   s << "\n";
   for (size_t i = 0; i < r.designs.size(); ++i) {
     s << "## "

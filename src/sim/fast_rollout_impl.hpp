@@ -310,6 +310,7 @@ void run_closed_loop(const typename Plant::template With<P>& truth, const Plant&
                      const LaneDisturbance<P, Plant::kDof>& dist, const Scenario& sc,
                      const CaseGrid& g, const SimSettings& set, const control::Design<D>& d,
                      Accumulator<T, Plant::kDof>& acc, const std::uint64_t* keys) {
+  if (set.bandwidth > 0) acc.track_bandwidth(d, set.bandwidth);
   if (set.mode == Mode::kSampled && set.loop.active())
     return run_loop<Plant, T, P, D>(truth, nominal, dist, sc, g, set, d, acc, keys);
   auto go = [&]<bool kSubsteps>() {

@@ -201,6 +201,7 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
   const int K = set.steps;
   const int n_sub = substeps(truth, sc, set, set.mode);
   Accumulator<T, N> acc(set, sc, true);
+  if (set.bandwidth > 0) acc.track_bandwidth(d, set.bandwidth);
   if (set.mode == Mode::kSampled)
     return detail::rollout_sampled(truth, nominal, sc, set, d, n_sub, acc, trace);
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "sltune/control/loop_poles.hpp"
 #include "sltune/scalar.hpp"
 #include "sltune/sim/lanes.hpp"
 #include "sltune/sim/rollout.hpp"
@@ -78,6 +79,8 @@ class Accumulator {
               int window = 1)
       : h_(s.step),
         steps_(s.steps),
+        sampled_(s.mode == Mode::kSampled),
+        loop_delay_(s.loop.delay),
         settle_k_(static_cast<int>(std::ceil(s.settling_time / s.step - 1e-9))),
         windows_(windows),
         window_(window) {
@@ -135,6 +138,20 @@ class Accumulator {
     } else {
       margin_min_ = L::select(alive, L::min(margin_min_, margin), margin_min_);
     }
+    if (bandwidth_ > 0) {
+      const T m = schur_margin(
+          control::bandwidth_polynomial(alpha_d_, k1d_, k2d_, k1, k2, bandwidth_, learns_));
+      if (k == 0) {
+        bandwidth_min_ = m;
+        fastest_k1_ = k1;
+        fastest_k2_ = k2;
+      } else {
+        const auto lower = L::both(alive, L::greater(bandwidth_min_, m));
+        bandwidth_min_ = L::select(lower, m, bandwidth_min_);
+        fastest_k1_ = L::select(lower, k1, fastest_k1_);
+        fastest_k2_ = L::select(lower, k2, fastest_k2_);
+      }
+    }
     if (gain_ > 0) {
       const T m =
           delay_ == 0
@@ -158,13 +175,20 @@ class Accumulator {
   /// schur_margin of the delayed loop) at each sample, at gain margin `gain`.
   template <typename D>
   void track_sampled(const control::Design<D>& d, double gain, int delay = 0) {
+    keep(d);
     delay_ = delay;
-    learns_ = value_of(d.alpha_d) != 0;
-    // Not a Design<T>: its members' braces would take a batch's list of lanes.
-    alpha_d_ = T(d.alpha_d);
-    k1d_ = T(d.k1d);
-    k2d_ = T(d.k2d);
     gain_ = gain;
+  }
+
+  /// Also measure the margin of the learned loop's bandwidth against W [rad/s], > 0 while
+  /// every pole is slower than W: in the continuous reading the smallest over the samples of
+  /// schur_margin of control::bandwidth_polynomial at the sample's gains (k1, k2); in the
+  /// sampled one control::sampled_bandwidth_margin, of the sampled loop's own poles with its
+  /// delay, at the gains of the sample where the continuous loop is fastest.
+  template <typename D>
+  void track_bandwidth(const control::Design<D>& d, double W) {
+    keep(d);
+    bandwidth_ = W;
   }
 
   /// The lanes in `failed` diverged in the step after sample k.
@@ -198,6 +222,12 @@ class Accumulator {
     r.margin0 = L::get(margin0_, l);
     r.margin_min = L::get(margin_min_, l);
     if (gain_ > 0) r.sampled_margin_min = L::get(sampled_min_, l);
+    if (bandwidth_ > 0)
+      r.bandwidth_margin_min = sampled_ ? control::sampled_bandwidth_margin(
+                                              L::get(alpha_d_, l), L::get(k1d_, l), L::get(k2d_, l),
+                                              L::get(fastest_k1_, l), L::get(fastest_k2_, l), h_,
+                                              loop_delay_, bandwidth_)
+                                        : L::get(bandwidth_min_, l);
     if (pulse_coord_ >= 0 && !r.diverged) {
       r.pulse_peak = value_of(L::get(pulse_peak_, l));
       const double last_out = value_of(L::get(last_out_, l));
@@ -209,6 +239,15 @@ class Accumulator {
   }
 
  private:
+  template <typename D>
+  void keep(const control::Design<D>& d) {
+    learns_ = value_of(d.alpha_d) != 0;
+    // Not a Design<T>: its members' braces would take a batch's list of lanes.
+    alpha_d_ = T(d.alpha_d);
+    k1d_ = T(d.k1d);
+    k2d_ = T(d.k2d);
+  }
+
   void watch_pulse(Mask alive, double t, const T& e) {
     if (t >= pulse_from_ && t < pulse_t0_) before_ = L::select(alive, L::max(before_, e), before_);
     if (t < pulse_t0_) return;
@@ -218,14 +257,17 @@ class Accumulator {
   }
 
   double h_;
-  int steps_, settle_k_;
+  int steps_;
+  bool sampled_;
+  int loop_delay_, settle_k_;
   T* windows_;
   int window_;
   V ise_, sum_sq_, max_abs_, ise_s_, sum_sq_s_, max_abs_s_, peak_u_, effort_;
   V prev_e_sq_, prev_u_sq_, final_error_, final_dhat_, q_min_, q_max_;
   T final_k1_ = T(0.0), final_k2_ = T(0.0), margin0_ = T(0.0), margin_min_ = T(0.0);
-  T alpha_d_ = T(0.0), k1d_ = T(0.0), k2d_ = T(0.0);  // with gain_ > 0: the design's
-  double gain_ = 0;
+  T alpha_d_ = T(0.0), k1d_ = T(0.0), k2d_ = T(0.0);  // the design's, when tracking
+  double gain_ = 0, bandwidth_ = 0;
+  T bandwidth_min_ = T(0.0), fastest_k1_ = T(0.0), fastest_k2_ = T(0.0);
   int delay_ = 0;
   bool learns_ = true;
   T sampled_min_ = T(0.0);

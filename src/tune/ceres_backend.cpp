@@ -165,6 +165,8 @@ std::string ceres_error(const eval::EvalSpec& spec) {
            "; use an NLopt optimiser";
   if (spec.constraints.condition21_along_run)
     return "Ceres does not support constraints.condition21_along_run; use an NLopt optimiser";
+  if (spec.constraints.bandwidth_hz > 0)
+    return "Ceres does not support constraints.bandwidth; use an NLopt optimiser";
   return "";
 }
 

@@ -41,7 +41,7 @@ std::vector<AtBound> at_bounds(const DesignSpace& space, const TuneResult& resul
       const double from_hi = std::abs(coordinate(x) - coordinate(p.hi)) / width;
       if (std::min(from_lo, from_hi) <= kAtBoundTolerance)
         out.push_back(
-            {i < result.case_names.size() ? result.case_names[i] : "", k, from_hi < from_lo, x});
+            {i < result.case_names.size() ? result.case_names[i] : "", i, k, from_hi < from_lo, x});
     }
   return out;
 }

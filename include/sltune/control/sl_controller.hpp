@@ -107,6 +107,32 @@ LoopPolynomial<T> delayed_loop(const D& alpha_d, const D& k1d, const D& k2d, con
   return out;
 }
 
+/// The learned loop's characteristic polynomial in the continuous reading, d_hat's learning
+/// included: s^3 + (k2 + alpha_d) s^2 + (k1 + alpha_d k2d) s + alpha_d k1d (without learning,
+/// `learning` false: s^2 + k2 s + k1), taken in z = s / W. Its roots lie inside the unit circle
+/// (sim's schur_margin) exactly when every pole's natural frequency |s| is below W [rad/s]: the
+/// loop's bandwidth against a limit (constraints.bandwidth).
+template <typename D, typename T>
+LoopPolynomial<T> bandwidth_polynomial(const D& alpha_d, const D& k1d, const D& k2d, const T& k1,
+                                       const T& k2, double W, bool learning) {
+  LoopPolynomial<T> out;
+  auto& p = out.p;
+  p.fill(T(0.0));
+  if (!learning) {
+    p[0] = T(k1 / (W * W));
+    p[1] = T(k2 / W);
+    p[2] = T(1.0);
+    out.degree = 2;
+    return out;
+  }
+  p[0] = T(alpha_d * k1d / (W * W * W));
+  p[1] = T((k1 + alpha_d * k2d) / (W * W));
+  p[2] = T((k2 + alpha_d) / W);
+  p[3] = T(1.0);
+  out.degree = 3;
+  return out;
+}
+
 /// Control law (8) u = g^-1(-f + k1 e1 + k2 e2 + r'' - d_hat) on the nominal model, computed as
 /// B^ u = F^ + M^ v with v = k1 e1 + k2 e2 + r'' - d_hat, which needs no inverse of M^. `k` is
 /// the trigonometry of q (nominal.config(q)), shared with the plant's own dynamics.

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sltune/control/loop_poles.hpp"
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/eval/evaluator.hpp"
 
@@ -124,7 +125,7 @@ struct Worse {
   /// "divergence", "mean ISE", "worst-plant ISE", "settled RMS", "peak |u_x|"
   std::string criterion;
   double ratio = 0;   ///< the set's value over the reference's, > 1 (divergence: plants more)
-  std::string where;      ///< "case_I continuous, validation"
+  std::string where;  ///< "case_I continuous, validation"
 };
 struct Adoption {
   bool adopt = true;
@@ -149,9 +150,9 @@ struct BoxCheck {
   int search_plants = 0, certificate_plants = 0;  ///< per (case, mode)
   /// "(case mode)" where the search found a diverging plant, each with the plant's parameters
   std::vector<std::string> diverging;
-  int certificate_diverged = 0;  ///< the most certificate plants diverging in one (case, mode)
+  int certificate_diverged = 0;    ///< the most certificate plants diverging in one (case, mode)
   double certificate_allowed = 0;  ///< the fraction of them allowed (constraints)
-  double divergence_bound = 0;  ///< Clopper-Pearson bound on P(divergence), worst (case, mode)
+  double divergence_bound = 0;     ///< Clopper-Pearson bound on P(divergence), worst (case, mode)
   double beta = 1e-3;
   long long rollouts = 0;
   double seconds = 0;
@@ -168,8 +169,23 @@ struct Neighbourhood {
 /// The verdict of a tuning run (app::verdict decides it): the tuned gains (set 0) against the
 /// problem's own (the last set) on the validation plants and the true plant, the box and the
 /// neighbourhood, and whether to adopt them.
+/// A gain set's learned loop on the true plant in one case and mode: its poles at the initial
+/// gains (k1_0, k2_0) and at the run's last gains (control::continuous_poles, or sampled_poles
+/// with the problem's step and delay).
+struct LoopPoles {
+  std::string case_name, mode, set;
+  std::vector<control::LoopPole> start, end;
+  bool learning = true;   ///< d_hat learns (alpha_d > 0): 3 poles of its own, else 2
+  bool diverged = false;  ///< the run diverged: `end` is at its last gains before that
+};
+
+/// LoopPoles of every set on every case and mode, in that order (cases outermost).
+std::vector<LoopPoles> loop_poles(const sim::Problem& problem, const std::vector<sim::Mode>& modes,
+                                  const std::vector<LabelledGains>& sets);
+
 struct Verdict {
   std::vector<Comparison> comparisons;
+  std::vector<LoopPoles> poles;  ///< of the tuned set and the problem's own
   /// With a real loop (sim::RealLoop): the same comparisons on the ideal loop, what a user
   /// compares with (they decide nothing).
   std::vector<Comparison> ideal;

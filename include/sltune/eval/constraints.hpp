@@ -26,7 +26,7 @@ struct Constraints {
   /// stable at every sample of every limited training run with all its loop gains multiplied
   /// by this (a gain margin; control::sampled_loop); 0: not constrained.
   double sampled_gain_margin = kSampledGainMargin;
-  std::vector<double> peak_u;          ///< per coordinate; 0 = no limit
+  std::vector<double> peak_u;  ///< per coordinate; 0 = no limit
   /// The actuators' own limits, per coordinate, that a verdict checks on unseen plants when
   /// peak_u holds the training plants to a fraction of them (empty: peak_u itself).
   std::vector<double> peak_u_limit;
@@ -38,6 +38,10 @@ struct Constraints {
   /// ... or, when set, on each plant: this x the peak of the own gains on the same plant.
   bool peak_u_per_plant = false;
   bool no_divergence = true;  ///< no training rollout may diverge
+  /// > 0: along every limited training run (both readings), every pole of the learned loop
+  /// (control::bandwidth_polynomial at the gains of each sample) has a natural frequency below
+  /// this [Hz]; 0: not constrained.
+  double bandwidth_hz = 0;
   /// Per coordinate, the range no scored training run may leave (empty: none; -inf / inf for
   /// a side without a limit), as a URDF's <limit lower upper>.
   std::vector<double> joint_lower, joint_upper;

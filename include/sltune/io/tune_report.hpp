@@ -18,8 +18,10 @@ std::string verdict_line(const eval::Verdict& v);
 
 /// The tuned parameters on a bound of the design box (tune::at_bounds) for people, one line:
 /// "at a bound of design: k1d = 100 (upper; widen design.k1d.max), ..." (each prefixed by its
-/// case when tuned per case); "" when none is.
-std::string at_bounds_line(const tune::DesignSpace& space, const tune::TuneResult& result);
+/// case when tuned per case); "" when none is. With constraints.bandwidth, an upper bound is
+/// never to be widened past what the bandwidth allows: the line says where that is, or that the
+/// loop is at its bandwidth already.
+std::string at_bounds_line(const tune::TuneProblem& problem, const tune::TuneResult& result);
 
 /// report.json: the problem, the options, the verdict, the parameters on a bound of the design
 /// box (at_bounds), per design its gains, objective, constraints, training and held-out peak

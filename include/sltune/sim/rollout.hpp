@@ -6,8 +6,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
-#include <vector>
 #include <string_view>
+#include <vector>
 
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/model/any_plant.hpp"
@@ -78,6 +78,9 @@ struct SimSettings {
   /// > 0, sampled: also measure the sampled loop's margin at this gain margin
   /// (RolloutResult::sampled_margin_min; control::sampled_loop).
   double sampled_gain = 0;
+  /// > 0: also measure the learned loop's bandwidth margin against this natural frequency
+  /// [rad/s] (RolloutResult::bandwidth_margin_min; control::bandwidth_polynomial).
+  double bandwidth = 0;
   RealLoop loop;  ///< sampled: the real arm's loop around the plant
 
   double horizon() const { return step * steps; }
@@ -113,6 +116,10 @@ struct RolloutResult {
   /// With SimSettings::sampled_gain (sampled): the smallest margin of the sampled loop at that
   /// gain margin over the samples (> 0: stable there; sim's sampled_margin); else +inf.
   T sampled_margin_min{std::numeric_limits<double>::infinity()};
+  /// With SimSettings::bandwidth: the smallest margin of the learned loop's bandwidth against
+  /// it over the samples (> 0: every pole of the continuous reading's loop slower at every
+  /// sample; sim's schur_margin of control::bandwidth_polynomial); else +inf.
+  T bandwidth_margin_min{std::numeric_limits<double>::infinity()};
   /// With a disturbance pulse (when asked for; 0 otherwise and for a diverged run): the largest
   /// |e| on the first pulse's coordinate from its start, and the time from its start until |e|
   /// stays within kRecoveryTolerance of its level over the 5 s before it (infinite if never).
@@ -135,8 +142,9 @@ struct Trace {
 
 /// Runs one case: the reference implementation (plain, one plant at a time, every stage
 /// evaluated from the scenario). `truth` is the plant simulated, `nominal` the model inside the
-/// controller; settings.substeps 0 is resolved by sim::substeps on `truth`. Never throws, never allocates inside the time loop; `trace` (if given) needs
-/// settings.steps + 1 rows. Fills pulse_peak and recovery.
+/// controller; settings.substeps 0 is resolved by sim::substeps on `truth`. Never throws, never
+/// allocates inside the time loop; `trace` (if given) needs settings.steps + 1 rows. Fills
+/// pulse_peak and recovery.
 template <class Plant, typename T>
 RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenario& scenario,
                          const SimSettings& settings, const control::Design<T>& design,

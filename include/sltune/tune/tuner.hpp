@@ -65,7 +65,7 @@ struct TuneOptions {
 /// option is one entry here plus its reader rule (read_options, src/io/tune_file.cpp) and, where
 /// the CLI and Python override it, their argument. `O` is TuneOptions or const TuneOptions.
 template <class O, class F>
-  requires std::same_as<std::remove_const_t<O>, TuneOptions>
+requires std::same_as<std::remove_const_t<O>, TuneOptions>
 void option_fields(O& o, F&& f) {
   f("stages", o.stages, true);
   f("max_evals", o.max_evals, true);
@@ -141,8 +141,8 @@ struct TuneResult {
   /// One, or one per case; in the design box (a value past a bound by the rounding of the
   /// optimiser's log coordinates is put on it).
   std::vector<control::Design<double>> designs;
-  std::vector<double> objectives;                ///< best objective per design
-  std::vector<eval::Evaluation> evaluations;     ///< training evaluation at the best points
+  std::vector<double> objectives;             ///< best objective per design
+  std::vector<eval::Evaluation> evaluations;  ///< training evaluation at the best points
   std::vector<std::string> stages;
   std::vector<std::vector<HistoryPoint>> history;  ///< per design
   std::vector<std::string> terminations;           ///< per stage and design
@@ -173,6 +173,7 @@ inline constexpr double kAtBoundTolerance = 1e-3;
 /// plants, set its value (widen design.NAME.max or .min to let the optimiser go on).
 struct AtBound {
   std::string case_name;  ///< the design's case when tuned per case, else ""
+  size_t design = 0;      ///< into TuneResult::designs
   int index = 0;          ///< into control::Design
   bool upper = false;     ///< on max (else on min)
   double value = 0;
