@@ -84,6 +84,10 @@ inline void scale_disturbance(const sim::Scenario& base, double factor, sim::Sce
     into.disturbance.constant[i] = base.disturbance.constant[i] * factor;
   for (size_t k = 0; k < base.disturbance.pulses.size(); ++k)
     into.disturbance.pulses[k].magnitude = base.disturbance.pulses[k].magnitude * factor;
+  for (size_t k = 0; k < base.disturbance.pushes.size(); ++k) {
+    into.disturbance.pushes[k].force = base.disturbance.pushes[k].force * factor;
+    into.disturbance.pushes[k].moment = base.disturbance.pushes[k].moment * factor;
+  }
 }
 
 /// Where a group runs: its problem case and mode.

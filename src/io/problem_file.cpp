@@ -193,25 +193,75 @@ sim::CoordReference read_reference(const YamlNode& n, bool angular) {
   return r;
 }
 
-sim::Disturbance read_disturbance(const YamlNode& n, const Coords& c) {
+Vec<double, 3> read_vector3(const YamlNode& n, const char* what);
+
+/// A push's or pulse's `from` and `to`.
+void read_interval(const YamlNode& n, double& t0, double& t1) {
+  t0 = n.at("from", "start time in s").non_negative();
+  const YamlNode to = n.at("to", "end time in s");
+  t1 = to.number();
+  if (!(t1 > t0)) to.fail("expected an end time after 'from'");
+}
+
+/// `pushes: [{link, force, moment, frame, from, to}]`: wrenches on links of a URDF plant.
+sim::LinkPush read_push(const YamlNode& w, const sim::Problem& p) {
+  w.expect_map(detail::keys("disturbance.pushes"));
+  sim::LinkPush push;
+  const YamlNode link = w.at("link", "a link of the URDF");
+  push.link = link.string();
+  std::visit(
+      [&](const auto& plant) {
+        if constexpr (requires { plant.model->frames; }) {
+          const auto& frames = plant.model->frames;
+          const auto at = frames.find(push.link);
+          std::vector<std::string> links;
+          for (const auto& [name, frame] : frames) links.push_back(name);
+          if (at == frames.end())
+            link.fail("no link '" + push.link + "' in " + plant.model->file +
+                      suggestion(push.link, links) + "; its links: " + detail::join(links, ", "));
+          if (at->second.body < 0)
+            link.fail("link '" + push.link + "' is fixed to the base; expected a link that moves");
+          push.frame = at->second;
+        } else {
+          link.fail(
+              "pushes on links need a plant read from a URDF (plant.model: urdf); a "
+              "pulse with `torque` pushes a coordinate");
+        }
+      },
+      p.truth);
+  if (!w.has("force") && !w.has("moment"))
+    w.fail("expected a force [N] or a moment [N m] (or both)");
+  if (auto f = w.find("force")) push.force = read_vector3(*f, "[x, y, z] in N");
+  if (auto m = w.find("moment")) push.moment = read_vector3(*m, "[x, y, z] in N m");
+  if (auto f = w.find("frame")) push.world = f->choice({"link", "world"}) == "world";
+  read_interval(w, push.t0, push.t1);
+  return push;
+}
+
+sim::Disturbance read_disturbance(const YamlNode& n, const Coords& c, const sim::Problem& problem) {
   n.expect_map(detail::keys("disturbance"));
   sim::Disturbance d;
   d.constant = std::vector<double>(c.names.size(), 0.0);
   if (auto k = n.find("constant")) d.constant = read_coord_values(*k, c, 0.0);
   if (auto ps = n.find("pulses")) {
-    for (const YamlNode& p : ps->items("pulses {coord, magnitude, from, to}")) {
+    for (const YamlNode& p : ps->items("pulses {coord, magnitude or torque, from, to}")) {
       p.expect_map(detail::keys("disturbance.pulses"));
       sim::Pulse pulse;
       const YamlNode coord = p.at("coord", "a coordinate name");
       pulse.coord = c.index(coord.string(), coord);
-      pulse.magnitude = p.number("magnitude");
-      pulse.t0 = p.at("from", "start time in s").non_negative();
-      const YamlNode to = p.at("to", "end time in s");
-      pulse.t1 = to.number();
-      if (!(pulse.t1 > pulse.t0)) to.fail("expected an end time after 'from'");
+      pulse.torque = p.has("torque");
+      if (pulse.torque == p.has("magnitude"))
+        p.fail(
+            "expected one of magnitude (an acceleration, m/s^2 or rad/s^2) and torque (N m, or "
+            "N on a prismatic joint)");
+      pulse.magnitude = p.number(pulse.torque ? "torque" : "magnitude");
+      read_interval(p, pulse.t0, pulse.t1);
       d.pulses.push_back(pulse);
     }
   }
+  if (auto ws = n.find("pushes"))
+    for (const YamlNode& w : ws->items("pushes {link, force, moment, frame, from, to}"))
+      d.pushes.push_back(read_push(w, problem));
   return d;
 }
 
@@ -390,7 +440,7 @@ sim::Scenario read_case(const YamlNode& c, sim::Problem& p, const Coords& coords
   }
   const auto dist = c.has("disturbance") ? c.find("disturbance") : default_dist;
   s.disturbance.constant.assign(n, 0.0);
-  if (dist) s.disturbance = read_disturbance(*dist, coords);
+  if (dist) s.disturbance = read_disturbance(*dist, coords, p);
   const auto init = c.has("initial") ? c.find("initial") : default_init;
   Initial x0{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
   if (init) x0 = read_initial(*init, coords);

@@ -167,6 +167,7 @@ class Reader {
     if (std::find(seen_.begin(), seen_.end(), link->name) != seen_.end())
       fail("link '" + link->name + "' is reached twice; expected a tree without cycles");
     seen_.push_back(link->name);
+    model_->frames[link->name] = {frame.body, frame.R, frame.p};
     add_inertia(*link, frame);
     if (link->name == settings_.payload_link) {
       if (frame.body < 0)

@@ -24,16 +24,50 @@ namespace {
 template <typename P, int N>
 struct LaneDisturbance {
   Vec<P, N> constant;
-  std::vector<P> magnitude;          ///< per pulse
-  const std::vector<Pulse>* pulses;  ///< timing and coordinate
+  std::vector<P> magnitude;              ///< per pulse
+  std::vector<Vec<P, 3>> force, moment;  ///< per push
+  const std::vector<Pulse>* pulses;      ///< timing and coordinate
+  const std::vector<LinkPush>* pushes;   ///< timing and link
+  bool pushing = false;                  ///< Disturbance::pushing
+
+  /// The scenarios' of `lanes` lanes (one case: the same timing), scalar P from each lane's
+  /// value by gather.
+  template <class Gather>
+  LaneDisturbance(const Scenario* const* sc, Gather&& gather)
+      : pulses(&sc[0]->disturbance.pulses),
+        pushes(&sc[0]->disturbance.pushes),
+        pushing(sc[0]->disturbance.pushing()) {
+    for (int i = 0; i < N; ++i)
+      constant(i) = gather([&](int l) { return sc[l]->disturbance.constant[i]; });
+    for (size_t j = 0; j < pulses->size(); ++j)
+      magnitude.push_back(gather([&](int l) { return sc[l]->disturbance.pulses[j].magnitude; }));
+    for (size_t j = 0; j < pushes->size(); ++j) {
+      Vec<P, 3> f, n;
+      for (int a = 0; a < 3; ++a) {
+        f(a) = gather([&](int l) { return sc[l]->disturbance.pushes[j].force(a); });
+        n(a) = gather([&](int l) { return sc[l]->disturbance.pushes[j].moment(a); });
+      }
+      force.push_back(f);
+      moment.push_back(n);
+    }
+  }
 
   Vec<P, N> at(double t) const {  // as Disturbance::at
     Vec<P, N> d = constant;
     for (size_t j = 0; j < pulses->size(); ++j) {
       const Pulse& p = (*pulses)[j];
-      if (p.t0 <= t && t < p.t1) d(p.coord) += magnitude[j];
+      if (!p.torque && p.t0 <= t && t < p.t1) d(p.coord) += magnitude[j];
     }
     return d;
+  }
+
+  template <class Plant, typename T>
+  Vec<T, N> pushed(const Plant& plant, const typename Plant::template Config<T>& k,
+                   const Vec<T, N>& u, double t) const {  // as Disturbance::pushed
+    if (!pushing) return u;
+    return add_pushes<Plant, T, N>(
+        plant, k, u, t, *pulses, *pushes, [&](size_t j) { return magnitude[j]; },
+        [&](size_t j) { return force[j]; }, [&](size_t j) { return moment[j]; });
   }
 };
 
@@ -125,8 +159,9 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
     if constexpr (kCanFlex)
       if (elastic) {
         auto f = [&](int gi, const Z& zs) {
-          return elastic_rates(link, motor, nominal.config(V(zs.template segment<N>(0))), zs,
-                               loop.torque(gi - gk), dist.at(g.t[gi]));
+          const auto k = nominal.config(V(zs.template segment<N>(0)));
+          return elastic_rates(link, motor, k, zs, loop.torque(gi - gk), dist.at(g.t[gi]),
+                               [&](const V& tau) { return dist.pushed(link, k, tau, g.t[gi]); });
         };
         Z z;
         z << qk, qdk, y.template segment<2 * N>(3 * N + 2);
@@ -143,8 +178,10 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
       auto f = [&](int gi, const Xp& xs) {
         const V qs = xs.template segment<N>(0), qds = xs.template segment<N>(N);
         Xp dx;
-        dx << qds, model::acceleration(truth, nominal.config(qs), qds, loop.torque(gi - gk),
-                                       dist.at(g.t[gi]));
+        const auto k = nominal.config(qs);
+        dx << qds,
+            model::acceleration(truth, k, qds, dist.pushed(truth, k, loop.torque(gi - gk), g.t[gi]),
+                                dist.at(g.t[gi]));
         return dx;
       };
       Xp xp = y.template segment<2 * N>(0);
@@ -222,7 +259,8 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
       const auto config = nominal.config(qx);
       const V u =
           control::sl_control(nominal, config, qdx, e1, e2, rdd, x(2 * N), x(2 * N + 1), dhx);
-      const V qdd = model::acceleration(truth, config, qdx, u, dist.at(g.t[gi]));
+      const V qdd = model::acceleration(truth, config, qdx, dist.pushed(truth, config, u, g.t[gi]),
+                                        dist.at(g.t[gi]));
       const auto rates = control::learning_rates(d, e1, e2, V(rdd.template cast<T>() - qdd));
       if (u_out != nullptr) *u_out = u;
       Z dz;
@@ -273,11 +311,14 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
     auto f = [&](int gi, const Xp& xs) {
       const V qs = xs.template segment<N>(0), qds = xs.template segment<N>(N);
       Xp dx;
-      dx << qds, model::acceleration(truth, nominal.config(qs), qds, u, dist.at(g.t[gi]));
+      const auto k = nominal.config(qs);
+      dx << qds,
+          model::acceleration(truth, k, qds, dist.pushed(truth, k, u, g.t[gi]), dist.at(g.t[gi]));
       return dx;
     };
     Xp xp = x.template segment<2 * N>(0), s1;
-    s1 << qdk, model::acceleration(truth, config, qdk, u, dist.at(g.t[gk]));
+    s1 << qdk, model::acceleration(truth, config, qdk, dist.pushed(truth, config, u, g.t[gk]),
+                                   dist.at(g.t[gk]));
     if constexpr (kSubsteps)
       for (int j = 1; j < n_sub; ++j) {  // all but the last substep
         xp = rk4_step(f, gk + 2 * j - 1, gk + 2 * j, xp, hs, s1);
@@ -371,13 +412,7 @@ void run_lanes(const Plant* const* truths, const Scenario* const* scenarios, int
   for (size_t j = 0; j < truth.p.size(); ++j)
     truth.p[j] = gather([&](int l) { return truths[l]->p[j]; });
   freeze(truth);
-  LaneDisturbance<B, N> dist;
-  dist.pulses = &scenarios[0]->disturbance.pulses;
-  for (int i = 0; i < N; ++i)
-    dist.constant(i) = gather([&](int l) { return scenarios[l]->disturbance.constant[i]; });
-  for (size_t j = 0; j < dist.pulses->size(); ++j)
-    dist.magnitude.push_back(
-        gather([&](int l) { return scenarios[l]->disturbance.pulses[j].magnitude; }));
+  const LaneDisturbance<B, N> dist(scenarios, gather);
   const int per_lane = windows != nullptr ? num_windows(set, window) * 2 * N : 0;
   std::vector<B> lane_windows(per_lane);
   Accumulator<B, N> acc(set, *scenarios[0], pulse,
@@ -418,10 +453,8 @@ RolloutResult<T> rollout_fast(const Plant& truth, const Plant& nominal, const Sc
                       window);
     return out;
   } else {
-    LaneDisturbance<double, N> dist;
-    dist.pulses = &sc.disturbance.pulses;
-    for (int i = 0; i < N; ++i) dist.constant(i) = sc.disturbance.constant[i];
-    for (const Pulse& p : sc.disturbance.pulses) dist.magnitude.push_back(p.magnitude);
+    const Scenario* scenarios[] = {&sc};
+    const LaneDisturbance<double, N> dist(scenarios, [](auto&& value) { return value(0); });
     Accumulator<T, N> acc(set, sc, pulse, windows, window);
     const std::uint64_t key = plant_key(truth.p);
     run_closed_loop<Plant, T, double, T>(frozen(truth), frozen(nominal), dist, sc, grid, set,

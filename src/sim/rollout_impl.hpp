@@ -57,9 +57,10 @@ void Robot<Plant, T>::advance() {
     if (elastic_) {
       using Z = Vec<T, 4 * N>;
       auto f = [&](double tx, const Z& z) {
-        const V qs = z.template segment<N>(0);
-        return elastic_rates(link_, motor_, link_.config(qs), z, loop_.torque(point(tx)),
-                             sc_.disturbance.at<N>(tx));
+        const auto k = link_.config(V(z.template segment<N>(0)));
+        return elastic_rates(
+            link_, motor_, k, z, loop_.torque(point(tx)), sc_.disturbance.at<N>(tx),
+            [&](const V& tau) { return sc_.disturbance.pushed(link_, k, tau, tx); });
       };
       Z z;
       z << q_, qd_, th_, thd_;
@@ -76,10 +77,12 @@ void Robot<Plant, T>::advance() {
   if (!stepped) {
     using X = Vec<T, 2 * N>;
     auto f = [&](double tx, const X& xs) {
+      const auto k = link_.config(V(xs.template segment<N>(0)));
       X dx;
       dx << xs.template segment<N>(N),
-          model::acceleration(link_, V(xs.template segment<N>(0)), V(xs.template segment<N>(N)),
-                              loop_.torque(point(tx)), sc_.disturbance.at<N>(tx));
+          model::acceleration(link_, k, V(xs.template segment<N>(N)),
+                              sc_.disturbance.pushed(link_, k, loop_.torque(point(tx)), tx),
+                              sc_.disturbance.at<N>(tx));
       return dx;
     };
     X x;
@@ -245,7 +248,8 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
     const V e1 = rx.template cast<T>() - qx, e2 = rdx.template cast<T>() - qdx;
     const auto config = nominal.config(qx);
     const V u = control::sl_control(nominal, config, qdx, e1, e2, rddx, k1x, k2x, dhx);
-    const V qdd = model::acceleration(truth, config, qdx, u, sc.disturbance.at<N>(t));
+    const V qdd = model::acceleration(
+        truth, config, qdx, sc.disturbance.pushed(truth, config, u, t), sc.disturbance.at<N>(t));
     const auto rates = control::learning_rates(d, e1, e2, V(rddx.template cast<T>() - qdd));
     if (u_out != nullptr) *u_out = u;
     if (r_out != nullptr) *r_out = rx;

@@ -12,7 +12,9 @@
 #include <array>
 #include <cstdio>
 #include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/treeidsolver_recursive_newton_euler.hpp>
 #include <map>
 #include <numbers>
@@ -214,6 +216,34 @@ class Kdl {
 
   bool branches() const { return branches_; }
 
+  /// The links of the chain after the root, in order (KDL's segments, named by their link).
+  int links() const { return static_cast<int>(chain_.getNrOfSegments()); }
+  std::string link(int s) const { return chain_.getSegment(s).getName(); }
+
+  /// J^T (f, n) with KDL's Jacobian of the chain up to link s (ChainJntToJacSolver: at its
+  /// origin, in the base's axes), for a force f and a moment n at that link's origin in the
+  /// base's axes; or, `in_link`, in the link's own (rotated by ChainFkSolverPos_recursive).
+  Vec<double, N> jacobian_torques(const Vec<double, N>& q, int s, V3 f, V3 n, bool in_link) const {
+    const KDL::JntArray kq = to_kdl(q, chain_at_);
+    if (in_link) {
+      KDL::Frame x;
+      EXPECT_GE(KDL::ChainFkSolverPos_recursive(chain_).JntToCart(kq, x, s + 1), 0);
+      const KDL::Vector kf = x.M * KDL::Vector(f(0), f(1), f(2)),
+                        kn = x.M * KDL::Vector(n(0), n(1), n(2));
+      f = V3(kf.x(), kf.y(), kf.z());
+      n = V3(kn.x(), kn.y(), kn.z());
+    }
+    KDL::Jacobian J(N);
+    EXPECT_GE(KDL::ChainJntToJacSolver(chain_).JntToJac(kq, J, s + 1), 0);
+    KDL::JntArray tau(N);
+    for (unsigned j = 0; j < J.columns(); ++j) {
+      double t = 0;
+      for (int a = 0; a < 3; ++a) t += J(a, j) * f(a) + J(3 + a, j) * n(a);
+      tau(j) = t;
+    }
+    return from_kdl(tau, chain_at_);
+  }
+
   /// From TreeIdSolver_RNE alone.
   Terms<N> tree(const Vec<double, N>& q, const Vec<double, N>& qd,
                 const Vec<double, N>& qdd) const {
@@ -338,14 +368,26 @@ class UrdfKdlRandom : public test::TempDirTest {
           EXPECT_LE(errors[k], 1e-12) << what[k] << " against " << oracle << ", state " << trial;
       };
       expect(kdl.tree(q, qd, qdd), "TreeIdSolver_RNE");
-      if (!kdl.branches()) expect(kdl.chain(q, qd, qdd), "ChainDynParam");
+      if (kdl.branches()) continue;
+      expect(kdl.chain(q, qd, qdd), "ChainDynParam");
+      // A wrench on each link of the chain: J^T w, in the world's axes and in the link's.
+      const V3 f = gen.uniform3(-10, 10), n = gen.uniform3(-3, 3);
+      for (int s = 0; s < kdl.links(); ++s)
+        for (bool in_link : {false, true}) {
+          const Vec<double, N> ours =
+              plant.wrench_torques(plant.config(q), model->frames.at(kdl.link(s)), !in_link, f, n);
+          const Vec<double, N> theirs = kdl.jacobian_torques(q, s, f, n, in_link);
+          EXPECT_LE((ours - theirs).norm(), 1e-12 * std::max(1.0, theirs.norm()))
+              << "J^T w on link " << kdl.link(s) << (in_link ? " in its axes" : " in the world's")
+              << ", state " << trial;
+        }
     }
     return kdl.branches() ? 1 : 0;
   }
 };
 
-// 1 to 7 moving joints, each size three or four times; none branches (so ChainDynParam is
-// checked on every one).
+// 1 to 7 moving joints, each size three or four times; none branches (so ChainDynParam and
+// KDL's Jacobian of every link, for J^T of a wrench on it, are checked on every one).
 TEST_F(UrdfKdlRandom, ChainsMatchKdl) { EXPECT_EQ(Check(7, 24, false), 0); }
 
 // Every tree of two joints or more branches at the root at least (only those of one moving and

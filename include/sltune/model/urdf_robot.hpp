@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -45,6 +46,14 @@ struct UrdfLimit {
   double effort = 0;  ///< 0 when the URDF gives none
 };
 
+/// Where a link is: the body (moving joint) it is fixed to, -1 for the base, and its frame in
+/// that body's coordinates (rotation and origin).
+struct UrdfLinkFrame {
+  int body = -1;
+  Mat<double, 3> rotation = Mat<double, 3>::Identity();
+  Vec<double, 3> origin = Vec<double, 3>::Zero();
+};
+
 /// The tree of a URDF, and the names and nominal values of its plant parameters. Parameter
 /// layout: per link with inertia `links.L.mass`, `.com.x`, `.com.y`, `.com.z` (link frame, m),
 /// `.inertia` (a scale of its rotational inertia about the centre of mass, nominal 1); the
@@ -66,14 +75,15 @@ struct UrdfModel {
   std::vector<UrdfBody> bodies;     ///< one per coordinate, same order
   std::vector<UrdfLimit> limits;    ///< one per coordinate
   std::vector<UrdfInertia> links;
-  std::string payload_link;  ///< empty: no payload parameters
+  std::map<std::string, UrdfLinkFrame> frames;  ///< every link's
+  std::string payload_link;                     ///< empty: no payload parameters
   int payload_body = -1;
   Mat<double, 3> payload_rotation = Mat<double, 3>::Identity();  ///< its frame in the body's
   Vec<double, 3> payload_origin = Vec<double, 3>::Zero();
   Vec<double, 3> gravity{0.0, 0.0, -9.81};  ///< in the root link's frame
   double coulomb_velocity = 0.1;
-  bool sigmoid_friction = false;  ///< the parameters of the sigmoid friction law exist
-  bool elastic = false;           ///< the parameters of elastic joints exist
+  bool sigmoid_friction = false;         ///< the parameters of the sigmoid friction law exist
+  bool elastic = false;                  ///< the parameters of elastic joints exist
   std::vector<std::string> param_names;  ///< storage of the names in `params` (never copied:
   std::vector<ParamSpec> params;         ///< a model is shared as a pointer to const)
   std::vector<double> nominal;           ///< the URDF's values of the parameters
@@ -318,6 +328,28 @@ struct UrdfRobotT {
       }
     }
     return tau + friction(qd);
+  }
+
+  /// J(q)^T w: the joint torques of a wrench on a link, a force f [N] and a moment n [N m] at
+  /// the link's origin, in the link's axes or (`world`) the world's (the root link's), carried
+  /// back through each joint to the base.
+  template <typename T, typename F>
+  Vec<T, N> wrench_torques(const Config<T>& k, const UrdfLinkFrame& at, bool world,
+                           const Vec<F, 3>& f, const Vec<F, 3>& n) const {
+    using V3 = urdf::V3<T>;
+    Mat<T, 3> R = at.rotation.template cast<T>();  // the wrench's axes to the body's
+    if (world) {
+      R = Mat<T, 3>::Identity();
+      for (int i = at.body; i >= 0; i = model->bodies[i].parent) R = R * k.E[i];
+    }
+    const V3 fb = R * f.template cast<T>();
+    urdf::Spatial<T> w{V3(R * n.template cast<T>() + at.origin.template cast<T>().cross(fb)), fb};
+    Vec<T, N> tau = Vec<T, N>::Zero();
+    for (int i = at.body; i >= 0; i = model->bodies[i].parent) {
+      tau(i) = model->bodies[i].prismatic ? w.lin(2) : w.ang(2);
+      w = urdf::transform_force_back(k.E[i], k.r[i], w);
+    }
+    return tau;
   }
 
   /// Joint friction: viscous plus smoothed Coulomb, plus the sigmoid law where the URDF has it.

@@ -168,11 +168,12 @@ void elastic_start(const Link& link, const Vec<T, N>& q, const Vec<T, N>& qd, Ve
 /// The accelerations of Spong's elastic joint (link: M q'' + F = tau_J + M d; motor:
 /// B theta'' + tau_J = u, tau_J = K (theta - q) + D (theta' - q')) at state z = (q, q', theta,
 /// theta') under the motor torque u. `link` is the link side (model::UrdfRobotT::link_side),
-/// `motor` the motor inertias B, `config` q's trigonometry.
-template <class Link, class Motor, typename T, typename D, int N = Link::kDof>
+/// `motor` the motor inertias B, `config` q's trigonometry; `pushed(tau_J)`: what acts on the
+/// links, tau_J plus the pushes (Disturbance::pushed).
+template <class Link, class Motor, typename T, typename D, class Pushed, int N = Link::kDof>
 Vec<T, 4 * N> elastic_rates(const Link& link, const Motor& motor,
                             const typename Link::template Config<T>& config, const Vec<T, 4 * N>& z,
-                            const Vec<T, N>& u, const Vec<D, N>& d) {
+                            const Vec<T, N>& u, const Vec<D, N>& d, const Pushed& pushed) {
   Vec<T, N> tau;
   for (int i = 0; i < N; ++i)
     tau(i) = link.stiffness(i) * (z(2 * N + i) - z(i)) +
@@ -180,7 +181,7 @@ Vec<T, 4 * N> elastic_rates(const Link& link, const Motor& motor,
   Vec<T, 4 * N> dz;
   dz.template segment<N>(0) = z.template segment<N>(N);
   dz.template segment<N>(N) =
-      model::acceleration(link, config, Vec<T, N>(z.template segment<N>(N)), tau, d);
+      model::acceleration(link, config, Vec<T, N>(z.template segment<N>(N)), pushed(tau), d);
   dz.template segment<N>(2 * N) = z.template segment<N>(3 * N);
   for (int i = 0; i < N; ++i) dz(3 * N + i) = (u(i) - tau(i)) / motor[i];
   return dz;

@@ -1,6 +1,7 @@
 // What one simulated case is made of: a reference trajectory per coordinate (constant plus
-// sinusoids, with analytic derivatives, or a piecewise polynomial through waypoints or samples), an acceleration-level disturbance (constant plus
-// rectangular pulses), the initial state and the controller's design parameters.
+// sinusoids, with analytic derivatives, or a piecewise polynomial through waypoints or samples), an
+// acceleration-level disturbance (constant plus rectangular pulses), the initial state and the
+// controller's design parameters.
 #pragma once
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "sltune/control/sl_controller.hpp"
+#include "sltune/model/urdf_robot.hpp"
 #include "sltune/scalar.hpp"
 
 namespace sltune::sim {
@@ -95,26 +97,81 @@ struct CoordReference {
 struct Pulse {
   int coord = 0;
   double magnitude = 0, t0 = 0, t1 = 0;
+  /// `magnitude` is a generalised force on the coordinate [N m, or N on a prismatic joint]
+  /// through the true plant's M(q)^-1 at each stage, not an acceleration (the paper's d).
+  bool torque = false;
 };
 
-/// Acceleration-level disturbance d(t) (eq. 5): constant per coordinate plus pulses.
+/// A wrench on a link of a URDF plant over [t0, t1): a force [N] and a moment [N m] at the
+/// link's origin, in its axes or (`world`) the world's; the joints feel J(q)^T of it, through
+/// the true plant's M(q)^-1 at each stage.
+struct LinkPush {
+  std::string link;
+  model::UrdfLinkFrame frame;
+  bool world = false;
+  Vec<double, 3> force = Vec<double, 3>::Zero(), moment = Vec<double, 3>::Zero();
+  double t0 = 0, t1 = 0;
+};
+
+/// u plus the generalised forces at t of the torque pulses (magnitude(j): pulse j's) and the
+/// link pushes (force(j), moment(j): push j's) on `plant` at configuration k; u itself without.
+template <class Plant, typename T, int N, class Magnitude, class Force, class Moment>
+Vec<T, N> add_pushes(const Plant& plant, const typename Plant::template Config<T>& k,
+                     const Vec<T, N>& u, double t, const std::vector<Pulse>& pulses,
+                     const std::vector<LinkPush>& pushes, Magnitude&& magnitude, Force&& force,
+                     Moment&& moment) {
+  Vec<T, N> out = u;
+  for (size_t j = 0; j < pulses.size(); ++j)
+    if (pulses[j].torque && pulses[j].t0 <= t && t < pulses[j].t1)
+      out(pulses[j].coord) += magnitude(j);
+  if constexpr (requires { plant.model->frames; })
+    for (size_t j = 0; j < pushes.size(); ++j)
+      if (pushes[j].t0 <= t && t < pushes[j].t1)
+        out += plant.wrench_torques(k, pushes[j].frame, pushes[j].world, force(j), moment(j));
+  return out;
+}
+
+/// The disturbance: at the acceleration level d(t) (eq. 5), constant per coordinate plus
+/// pulses; and pushes, torque pulses and wrenches on links, through the plant's M(q)^-1.
 struct Disturbance {
   std::vector<double> constant;
   std::vector<Pulse> pulses;
+  std::vector<LinkPush> pushes;
 
-  /// Multiplies the constant part and every pulse by `factor`.
+  /// Multiplies the constant part, every pulse and every push by `factor`.
   void scale(double factor) {
     for (double& d : constant) d *= factor;
     for (Pulse& p : pulses) p.magnitude *= factor;
+    for (LinkPush& w : pushes) {
+      w.force *= factor;
+      w.moment *= factor;
+    }
   }
 
+  /// Some push (a torque pulse or a wrench on a link).
+  bool pushing() const {
+    return !pushes.empty() ||
+           std::any_of(pulses.begin(), pulses.end(), [](const Pulse& p) { return p.torque; });
+  }
+
+  /// The acceleration-level part d(t).
   template <int N>
   Vec<double, N> at(double t) const {
     Vec<double, N> d;
     for (int i = 0; i < N; ++i) d(i) = constant[i];
     for (const Pulse& p : pulses)
-      if (p.t0 <= t && t < p.t1) d(p.coord) += p.magnitude;
+      if (!p.torque && p.t0 <= t && t < p.t1) d(p.coord) += p.magnitude;
     return d;
+  }
+
+  /// The torque u plus the pushes' at t on `plant` at configuration k (add_pushes).
+  template <class Plant, typename T, int N>
+  Vec<T, N> pushed(const Plant& plant, const typename Plant::template Config<T>& k,
+                   const Vec<T, N>& u, double t) const {
+    if (!pushing()) return u;
+    return add_pushes<Plant, T, N>(
+        plant, k, u, t, pulses, pushes, [&](size_t j) { return T(pulses[j].magnitude); },
+        [&](size_t j) { return pushes[j].force; }, [&](size_t j) { return pushes[j].moment; });
   }
 };
 
