@@ -18,6 +18,7 @@ add_executable(sltune_tests
   sim/sampled_margin_test.cpp
   sim/bandwidth_test.cpp
   sim/push_test.cpp
+  sim/grasp_test.cpp
   sim/real_loop_test.cpp
   sim/task_reference_test.cpp
   io/problem_file_test.cpp

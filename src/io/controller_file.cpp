@@ -109,6 +109,9 @@ std::map<std::string, std::string> deployment_metadata(const sim::Problem& probl
           if (!u.payload_link.empty()) m["urdf_payload_link"] = u.payload_link;
           std::vector<double> own = u.nominal;  // what load_urdf gives without a payload
           if (u.payload_body >= 0) std::fill_n(own.begin() + u.payload_index(), 4, 0.0);
+          // The grasped part is the true arm's alone: the controller's model never holds it.
+          if (u.grasp.body >= 0)
+            std::copy_n(nominal.p.begin() + u.grasp_index(), 4, own.begin() + u.grasp_index());
           // Elastic joints' parameters are the true arm's: the controller's model is rigid.
           const size_t rigid = u.elastic ? static_cast<size_t>(u.elastic_index()) : own.size();
           for (size_t i = 0; i < rigid; ++i)
@@ -126,7 +129,8 @@ model::AnyPlant urdf_plant(std::shared_ptr<const model::UrdfModel> model, std::v
   model::AnyPlant out;
   [&]<int... N>(std::integer_sequence<int, N...>) {
     ((model->dof() == N + 1 ? void(out = model::UrdfRobotT<N + 1>{model, p}) : void()), ...);
-  }(std::make_integer_sequence<int, model::kUrdfJoints>{});
+  }
+  (std::make_integer_sequence<int, model::kUrdfJoints>{});
   return out;
 }
 

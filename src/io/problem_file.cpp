@@ -315,6 +315,13 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
     if (set.payload_mass < 0) pl->at("mass", "").fail("expected a payload mass >= 0");
     if (auto c = pl->find("com")) set.payload_com = read_vector3(*c, "[x, y, z] in m");
   }
+  if (auto gr = plant.find("grasp")) {
+    gr->expect_map(detail::keys("plant.grasp"));
+    set.grasp_link = gr->at("link", "the name of the link that holds the part").string();
+    const YamlNode mass = gr->at("mass", "the part's mass in kg");
+    set.grasp_mass = mass.non_negative();
+    if (auto c = gr->find("com")) set.grasp_com = read_vector3(*c, "[x, y, z] in m");
+  }
   if (auto v = plant.find("coulomb_velocity")) set.coulomb_velocity = v->positive();
   const auto elastic = plant.find("elastic");
   set.elastic = elastic.has_value();
@@ -322,11 +329,11 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
   try {
     model = load_urdf(path.string(), set);
   } catch (const UnknownPayloadLink& e) {  // at the problem file's key, with the URDF's links
-    plant.at("payload", "")
+    const std::string& link = e.key == "grasp" ? set.grasp_link : set.payload_link;
+    plant.at(e.key, "")
         .at("link", "")
-        .fail("no link '" + set.payload_link + "' in " + path.filename().string() +
-              "; its links: " + detail::join(e.links, ", ") +
-              suggestion(set.payload_link, e.links));
+        .fail("no link '" + link + "' in " + path.filename().string() +
+              "; its links: " + detail::join(e.links, ", ") + suggestion(link, e.links));
   }
   auto read = [&]<int N>(std::integral_constant<int, N>) {
     if (model->dof() != N) return;
@@ -448,6 +455,21 @@ sim::Scenario read_case(const YamlNode& c, sim::Problem& p, const Coords& coords
   s.qd0 = x0.qd;
   s.dhat0.assign(n, 0.0);
   if (auto dh = c.find("dhat_0")) s.dhat0 = read_coord_values(*dh, coords, 0.0);
+  if (auto g = c.find("grasp")) {
+    g->expect_map(detail::keys("cases.grasp"));
+    const bool part = std::visit(
+        [](const auto& t) {
+          if constexpr (requires { t.model->grasp; }) return t.model->grasp.body >= 0;
+          return false;
+        },
+        p.truth);
+    if (!part) g->fail("the plant has no part to grasp; expected plant.grasp: {link, mass, com}");
+    s.grasp.from = g->at("from", "the time the hand closes, in s").non_negative();
+    if (auto to = g->find("to")) {
+      s.grasp.to = to->number();
+      if (!(s.grasp.to > s.grasp.from)) to->fail("expected a release time after 'from'");
+    }
+  }
   const YamlNode gains = c.at("gains", "the SL design parameters");
   gains.expect_map(detail::design_names());
   s.design = detail::read_design(gains);

@@ -162,7 +162,8 @@ std::string poles_markdown(const eval::Verdict& v, const eval::Constraints& con)
        "ratio, at the initial gains and at the last gains of the run (docs/controller.md); in the "
        "sampled reading as s = ln(z) / h, the hold's and the delay's poles summed up. "
     << (con.bandwidth_hz > 0
-            ? "Training held every pole of the continuous reading's loop below " +
+            ? "Training held every pole of the loop (in the sampled reading the sampled loop's "
+              "own) below " +
                   detail::short_number(con.bandwidth_hz, 4) + " Hz (constraints.bandwidth).\n\n"
             : std::string("No bandwidth limit was set (constraints.bandwidth)."
                           "\n\n"))

@@ -87,6 +87,23 @@ class Reader {
                                    suggestion(settings_.payload_link, links),
                                links);
     }
+    if (!settings_.grasp_link.empty()) {
+      const auto at = m->frames.find(settings_.grasp_link);
+      std::vector<std::string> links;
+      for (const auto& [name, frame] : m->frames) links.push_back(name);
+      if (at == m->frames.end())
+        throw UnknownPayloadLink(
+            path_,
+            "no link '" + settings_.grasp_link + "' for the grasped part; its links: " +
+                detail::join(links, ", ") + suggestion(settings_.grasp_link, links),
+            links, "grasp");
+      if (at->second.body < 0)
+        fail_at("link", settings_.grasp_link,
+                "the grasping link '" + settings_.grasp_link +
+                    "' is fixed to the base; expected a link that moves");
+      m->grasp_link = settings_.grasp_link;
+      m->grasp = at->second;
+    }
     name_params();
     return m;
   }
@@ -453,6 +470,14 @@ class Reader {
       add("payload.mass", settings_.payload_mass);
       for (int i = 0; i < 3; ++i)
         add(std::string("payload.com.") + "xyz"[i], settings_.payload_com(i));
+      kinds.insert(kinds.end(), {{"kg", model::Domain::kNonNegative},
+                                 {"m", model::Domain::kAny},
+                                 {"m", model::Domain::kAny},
+                                 {"m", model::Domain::kAny}});
+    }
+    if (m.grasp.body >= 0) {
+      add("grasp.mass", settings_.grasp_mass);
+      for (int i = 0; i < 3; ++i) add(std::string("grasp.com.") + "xyz"[i], settings_.grasp_com(i));
       kinds.insert(kinds.end(), {{"kg", model::Domain::kNonNegative},
                                  {"m", model::Domain::kAny},
                                  {"m", model::Domain::kAny},

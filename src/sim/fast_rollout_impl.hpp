@@ -115,6 +115,7 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
       link.freeze();
       for (int i = 0; i < N; ++i) motor[i] = truth.armature(i);
     }
+  const HandPlant<std::decay_t<decltype(link)>> hand(link, sc.grasp);  // link: truth if rigid
 
   // y = (q, q', k1, k2, d_hat, theta, theta'): (q, q') and, elastic, (theta, theta') through RK4.
   constexpr int S = 5 * N + 2;
@@ -131,7 +132,8 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
   if constexpr (kCanFlex)
     if (elastic) {
       V th, thd;
-      elastic_start(link, V(y.template segment<N>(0)), V(y.template segment<N>(N)), th, thd);
+      elastic_start(hand.at(0.0), V(y.template segment<N>(0)), V(y.template segment<N>(N)), th,
+                    thd);
       y.template segment<N>(3 * N + 2) = th;
       y.template segment<N>(4 * N + 2) = thd;
     }
@@ -159,9 +161,10 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
     if constexpr (kCanFlex)
       if (elastic) {
         auto f = [&](int gi, const Z& zs) {
+          const auto& plant = hand.at(g.t[gi]);
           const auto k = nominal.config(V(zs.template segment<N>(0)));
-          return elastic_rates(link, motor, k, zs, loop.torque(gi - gk), dist.at(g.t[gi]),
-                               [&](const V& tau) { return dist.pushed(link, k, tau, g.t[gi]); });
+          return elastic_rates(plant, motor, k, zs, loop.torque(gi - gk), dist.at(g.t[gi]),
+                               [&](const V& tau) { return dist.pushed(plant, k, tau, g.t[gi]); });
         };
         Z z;
         z << qk, qdk, y.template segment<2 * N>(3 * N + 2);
@@ -178,9 +181,10 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
       auto f = [&](int gi, const Xp& xs) {
         const V qs = xs.template segment<N>(0), qds = xs.template segment<N>(N);
         Xp dx;
+        const auto& plant = hand.at(g.t[gi]);
         const auto k = nominal.config(qs);
         dx << qds,
-            model::acceleration(truth, k, qds, dist.pushed(truth, k, loop.torque(gi - gk), g.t[gi]),
+            model::acceleration(plant, k, qds, dist.pushed(plant, k, loop.torque(gi - gk), g.t[gi]),
                                 dist.at(g.t[gi]));
         return dx;
       };
@@ -245,6 +249,7 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
     return true;
   };
 
+  const HandPlant<std::decay_t<decltype(truth)>> hand(truth, sc.grasp);
   if (set.mode == Mode::kContinuous) {
     constexpr int S = 3 * N + 2;
     using Z = Vec<T, S>;
@@ -259,7 +264,8 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
       const auto config = nominal.config(qx);
       const V u =
           control::sl_control(nominal, config, qdx, e1, e2, rdd, x(2 * N), x(2 * N + 1), dhx);
-      const V qdd = model::acceleration(truth, config, qdx, dist.pushed(truth, config, u, g.t[gi]),
+      const auto& plant = hand.at(g.t[gi]);
+      const V qdd = model::acceleration(plant, config, qdx, dist.pushed(plant, config, u, g.t[gi]),
                                         dist.at(g.t[gi]));
       const auto rates = control::learning_rates(d, e1, e2, V(rdd.template cast<T>() - qdd));
       if (u_out != nullptr) *u_out = u;
@@ -311,13 +317,15 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
     auto f = [&](int gi, const Xp& xs) {
       const V qs = xs.template segment<N>(0), qds = xs.template segment<N>(N);
       Xp dx;
+      const auto& plant = hand.at(g.t[gi]);
       const auto k = nominal.config(qs);
       dx << qds,
-          model::acceleration(truth, k, qds, dist.pushed(truth, k, u, g.t[gi]), dist.at(g.t[gi]));
+          model::acceleration(plant, k, qds, dist.pushed(plant, k, u, g.t[gi]), dist.at(g.t[gi]));
       return dx;
     };
     Xp xp = x.template segment<2 * N>(0), s1;
-    s1 << qdk, model::acceleration(truth, config, qdk, dist.pushed(truth, config, u, g.t[gk]),
+    const auto& plant = hand.at(g.t[gk]);
+    s1 << qdk, model::acceleration(plant, config, qdk, dist.pushed(plant, config, u, g.t[gk]),
                                    dist.at(g.t[gk]));
     if constexpr (kSubsteps)
       for (int j = 1; j < n_sub; ++j) {  // all but the last substep
@@ -371,7 +379,9 @@ void check_same_case(const Scenario* const* sc, int lanes) {
   const auto& p0 = sc[0]->disturbance.pulses;
   for (int l = 1; l < lanes; ++l) {
     const auto& p = sc[l]->disturbance.pulses;
-    SLTUNE_DEMAND(p.size() == p0.size() && sc[l]->q0 == sc[0]->q0 && sc[l]->qd0 == sc[0]->qd0);
+    SLTUNE_DEMAND(p.size() == p0.size() && sc[l]->q0 == sc[0]->q0 && sc[l]->qd0 == sc[0]->qd0 &&
+                  sc[l]->disturbance.pushes.size() == sc[0]->disturbance.pushes.size() &&
+                  sc[l]->grasp.from == sc[0]->grasp.from && sc[l]->grasp.to == sc[0]->grasp.to);
     for (size_t j = 0; j < p.size(); ++j)
       SLTUNE_DEMAND(p[j].coord == p0[j].coord && p[j].t0 == p0[j].t0 && p[j].t1 == p0[j].t1);
   }

@@ -29,12 +29,18 @@ Robot<Plant, T>::Robot(const Plant& truth, const Scenario& sc, const SimSettings
       link_ = truth.link_side();
       for (int i = 0; i < N; ++i) motor_[i] = truth.armature(i);
     }
+  if (sc.grasp.active()) held_ = holding_part(link_);
   for (int i = 0; i < N; ++i) {
     q_(i) = T(sc.q0[i]);
     qd_(i) = T(sc.qd0[i]);
   }
   if constexpr (kCanFlex)
-    if (elastic_) elastic_start(link_, q_, qd_, th_, thd_);
+    if (elastic_) elastic_start(plant_at(0.0), q_, qd_, th_, thd_);
+}
+
+template <class Plant, typename T>
+const Plant& Robot<Plant, T>::plant_at(double t) const {
+  return held_ && sc_.grasp.holds(t) ? *held_ : link_;
 }
 
 template <class Plant, typename T>
@@ -57,10 +63,11 @@ void Robot<Plant, T>::advance() {
     if (elastic_) {
       using Z = Vec<T, 4 * N>;
       auto f = [&](double tx, const Z& z) {
-        const auto k = link_.config(V(z.template segment<N>(0)));
+        const Plant& link = plant_at(tx);
+        const auto k = link.config(V(z.template segment<N>(0)));
         return elastic_rates(
-            link_, motor_, k, z, loop_.torque(point(tx)), sc_.disturbance.at<N>(tx),
-            [&](const V& tau) { return sc_.disturbance.pushed(link_, k, tau, tx); });
+            link, motor_, k, z, loop_.torque(point(tx)), sc_.disturbance.at<N>(tx),
+            [&](const V& tau) { return sc_.disturbance.pushed(link, k, tau, tx); });
       };
       Z z;
       z << q_, qd_, th_, thd_;
@@ -77,11 +84,12 @@ void Robot<Plant, T>::advance() {
   if (!stepped) {
     using X = Vec<T, 2 * N>;
     auto f = [&](double tx, const X& xs) {
-      const auto k = link_.config(V(xs.template segment<N>(0)));
+      const Plant& link = plant_at(tx);
+      const auto k = link.config(V(xs.template segment<N>(0)));
       X dx;
       dx << xs.template segment<N>(N),
-          model::acceleration(link_, k, V(xs.template segment<N>(N)),
-                              sc_.disturbance.pushed(link_, k, loop_.torque(point(tx)), tx),
+          model::acceleration(link, k, V(xs.template segment<N>(N)),
+                              sc_.disturbance.pushed(link, k, loop_.torque(point(tx)), tx),
                               sc_.disturbance.at<N>(tx));
       return dx;
     };
@@ -238,6 +246,7 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
   using Z = Vec<T, S>;
   Z z;
   z << q, qd, k1, k2, dhat;
+  const HandPlant<Plant> hand(truth, sc.grasp);
   // The closed loop; at a sample, also returns u and r (the first RK4 stage is the sample).
   auto f = [&](double t, const Z& x, V* u_out = nullptr, Vd* r_out = nullptr) {
     const V qx = x.template segment<N>(0), qdx = x.template segment<N>(N);
@@ -248,8 +257,9 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
     const V e1 = rx.template cast<T>() - qx, e2 = rdx.template cast<T>() - qdx;
     const auto config = nominal.config(qx);
     const V u = control::sl_control(nominal, config, qdx, e1, e2, rddx, k1x, k2x, dhx);
+    const Plant& plant = hand.at(t);
     const V qdd = model::acceleration(
-        truth, config, qdx, sc.disturbance.pushed(truth, config, u, t), sc.disturbance.at<N>(t));
+        plant, config, qdx, sc.disturbance.pushed(plant, config, u, t), sc.disturbance.at<N>(t));
     const auto rates = control::learning_rates(d, e1, e2, V(rddx.template cast<T>() - qdd));
     if (u_out != nullptr) *u_out = u;
     if (r_out != nullptr) *r_out = rx;

@@ -17,6 +17,11 @@ struct UrdfSettings {
   std::string payload_link;                 ///< empty: no payload parameters
   double payload_mass = 0;
   Vec<double, 3> payload_com = Vec<double, 3>::Zero();  ///< in the payload link's frame
+  /// The part a case grasps (plant.grasp): on this link, empty for none; its parameters
+  /// grasp.mass, grasp.com.x/y/z, with these values.
+  std::string grasp_link;
+  double grasp_mass = 0;
+  Vec<double, 3> grasp_com = Vec<double, 3>::Zero();
   double coulomb_velocity = 0.1;  ///< rad/s or m/s: the width of the smoothed Coulomb friction
   /// Elastic joints: the parameters joints.J.stiffness and .transmission_damping exist (their
   /// values, 0 here, are the problem file's to set).
@@ -42,9 +47,10 @@ std::shared_ptr<const model::UrdfModel> load_urdf(const std::string& path,
 class UnknownPayloadLink : public ConfigError {
  public:
   UnknownPayloadLink(const std::string& file, const std::string& detail,
-                     std::vector<std::string> link_names)
-      : ConfigError(file, detail), links(std::move(link_names)) {}
+                     std::vector<std::string> link_names, std::string key_name = "payload")
+      : ConfigError(file, detail), links(std::move(link_names)), key(std::move(key_name)) {}
   std::vector<std::string> links;  ///< the URDF's links
+  std::string key;                 ///< the problem file's key: payload or grasp
 };
 
 }  // namespace sltune::io

@@ -80,6 +80,10 @@ struct UrdfModel {
   int payload_body = -1;
   Mat<double, 3> payload_rotation = Mat<double, 3>::Identity();  ///< its frame in the body's
   Vec<double, 3> payload_origin = Vec<double, 3>::Zero();
+  /// The part a case grasps (a problem's plant.grasp): the link that holds it and where that
+  /// link is (body -1: none); its parameters grasp.mass, grasp.com.x/y/z follow the payload's.
+  std::string grasp_link;
+  UrdfLinkFrame grasp;
   Vec<double, 3> gravity{0.0, 0.0, -9.81};  ///< in the root link's frame
   double coulomb_velocity = 0.1;
   bool sigmoid_friction = false;         ///< the parameters of the sigmoid friction law exist
@@ -90,7 +94,8 @@ struct UrdfModel {
 
   int dof() const { return static_cast<int>(joints.size()); }
   int payload_index() const { return 5 * static_cast<int>(links.size()); }
-  int friction_index() const { return payload_index() + (payload_body < 0 ? 0 : 4); }
+  int grasp_index() const { return payload_index() + (payload_body < 0 ? 0 : 4); }
+  int friction_index() const { return grasp_index() + (grasp.body < 0 ? 0 : 4); }
   int armature_index() const { return friction_index() + 2 * dof(); }
   int sigmoid_index() const { return armature_index() + dof(); }
   int elastic_index() const { return sigmoid_index() + (sigmoid_friction ? 3 * dof() : 0); }
@@ -198,6 +203,17 @@ struct UrdfRobotT {
   std::vector<P> p;
   /// Set by freeze() once p holds its last values; copies share it, with<Q>() does not.
   std::shared_ptr<const Fixed> fixed = nullptr;
+  /// The hand holds the grasped part (UrdfModel::grasp): a point mass grasp.mass at grasp.com
+  /// in its link's frame.
+  bool holding = false;
+
+  /// This plant with the part in its hand (frozen if this one is).
+  UrdfRobotT holding_part() const {
+    UrdfRobotT out = *this;
+    out.holding = true;
+    if (fixed) out.freeze();
+    return out;
+  }
 
   /// Computes once what every call of the dynamics would recompute from p: the rollouts call
   /// it on their own copies of the plants, whose p then does not change.
@@ -217,6 +233,7 @@ struct UrdfRobotT {
   /// spring, on the motor side).
   UrdfRobotT link_side() const {
     UrdfRobotT out{model, p};
+    out.holding = holding;
     for (int i = 0; i < N; ++i) out.p[model->armature_index() + i] = P(0.0);
     return out;
   }
@@ -271,6 +288,13 @@ struct UrdfRobotT {
           model->payload_rotation.template cast<P>() * urdf::V3<P>(v[1], v[2], v[3]) +
           model->payload_origin.template cast<P>();
       urdf::add_point<P>(out[model->payload_body], v[0], c, Mat<P, 3>::Zero().eval());
+    }
+    if (holding && model->grasp.body >= 0) {
+      const P* v = &p[model->grasp_index()];
+      const urdf::V3<P> c =
+          model->grasp.rotation.template cast<P>() * urdf::V3<P>(v[1], v[2], v[3]) +
+          model->grasp.origin.template cast<P>();
+      urdf::add_point<P>(out[model->grasp.body], v[0], c, Mat<P, 3>::Zero().eval());
     }
     return out;
   }

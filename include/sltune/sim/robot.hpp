@@ -48,7 +48,9 @@ class Robot {
   int sample() const { return k_; }
 
  private:
-  Plant link_;  ///< the plant; with elastic joints its link side
+  Plant link_;                 ///< the plant; with elastic joints its link side
+  std::optional<Plant> held_;  ///< link_ with the case's part in its hand (Scenario::grasp)
+  const Plant& plant_at(double t) const;
   const Scenario& sc_;
   const SimSettings& set_;
   int n_sub_;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -175,6 +176,43 @@ struct Disturbance {
   }
 };
 
+/// When the hand holds the part of a plant with one (plant.grasp): from `from` until `to`.
+struct Grasp {
+  double from = INFINITY, to = INFINITY;
+  bool active() const { return std::isfinite(from); }
+  bool holds(double t) const { return from <= t && t < to; }
+};
+
+/// `truth` with the part in its hand: a URDF plant of a problem with plant.grasp (a copy with
+/// UrdfRobotT::holding), else truth itself.
+template <class Plant>
+Plant holding_part(const Plant& truth) {
+  if constexpr (requires { truth.holding_part(); })
+    return truth.holding_part();
+  else
+    return truth;
+}
+
+/// The true plant at time t: with its part in the hand over a case's grasp window.
+template <class Plant>
+class HandPlant {
+ public:
+  HandPlant(const Plant& truth, const Grasp& grasp) : truth_(truth), grasp_(grasp) {
+    if constexpr (kCanHold)
+      if (grasp.active()) held_ = truth.holding_part();
+  }
+  const Plant& at(double t) const {
+    if constexpr (kCanHold) return held_ && grasp_.holds(t) ? *held_ : truth_;
+    return truth_;  // the closed-form plants: known at compile time, in their flattened loop
+  }
+
+ private:
+  static constexpr bool kCanHold = requires(const Plant& p) { p.holding_part(); };
+  const Plant& truth_;
+  Grasp grasp_;
+  std::optional<Plant> held_;
+};
+
 /// One case: reference, disturbance, initial state and design parameters. Vectors have one
 /// entry per plant coordinate.
 struct Scenario {
@@ -182,6 +220,7 @@ struct Scenario {
   std::string description;
   std::vector<CoordReference> reference;
   Disturbance disturbance;
+  Grasp grasp;  ///< the true plant holds its part over this window (the controller's model never)
   std::vector<double> q0, qd0, dhat0;
   control::Design<double> design;
 };

@@ -124,7 +124,12 @@ inline Stiffness with_mode(Stiffness plant, const Scenario& sc, Mode mode) {
 }
 
 template <class Plant>
-Stiffness stiffness(const Plant& plant, const Scenario& sc, const SimSettings& set, Mode mode) {
+Stiffness stiffness(const Plant& plant, const Scenario& sc, const SimSettings& set, Mode mode);
+
+/// stiffness() of the plant as it is, without the case's part in its hand.
+template <class Plant>
+Stiffness stiffness_as_is(const Plant& plant, const Scenario& sc, const SimSettings& set,
+                          Mode mode) {
   const Stiffness rigid = with_mode(plant_stiffness(plant, sc, set), sc, mode);
   if constexpr (requires { plant.elastic(); }) {
     if (mode != Mode::kSampled || !set.loop.elastic) return rigid;
@@ -136,6 +141,16 @@ Stiffness stiffness(const Plant& plant, const Scenario& sc, const SimSettings& s
                                                          : rigid;
   }
   return rigid;
+}
+
+/// The fastest mode of `plant` over a run of case `sc` in `mode`: with a grasp, the faster of
+/// the arm without and with its part.
+template <class Plant>
+Stiffness stiffness(const Plant& plant, const Scenario& sc, const SimSettings& set, Mode mode) {
+  const Stiffness as_is = stiffness_as_is(plant, sc, set, mode);
+  if (!sc.grasp.active()) return as_is;
+  const Stiffness held = stiffness_as_is(holding_part(plant), sc, set, mode);
+  return held.rate > as_is.rate ? held : as_is;
 }
 
 inline Stiffness stiffness(const model::AnyPlant& plant, const Scenario& sc, const SimSettings& set,
