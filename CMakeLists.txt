@@ -161,6 +161,7 @@ add_library(sltune
   src/app/run_tune.cpp
   src/app/checks.cpp
   src/app/session.cpp
+  src/app/crosscheck.cpp
   src/version.cpp
 )
 add_library(sltune::sltune ALIAS sltune)
@@ -188,6 +189,21 @@ if(SLTUNE_WITH_MPI)
   # Only cluster.cpp speaks MPI; nothing of it shows in the public headers.
   target_link_libraries(sltune PRIVATE MPI::MPI_CXX)
   set_source_files_properties(src/eval/cluster.cpp PROPERTIES COMPILE_DEFINITIONS SLTUNE_WITH_MPI)
+endif()
+# MuJoCo is optional: without it `sltune crosscheck` says in one line that this build has none.
+# Found by hand: Debian 12's mujocoConfig.cmake names /usr/include/libqhull_r, which
+# libmujoco-dev does not depend on, and CMake refuses a target with a missing include path.
+find_library(MUJOCO_LIBRARY mujoco)
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+if(MUJOCO_LIBRARY AND MUJOCO_INCLUDE_DIR)
+  set(SLTUNE_WITH_MUJOCO ON)
+else()
+  set(SLTUNE_WITH_MUJOCO OFF)
+endif()
+if(SLTUNE_WITH_MUJOCO)
+  target_link_libraries(sltune PRIVATE ${MUJOCO_LIBRARY})
+  target_include_directories(sltune SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+  set_source_files_properties(src/app/crosscheck.cpp PROPERTIES COMPILE_DEFINITIONS SLTUNE_WITH_MUJOCO)
 endif()
 if(SLTUNE_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   # Coverage for the fuzzer where it looks (the readers), not in the rollout (a 10x slower suite).

@@ -166,6 +166,7 @@ constraints:
   peak_u: {urdf: 0.9}
   no_divergence: true
   joint_limits: true
+  velocity_limits: true     # the URDF's <limit velocity>: 1.31-2.36 rad/s
   bandwidth: {max_hz: 10}   # every pole of the learned loop under 10 Hz along every run
 
 design:

@@ -177,6 +177,8 @@ constraints:
   peak_u: {urdf: 0.9}       # 90 % of the URDF's torque limits on every training plant
   no_divergence: true
   joint_limits: true        # no training run past the URDF's <limit lower upper>
+  velocity_limits: true     # ... nor faster than its <limit velocity> (2.175-2.61 rad/s)
+  bandwidth: {max_hz: 10}   # every pole of the learned loop under 10 Hz along every run
 
 design:                     # a decade past what the loop allows
   k1d:     {min: 1, max: 20000, scale: log}

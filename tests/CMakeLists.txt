@@ -33,6 +33,8 @@ add_executable(sltune_tests
   eval/verify_test.cpp
   eval/settled_rms_test.cpp
   eval/joint_limits_test.cpp
+  eval/velocity_limits_test.cpp
+  app/crosscheck_test.cpp
   tune/verdict_test.cpp
   tune/tuner_test.cpp
   tune/stage_test.cpp

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "sltune/app/checks.hpp"
+#include "sltune/app/crosscheck.hpp"
 #include "sltune/app/run_tune.hpp"
 #include "sltune/app/session.hpp"
 #include "sltune/app/verdict.hpp"

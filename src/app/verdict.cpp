@@ -61,6 +61,8 @@ eval::BoxCheck check_box(const tune::TuneProblem& problem, const eval::LabelledG
   b.search_plants = v.search_plants;
   b.certificate_plants = v.certificate_plants;
   b.certificate_allowed = problem.eval.constraints.certificate_divergence;
+  b.limits = !problem.eval.constraints.joint_lower.empty() ||
+             !problem.eval.constraints.velocity_limit.empty();
   b.beta = o.beta;
   b.rollouts = v.rollouts;
   b.seconds = v.seconds;
@@ -72,6 +74,7 @@ eval::BoxCheck check_box(const tune::TuneProblem& problem, const eval::LabelledG
       b.diverging.push_back(v.cases[cm / nm] + " " + v.modes[cm % nm] + " at " +
                             io::box_point_text(v, w.plant, " = "));
     b.certificate_diverged = std::max(b.certificate_diverged, cell.cert_diverged);
+    b.certificate_outside = std::max(b.certificate_outside, cell.cert_outside_limits);
     b.divergence_bound =
         std::max(b.divergence_bound,
                  eval::clopper_pearson_upper(cell.cert_diverged, v.certificate_plants, o.beta));
@@ -208,6 +211,12 @@ eval::Verdict verdict(const tune::TuneProblem& problem, const tune::TuneResult& 
            std::to_string(v.box.certificate_plants) +
            " i.i.d. plants of the box diverge in one (case, mode) (constraints."
            "certificate_divergence allows " +
+           io::format_number(v.box.certificate_allowed) + ")");
+  if (v.box.run && v.box.certificate_outside > v.box.certificate_allowed * v.box.certificate_plants)
+    refuse(std::to_string(v.box.certificate_outside) + " of " +
+           std::to_string(v.box.certificate_plants) +
+           " i.i.d. plants of the box leave a joint's position or velocity limits in one (case, "
+           "mode) (constraints.certificate_divergence allows " +
            io::format_number(v.box.certificate_allowed) + ")");
   if (!v.neighbourhood.diverged.empty())
     refuse("neighbouring gains diverge on the validation plants or the true plant: " +

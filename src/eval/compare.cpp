@@ -17,7 +17,7 @@ namespace {
 struct RunMetrics {
   bool diverged = false;
   double ise = 0, rms_norm = 0;
-  std::vector<double> rms, max_abs, peak_u, q_min, q_max;
+  std::vector<double> rms, max_abs, peak_u, q_min, q_max, peak_qd;
   double pulse_peak = 0, recovery = 0;
   double margin_min = 0;
 };
@@ -33,6 +33,7 @@ RunMetrics measure(const sim::RolloutResult<double>& r, const Objective& obj) {
     m.peak_u.push_back(r.peak_u(i));
     m.q_min.push_back(r.q_min(i));
     m.q_max.push_back(r.q_max(i));
+    m.peak_qd.push_back(r.peak_qd(i));
   }
   m.rms_norm = std::sqrt(m.rms_norm);
   m.margin_min = r.margin_min;
@@ -44,7 +45,7 @@ RunMetrics measure(const sim::RolloutResult<double>& r, const Objective& obj) {
 template <detail::FieldsOf<RunMetrics> S, class F>
 void fields(S& m, F&& f) {
   f(m.diverged), f(m.ise), f(m.rms_norm), f(m.pulse_peak), f(m.recovery), f(m.margin_min);
-  f(m.rms), f(m.max_abs), f(m.peak_u), f(m.q_min), f(m.q_max);
+  f(m.rms), f(m.max_abs), f(m.peak_u), f(m.q_min), f(m.q_max), f(m.peak_qd);
 }
 
 /// Every set on every (case, mode, plant) through the evaluator's plan, runs indexed
@@ -121,13 +122,28 @@ CompareCell tabulate(const RunMetrics* runs, int plants, const std::vector<int>&
     cell.rms_per_plant.push_back(r.diverged ? nan : r.rms_norm);
     cell.peak_per_plant.push_back(r.diverged ? std::vector<double>(n, nan) : r.peak_u);
   }
-  for (int i = 0; i < n && !con.joint_lower.empty(); ++i) {
-    double worst = -INFINITY;
-    for (int p = 0; p < plants; ++p)
-      if (!runs[p].diverged)
-        worst = std::max(worst, con.joint_excursion(i, runs[p].q_min[i], runs[p].q_max[i]));
-    cell.joint_excursion.push_back(std::isfinite(worst) ? worst : nan);
-  }
+  // Per limited coordinate, the largest of `excess(run, i)` over the converged runs (NaN for
+  // none), and each run's outside_limits where it is > 0.
+  cell.outside_limits.assign(plants, 0);
+  auto worst_over = [&](std::vector<double>& out, auto excess) {
+    for (int i = 0; i < n; ++i) {
+      double worst = -INFINITY;
+      for (int p = 0; p < plants; ++p)
+        if (!runs[p].diverged) {
+          const double x = excess(runs[p], i);
+          worst = std::max(worst, x);
+          cell.outside_limits[p] = cell.outside_limits[p] || x > 0;
+        }
+      out.push_back(std::isfinite(worst) ? worst : nan);
+    }
+  };
+  if (!con.joint_lower.empty())
+    worst_over(cell.joint_excursion, [&](const RunMetrics& r, int i) {
+      return con.joint_excursion(i, r.q_min[i], r.q_max[i]);
+    });
+  if (!con.velocity_limit.empty())
+    worst_over(cell.speed_excess,
+               [&](const RunMetrics& r, int i) { return con.speed_excess(i, r.peak_qd[i]); });
   for (int p : common) {
     const RunMetrics& r = runs[p];
     cell.ise_mean += r.ise;
@@ -388,12 +404,18 @@ Adoption adoption(const std::vector<Comparison>& cmps, int a, const Constraints&
     for (size_t ci = 0; ci < c.cases.size(); ++ci)
       for (size_t m = 0; m < c.modes.size(); ++m) {
         const CompareCell& cell = c.at(a, static_cast<int>(ci), static_cast<int>(m));
+        const std::string where = c.cases[ci] + ", " + c.modes[m] + " (" + c.plant_set + "): ";
         for (size_t i = 0; i < cell.joint_excursion.size(); ++i)
           if (cell.joint_excursion[i] > 0) {
             out.adopt = false;
-            out.reasons.push_back(c.cases[ci] + ", " + c.modes[m] + " (" + c.plant_set +
-                                  "): leaves the limits of " + c.coordinates[i] + " by " +
+            out.reasons.push_back(where + "leaves the limits of " + c.coordinates[i] + " by " +
                                   ratio(cell.joint_excursion[i]));
+          }
+        for (size_t i = 0; i < cell.speed_excess.size(); ++i)
+          if (cell.speed_excess[i] > 0) {
+            out.adopt = false;
+            out.reasons.push_back(where + "peak |q'_" + c.coordinates[i] + "| " +
+                                  ratio(1 + cell.speed_excess[i]) + "x its velocity limit");
           }
       }
   return out;

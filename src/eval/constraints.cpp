@@ -89,6 +89,17 @@ void add_joint_limits(const EvaluatorState& st, const std::vector<Summary>& grou
     }
 }
 
+/// Per (case, mode, coordinate) with a velocity limit: the largest peak |q'| over it, minus 1.
+void add_velocity_limits(const EvaluatorState& st, const std::vector<Summary>& groups,
+                         ConstraintList& out) {
+  const Constraints& con = st.spec.constraints;
+  const auto names = st.problem().coordinates();
+  for (int g = 0; g < st.groups(); ++g)
+    for (int i = 0; i < st.dof(); ++i)
+      if (con.limits_velocity(i))
+        out.add("velocity_limit:" + group_name(st, g) + ":" + names[i], groups[g].speed[i]);
+}
+
 /// Do no harm against the reference in the tail (costs compared unnormalised: the reference's
 /// were taken before set_reference rescaled the cases).
 void add_worst_costs(const EvaluatorState& st, const std::vector<Summary>& groups,
@@ -151,6 +162,7 @@ void add_constraints(const EvaluatorState& st, const std::vector<Summary>& group
   add_bandwidth(st, groups, out);
   add_peak_limits(st, groups, out);
   add_joint_limits(st, groups, out);
+  add_velocity_limits(st, groups, out);
   add_worst_costs(st, groups, out);
   add_settled_rms(st, groups, out);
   add_no_divergence(st, groups, out);

@@ -35,11 +35,13 @@ detail::JobResult job_result(const sim::RolloutResult<T>& r, const Objective& ob
   s.peak_u.resize(r.peak_u.size());
   s.q_min.resize(r.peak_u.size());
   s.q_max.resize(r.peak_u.size());
+  s.peak_qd.resize(r.peak_u.size());
   s.ise.resize(r.whole.ise.size());
   for (int i = 0; i < r.peak_u.size(); ++i) {
     s.peak_u(i) = widen(r.peak_u(i));
     s.q_min(i) = widen(r.q_min(i));
     s.q_max(i) = widen(r.q_max(i));
+    s.peak_qd(i) = widen(r.peak_qd(i));
     s.ise(i) = value_of(r.whole.ise(i));
   }
   s.margin_min = widen(r.margin_min);
@@ -149,7 +151,8 @@ void simulate(const EvaluatorState& st, const detail::Plan& plan, const detail::
 
 /// Where a job's residuals go: rows [j x per, (j + 1) x per) of r and, with a Jacobian, of it
 /// (nf entries a row); per job, its windows' error and effort terms, then a hinge per coordinate
-/// on its peak |u| and, with joint limits, one per coordinate on its excursion past them.
+/// on its peak |u| and, with joint limits, one per coordinate on its excursion past them and,
+/// with velocity limits, one per coordinate on its peak |q'| past them.
 struct ResidualWriter {
   ResidualWriter(const EvaluatorState& st_in, double* r_in, double* jacobian_in)
       : st(st_in),
@@ -159,7 +162,8 @@ struct ResidualWriter {
         window((st.problem().settings.steps + Evaluator::kWindows - 1) / Evaluator::kWindows),
         windows(sim::num_windows(st.problem().settings, window)),
         per_window(2 * st.dof()),
-        hinges(st.dof() * (st.spec.constraints.joint_lower.empty() ? 1 : 2)),
+        hinges(st.dof() * (1 + !st.spec.constraints.joint_lower.empty() +
+                           !st.spec.constraints.velocity_limit.empty())),
         per(windows * per_window + hinges) {
     for (int c : st.cases)
       wsum += st.spec.objective.case_weight.empty() ? 1.0 : st.spec.objective.case_weight[c];
@@ -198,13 +202,18 @@ struct ResidualWriter {
         set(S(std::sqrt(2.0 * w * obj.divergence_penalty) * (res.peak_u(i) / lim - 1.0)),
             rj + windows * per_window + i, row(windows * per_window + i));
     }
-    for (int i = 0; i < hinges - n; ++i) {
-      const Constraints& con = st.spec.constraints;
-      const S x = con.joint_excursion(i, res.q_min(i), res.q_max(i)) / con.joint_range(i);
-      if (value_of(x) > 0)
-        set(S(std::sqrt(2.0 * w * obj.divergence_penalty) * x), rj + windows * per_window + n + i,
-            row(windows * per_window + n + i));
+    const Constraints& con = st.spec.constraints;
+    int at = windows * per_window + n;
+    auto hinge = [&](const S& x, int k) {
+      if (value_of(x) > 0) set(S(std::sqrt(2.0 * w * obj.divergence_penalty) * x), rj + k, row(k));
+    };
+    if (!con.joint_lower.empty()) {
+      for (int i = 0; i < n; ++i)
+        hinge(con.joint_excursion(i, res.q_min(i), res.q_max(i)) / con.joint_range(i), at + i);
+      at += n;
     }
+    if (!con.velocity_limit.empty())
+      for (int i = 0; i < n; ++i) hinge(con.speed_excess(i, res.peak_qd(i)), at + i);
   }
 
   /// The value of x, and its derivatives in the first nf lanes (none for a double).

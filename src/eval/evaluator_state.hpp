@@ -74,7 +74,7 @@ std::vector<double> derivative(const Jet& x, const std::vector<int>& free);
 /// no gradient was asked for).
 struct JobResult {
   Jet cost;
-  VecX<Jet> peak_u, q_min, q_max;
+  VecX<Jet> peak_u, q_min, q_max, peak_qd;
   Jet margin_min;
   Jet sampled_margin;    ///< the sampled loop's smallest margin (+inf: not measured)
   Jet bandwidth_margin;  ///< the bandwidth's smallest margin (+inf: not measured)
@@ -97,6 +97,7 @@ struct Summary {
   std::vector<Jet> counted_excess;  ///< the same over the counted jobs (dominance)
   std::vector<char> limited;        ///< per coordinate: some job has a limit
   std::vector<Jet> excursion;       ///< per coordinate: largest joint-limit excursion / range
+  std::vector<Jet> speed;           ///< per coordinate: largest peak |q'| over its limit, - 1
   std::vector<double> peak, reference_peak;  ///< per coordinate, where both converged
   Jet settled_rms{0.0};                      ///< sum over the scored jobs where both converged ...
   double reference_rms = 0;                  ///< ... and the reference's sum over the same jobs
@@ -111,7 +112,7 @@ template <FieldsOf<Summary> S, class F>
 void fields(S& s, F&& f) {
   f(s.cost), f(s.margin), f(s.sampled), f(s.bandwidth), f(s.worst_cost), f(s.diverged),
       f(s.converged_both), f(s.excess);
-  f(s.counted_excess), f(s.limited), f(s.excursion), f(s.peak), f(s.reference_peak);
+  f(s.counted_excess), f(s.limited), f(s.excursion), f(s.speed), f(s.peak), f(s.reference_peak);
   f(s.settled_rms), f(s.reference_rms), f(s.t_fail);
 }
 template <FieldsOf<JobOutcome> S, class F>

@@ -31,6 +31,7 @@ void merge(Summary& into, const Summary& next, const EvaluatorState& st, int gro
     into.counted_excess[i] = std::max(into.counted_excess[i], next.counted_excess[i]);
     into.limited[i] = into.limited[i] || next.limited[i];
     into.excursion[i] = std::max(into.excursion[i], next.excursion[i]);
+    into.speed[i] = std::max(into.speed[i], next.speed[i]);
     into.peak[i] = std::max(into.peak[i], next.peak[i]);
     into.reference_peak[i] = std::max(into.reference_peak[i], next.reference_peak[i]);
   }
@@ -118,6 +119,7 @@ Summary summarise(const EvaluatorState& st, int first, int last, const JobResult
   q.counted_excess.assign(dof, Jet(-kInf));
   q.limited.assign(dof, 0);
   q.excursion.assign(dof, Jet(-kInf));
+  q.speed.assign(dof, Jet(-kInf));
   q.peak.assign(dof, 0.0);
   q.reference_peak.assign(dof, 0.0);
   for (int j = first; j < last; ++j) {
@@ -136,6 +138,9 @@ Summary summarise(const EvaluatorState& st, int first, int last, const JobResult
     for (int i = 0; i < dof && !con.joint_lower.empty(); ++i)
       q.excursion[i] = std::max(
           q.excursion[i], Jet(con.joint_excursion(i, s.q_min(i), s.q_max(i)) / con.joint_range(i)));
+    for (int i = 0; i < dof; ++i)
+      if (con.limits_velocity(i))
+        q.speed[i] = std::max(q.speed[i], con.speed_excess(i, s.peak_qd(i)));
     for (int i = 0; i < dof; ++i) {
       const double lim = st.limit(j, i);
       if (!(lim > 0)) continue;

@@ -47,6 +47,7 @@ std::vector<PlantMetrics> metrics_of(const Comparison& c, int set, int cm) {
     out[p].diverged = std::isnan(cell.ise_per_plant[p]);
     out[p].ise = cell.ise_per_plant[p];
     out[p].peak_u = cell.peak_per_plant[p];
+    out[p].outside_limits = cell.outside_limits[p];
   }
   return out;
 }
@@ -188,6 +189,7 @@ Verification frame(const sim::Problem& problem, const EvalSpec& spec,
   v.budget = options.budget > 0 ? options.budget : con.unseen_peak();
   v.peak_limit = con.verdict_peak_limits();
   v.peak_limit.resize(problem.dof(), 0.0);
+  v.joint_limits = !con.joint_lower.empty() || !con.velocity_limit.empty();
   v.cells.assign(sets.size(),
                  std::vector<VerifyCell>(problem.cases.size() * spec.objective.modes.size()));
   return v;
@@ -258,8 +260,9 @@ void search(Verification& v, const sim::Problem& problem, const EvalSpec& spec,
 }
 
 /// The certificate into v's cells: N plants i.i.d. uniform in the box (a stream of their own),
-/// the violations of each set (a divergence, or a peak over the budget x the reference's worst
-/// peak found when there is a budget, or over an absolute limit) and their Clopper-Pearson bound.
+/// the violations of each set (a divergence, a peak over the budget x the reference's worst peak
+/// found when there is a budget or over an absolute limit, or a joint's position or velocity
+/// past its limits) and their Clopper-Pearson bound.
 void certify(Verification& v, const sim::Problem& problem, const EvalSpec& spec,
              const std::vector<LabelledGains>& sets, const VerifyOptions& options) {
   const int dims = spec.uncertainty.dims(), ns = static_cast<int>(sets.size()), n = problem.dof();
@@ -291,8 +294,9 @@ void certify(Verification& v, const sim::Problem& problem, const EvalSpec& spec,
         }
         cell.cert_diverged += pm.diverged;
         cell.cert_over_budget += over;
+        cell.cert_outside_limits += pm.outside_limits;
+        cell.cert_violations += pm.diverged || over || pm.outside_limits;
       }
-      cell.cert_violations = cell.cert_diverged + cell.cert_over_budget;
       cell.cert_bound =
           clopper_pearson_upper(cell.cert_violations, v.certificate_plants, options.beta);
     }

@@ -91,6 +91,8 @@ ordered_json cell_json(const eval::Comparison& c, const eval::CompareCell& cell)
   x["condition21_margin_min"] = json_number(cell.margin_min);
   if (!cell.joint_excursion.empty())
     x["joint_limit_excursion"] = per_coordinate(c.coordinates, cell.joint_excursion);
+  if (!cell.speed_excess.empty())
+    x["velocity_over_limit"] = per_coordinate(c.coordinates, cell.speed_excess);
   ordered_json ise = ordered_json::array();
   for (double v : cell.ise_per_plant) ise.push_back(json_number(v));
   x["ise_per_plant"] = ise;
@@ -184,8 +186,11 @@ void metrics_markdown(const eval::Comparison& c, int ci, int m, const std::strin
   }
   row("min (21) margin", [](const Cell& x) { return short_number(x.margin_min); });
   if (!c.at(0, ci, m).joint_excursion.empty())
-    row("largest joint-limit excursion (" + coords + "; < 0: inside)",
+    row("largest joint-limit excursion, rad or m (" + coords + "; < 0: inside)",
         [](const Cell& x) { return numbers(x.joint_excursion, 3); });
+  if (!c.at(0, ci, m).speed_excess.empty())
+    row("largest speed over the velocity limit, minus 1 (" + coords + "; -0.2: 20 % under it)",
+        [](const Cell& x) { return numbers(x.speed_excess, 3); });
   s << "\n";
 }
 
@@ -231,10 +236,11 @@ std::string comparison_summary(const std::vector<eval::Comparison>& cmps) {
     for (int a = 0; a < ref; ++a) {
       const auto sum = eval::summarise(eval::dominance(c, a, ref, 0));
       s << c.sets[a] << " against " << c.sets[ref] << ", " << c.plant_set << " (" << c.plants
-        << (c.plants == 1 ? " plant" : " plants") << "): mean ISE ratio <= "
-        << short_number(sum.ise_ratio_max, 3) << ", worst plant <= "
-        << short_number(sum.worst_ratio_max, 3) << ", peak |u| <= "
-        << short_number(sum.peak_ratio_max, 3) << "x, " << sum.diverged << " diverged\n";
+        << (c.plants == 1 ? " plant" : " plants")
+        << "): mean ISE ratio <= " << short_number(sum.ise_ratio_max, 3)
+        << ", worst plant <= " << short_number(sum.worst_ratio_max, 3)
+        << ", peak |u| <= " << short_number(sum.peak_ratio_max, 3) << "x, " << sum.diverged
+        << " diverged\n";
     }
   }
   return s.str();

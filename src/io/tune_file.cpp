@@ -322,6 +322,25 @@ void read_joint_limits(const YamlNode& where, const sim::Problem& p, eval::Const
       p.truth);
 }
 
+/// `velocity_limits: true`: each joint's <limit velocity> of the plant's URDF (none for a joint
+/// without one).
+void read_velocity_limits(const YamlNode& where, const sim::Problem& p, eval::Constraints& con) {
+  std::visit(
+      [&](const auto& plant) {
+        if constexpr (requires { plant.model->limits; }) {
+          for (const model::UrdfLimit& l : plant.model->limits)
+            con.velocity_limit.push_back(std::max(l.velocity, 0.0));
+          if (std::none_of(con.velocity_limit.begin(), con.velocity_limit.end(),
+                           [](double v) { return v > 0; }))
+            where.fail("no joint of " + plant.model->file +
+                       " has <limit velocity>; expected at least one for velocity_limits: true");
+        } else {
+          where.fail("velocity_limits: true needs a plant read from a URDF (plant.model: urdf)");
+        }
+      },
+      p.truth);
+}
+
 eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
   cn.expect_map(detail::keys("constraints"));
   eval::Constraints con;
@@ -367,6 +386,7 @@ eval::Constraints read_constraints(const YamlNode& cn, const sim::Problem& p) {
       u->fail("expected a ratio >= constraints.settled_rms_relative (the allowance it relaxes)");
   }
   if (auto j = cn.find("joint_limits"); j && read_flag(*j)) read_joint_limits(*j, p, con);
+  if (auto v = cn.find("velocity_limits"); v && read_flag(*v)) read_velocity_limits(*v, p, con);
   if (auto b = cn.find("bandwidth")) {
     b->expect_map(detail::keys("constraints.bandwidth"));
     const YamlNode f = b->at("max_hz", "the largest natural frequency of the loop's poles [Hz]");

@@ -33,6 +33,9 @@ std::string constraint_meaning(const std::string& name) {
   if (is("joint_limit:"))
     return "the joint's largest excursion past its URDF limits, as a fraction of its range "
            "(-0.05: it stayed 5 % of the range inside them)";
+  if (is("velocity_limit:"))
+    return "the joint's largest speed |q'| of a training run over its URDF <limit velocity>, "
+           "minus 1 (-0.2: 20 % under the limit)";
   if (is("worst_cost:"))
     return "the worst training plant's cost over the reference's worst, minus the allowance";
   if (is("settled_rms:")) return "the settled RMS error over the reference's, minus the allowance";
@@ -224,6 +227,8 @@ ordered_json verdict_json(const eval::Verdict& v) {
                                      {"certificate_diverged", b.certificate_diverged},
                                      {"certificate_allowed", json_number(b.certificate_allowed)},
                                      {"divergence_bound", json_number(b.divergence_bound)},
+                                     {"certificate_outside_limits",
+                                      b.limits ? ordered_json(b.certificate_outside) : nullptr},
                                      {"confidence", json_number(1 - b.beta)},
                                      {"rollouts", b.rollouts},
                                      {"seconds", json_number(b.seconds)}};
@@ -260,8 +265,12 @@ std::string box_markdown(const eval::Verdict& v) {
       << "; " << b.certificate_diverged << " of " << b.certificate_plants
       << " i.i.d. plants diverge in the worst case and mode, so P(divergence) <= "
       << detail::short_number(b.divergence_bound, 3) << " at confidence "
-      << detail::short_number(1 - b.beta, 4) << " (" << b.rollouts << " rollouts, "
-      << detail::short_number(b.seconds, 3) << " s). `sltune verify` runs the full search.\n\n";
+      << detail::short_number(1 - b.beta, 4);
+    if (b.limits)
+      s << "; " << b.certificate_outside
+        << " converge outside a joint's position or velocity limits in the worst case and mode";
+    s << " (" << b.rollouts << " rollouts, " << detail::short_number(b.seconds, 3)
+      << " s). `sltune verify` runs the full search.\n\n";
   } else {
     s << "The uncertainty box was not run (" << v.box.not_run
       << "): this verdict holds for the validation plants alone.\n\n";
@@ -504,7 +513,10 @@ std::string verdict_line(const eval::Verdict& v) {
       << (b.diverging.empty() ? std::string("none diverges")
                               : std::to_string(b.diverging.size()) + " (case, mode)s diverge")
       << ", P(divergence) <= " << detail::short_number(b.divergence_bound, 2) << " at "
-      << detail::short_number(100 * (1 - b.beta), 3) << " %";
+      << detail::short_number(100 * (1 - b.beta), 3) << " %"
+      << (b.limits
+              ? ", " + std::to_string(b.certificate_outside) + " of them outside the joints' limits"
+              : std::string());
   else
     s << "; box: not run (" << v.box.not_run << ": validation plants only)";
   const eval::Neighbourhood& n = v.neighbourhood;

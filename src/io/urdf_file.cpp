@@ -235,6 +235,7 @@ class Reader {
         lim.lower = j->limits->lower;
         lim.upper = j->limits->upper;
         lim.effort = j->limits->effort;
+        lim.velocity = j->limits->velocity;
       }
       friction_.push_back(j->dynamics
                               ? std::array<double, 2>{j->dynamics->damping, j->dynamics->friction}

@@ -46,11 +46,13 @@ std::string limits_text(const eval::Verification& v) {
 }
 
 /// The certificate's conditions, as verify.json names them: "divergence", then "absolute_peak"
-/// with absolute limits, "relative_peak" with a relative budget.
+/// with absolute limits, "relative_peak" with a relative budget, "joint_limits" with joint or
+/// velocity limits.
 std::vector<std::string> conditions(const eval::Verification& v) {
   std::vector<std::string> c{"divergence"};
   if (!limits_text(v).empty()) c.emplace_back("absolute_peak");
   if (v.budget > 0) c.emplace_back("relative_peak");
+  if (v.joint_limits) c.emplace_back("joint_limits");
   return c;
 }
 
@@ -131,6 +133,7 @@ std::string verification_json(const eval::Verification& v) {
                            {"certificate",
                             {{"diverged", cell.cert_diverged},
                              {"over_budget", cell.cert_over_budget},
+                             {"outside_limits", cell.cert_outside_limits},
                              {"violations", cell.cert_violations},
                              {"bound", cell.cert_bound}}}};
       }
@@ -194,6 +197,9 @@ std::string verification_markdown(const eval::Verification& v) {
                                : "the problem's budget for unseen plants: peak_u_unseen, else "
                                  "peak_u_relative")
       << ")";
+  if (v.joint_limits)
+    o << ", or the run leaves a joint's position or velocity limits (constraints.joint_limits, "
+         "velocity_limits)";
   o << ".";
   if (!(v.budget > 0))
     o << " No relative peak condition: the problem sets no constraints.peak_u_relative or "
@@ -202,14 +208,15 @@ std::string verification_markdown(const eval::Verification& v) {
   o << " With k violations among N, P(violation) ≤ ε(k) at confidence 1 − β (the one-sided "
        "Clopper–Pearson limit). The bound assumes the plants met in use are drawn independently "
        "and uniformly from this box; it is a statement about these gains, not about the tuner.\n\n"
-    << "| set | case | mode | diverged | over a peak limit | ε(k) |\n|---|---|---|---|---|---|\n";
+    << "| set | case | mode | diverged | over a peak limit | past a joint's position or velocity "
+       "limit | ε(k) |\n|---|---|---|---|---|---|---|\n";
   for (size_t s = 0; s < v.sets.size(); ++s)
     for (size_t c = 0; c < v.cases.size(); ++c)
       for (size_t m = 0; m < v.modes.size(); ++m) {
         const eval::VerifyCell& cell = v.at(static_cast<int>(s), c, m);
         o << "| " << v.sets[s] << " | " << v.cases[c] << " | " << v.modes[m] << " | "
           << cell.cert_diverged << " | " << cell.cert_over_budget << " | "
-          << short_number(cell.cert_bound, 3) << " |\n";
+          << cell.cert_outside_limits << " | " << short_number(cell.cert_bound, 3) << " |\n";
       }
   return o.str();
 }

@@ -137,7 +137,7 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
       y.template segment<N>(3 * N + 2) = th;
       y.template segment<N>(4 * N + 2) = thd;
     }
-  if (set.sampled_gain > 0) acc.track_sampled(d, set.sampled_gain, set.loop.delay);
+  if (set.sampled_gain > 0) acc.track_sampled(d, set.sampled_gain);
   V e2_prev = V::Zero();
   for (int k = 0;; ++k) {
     const V qk = y.template segment<N>(0), qdk = y.template segment<N>(N);
@@ -151,7 +151,7 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
     const V e1 = r - qm, e2 = grid_at<N>(g.rd, gk).template cast<T>() - qdm;
     const V e2dot = k == 0 ? V::Zero().eval() : ((e2 - e2_prev) / h).eval();
     const V u = control::sl_control(nominal, nominal.config(qm), qdm, e1, e2, rdd, k1, k2, dh);
-    acc.add(alive, k, qk, V(r - qk), u, k1, k2, dh, control::condition21_margin(d, k1, k2));
+    acc.add(alive, k, qk, qdk, V(r - qk), u, k1, k2, dh, control::condition21_margin(d, k1, k2));
     if (k == K) return;
     const auto rates = control::learning_rates(d, e1, e2, e2dot);
     e2_prev = e2;
@@ -199,7 +199,7 @@ void run_loop(const typename Plant::template With<P>& truth, const Plant& nomina
     next(2 * N) = T(k1 + h * rates.k1dot);
     next(2 * N + 1) = T(k2 + h * rates.k2dot);
     next.template segment<N>(2 * N + 2) = V(dh + h * rates.dhatdot);
-    const auto ok = still_alive<T>(alive, next, 2 * N, set.max_abs_state);
+    const auto ok = L::both(still_alive<T>(alive, next, 2 * N, set.max_abs_state), loop.within());
     if (!L::all(ok)) {
       acc.fail(L::but_not(alive, ok), k);
       alive = ok;
@@ -279,7 +279,8 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
       const Z s1 = f(gk, z, &u);
       const T k1 = z(2 * N), k2 = z(2 * N + 1);
       const V qk = z.template segment<N>(0);
-      acc.add(alive, k, qk, grid_at<N>(g.r, gk).template cast<T>() - qk, u, k1, k2,
+      acc.add(alive, k, qk, V(z.template segment<N>(N)),
+              grid_at<N>(g.r, gk).template cast<T>() - qk, u, k1, k2,
               z.template segment<N>(2 * N + 2), control::condition21_margin(d, k1, k2));
       if (k == K) return;
       auto fz = [&](int gi, const Z& zs) { return f(gi, zs); };
@@ -310,7 +311,7 @@ void run(const typename Plant::template With<P>& truth, const Plant& nominal,
     const V e2dot = k == 0 ? V::Zero().eval() : ((e2 - e2_prev) / h).eval();
     const auto config = nominal.config(qk);
     const V u = control::sl_control(nominal, config, qdk, e1, e2, rdd, k1, k2, dh);
-    acc.add(alive, k, qk, e1, u, k1, k2, dh, control::condition21_margin(d, k1, k2));
+    acc.add(alive, k, qk, qdk, e1, u, k1, k2, dh, control::condition21_margin(d, k1, k2));
     if (k == K) return;
     const auto rates = control::learning_rates(d, e1, e2, e2dot);
     e2_prev = e2;

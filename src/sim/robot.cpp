@@ -92,7 +92,7 @@ bool AnyRobot::diverged() const {
   for (int i = 0; i < dof_; ++i)
     if (!(std::abs(x(i)) <= set_->max_abs_state) || !(std::abs(v(i)) <= set_->max_abs_state))
       return true;
-  return false;
+  return on(robot_, [](const auto& r) { return r.runaway(); });
 }
 
 }  // namespace sltune::sim

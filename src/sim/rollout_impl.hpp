@@ -164,7 +164,7 @@ RolloutResult<T> rollout_sampled(const Plant& truth, const Plant& nominal, const
   V dhat;
   for (int i = 0; i < N; ++i) dhat(i) = T(sc.dhat0[i]);
   T k1 = d.k1_0, k2 = d.k2_0;
-  if (set.sampled_gain > 0) acc.track_sampled(d, set.sampled_gain, set.loop.delay);
+  if (set.sampled_gain > 0) acc.track_sampled(d, set.sampled_gain);
   Vd r, rd, rdd;
   V e2_prev = V::Zero();
   auto finish = [&](int k_failed) {
@@ -179,7 +179,7 @@ RolloutResult<T> rollout_sampled(const Plant& truth, const Plant& nominal, const
     const V e1 = r.template cast<T>() - qm, e2 = rd.template cast<T>() - qdm;
     const V e2dot = k == 0 ? V::Zero().eval() : ((e2 - e2_prev) / h).eval();
     const V u = control::sl_control(nominal, qm, qdm, e1, e2, rdd, k1, k2, dhat);
-    acc.add(true, k, robot.q(), V(r.template cast<T>() - robot.q()), u, k1, k2, dhat,
+    acc.add(true, k, robot.q(), robot.qd(), V(r.template cast<T>() - robot.q()), u, k1, k2, dhat,
             control::condition21_margin(d, k1, k2));
     if (trace != nullptr) record(*trace, k, t, robot.q(), robot.qd(), r, u, k1, k2, dhat);
     if (k == K) {
@@ -196,7 +196,7 @@ RolloutResult<T> rollout_sampled(const Plant& truth, const Plant& nominal, const
     robot.advance();
     Vec<T, 2 * N + 2 + N> all;
     all << robot.q(), robot.qd(), k1, k2, dhat;
-    if (!state_ok(all, 2 * N, set.max_abs_state)) return finish(k);
+    if (!state_ok(all, 2 * N, set.max_abs_state) || robot.runaway()) return finish(k);
   }
 }
 
@@ -222,7 +222,7 @@ RolloutResult<T> rollout(const Plant& truth, const Plant& nominal, const Scenari
   auto sub_end = [&](int k, int j) { return j + 1 == n_sub ? (k + 1) * h : k * h + (j + 1) * hs; };
   auto observe = [&](int k, const V& q, const V& qd, const Vd& r, const V& u, const T& k1,
                      const T& k2, const V& dhat) {
-    acc.add(true, k, q, r.template cast<T>() - q, u, k1, k2, dhat,
+    acc.add(true, k, q, qd, r.template cast<T>() - q, u, k1, k2, dhat,
             control::condition21_margin(d, k1, k2));
     if (trace != nullptr) {
       detail::record(*trace, k, k * h, q, qd, r, u, k1, k2, dhat);

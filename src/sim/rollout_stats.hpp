@@ -99,15 +99,18 @@ class Accumulator {
     }
   }
 
-  /// Sample k (at t = k h) of the lanes in `alive`: the coordinates q, the error e1 = r - q.
-  void add(Mask alive, int k, const V& q, const V& e1, const V& u, const T& k1, const T& k2,
-           const V& dhat, const T& margin) {
+  /// Sample k (at t = k h) of the lanes in `alive`: the true coordinates q and velocities qd,
+  /// the error e1 = r - q.
+  void add(Mask alive, int k, const V& q, const V& qd, const V& e1, const V& u, const T& k1,
+           const T& k2, const V& dhat, const T& margin) {
     if (k == 0) {
       q_min_ = q_max_ = q;
+      peak_qd_ = qd.cwiseAbs();
     } else {
       for (int i = 0; i < N; ++i) {
         q_min_(i) = L::select(alive, L::min(q_min_(i), q(i)), q_min_(i));
         q_max_(i) = L::select(alive, L::max(q_max_(i), q(i)), q_max_(i));
+        peak_qd_(i) = L::select(alive, L::max(peak_qd_(i), L::abs(qd(i))), peak_qd_(i));
       }
     }
     const V e_sq = e1.cwiseProduct(e1), u_sq = u.cwiseProduct(u);
@@ -154,10 +157,10 @@ class Accumulator {
     }
     if (gain_ > 0) {
       const T m =
-          delay_ == 0
+          loop_delay_ == 0
               ? sampled_margin(control::sampled_loop(alpha_d_, k1d_, k2d_, k1, k2, h_, gain_))
-              : schur_margin(control::delayed_loop(alpha_d_, k1d_, k2d_, k1, k2, h_, gain_, delay_,
-                                                   learns_));
+              : schur_margin(control::delayed_loop(alpha_d_, k1d_, k2d_, k1, k2, h_, gain_,
+                                                   loop_delay_, learns_));
       sampled_min_ = k == 0 ? m : L::select(alive, L::min(sampled_min_, m), sampled_min_);
     }
     if (pulse_coord_ >= 0) watch_pulse(alive, k * h_, L::abs(e1(pulse_coord_)));
@@ -171,12 +174,11 @@ class Accumulator {
     final_k2_ = L::select(alive, k2, final_k2_);
   }
 
-  /// Also measure the sampled loop's margin (sampled_margin; with `delay` samples of delay,
+  /// Also measure the sampled loop's margin (sampled_margin; with the loop's delay,
   /// schur_margin of the delayed loop) at each sample, at gain margin `gain`.
   template <typename D>
-  void track_sampled(const control::Design<D>& d, double gain, int delay = 0) {
+  void track_sampled(const control::Design<D>& d, double gain) {
     keep(d);
-    delay_ = delay;
     gain_ = gain;
   }
 
@@ -214,6 +216,7 @@ class Accumulator {
     r.peak_u = get(peak_u_);
     r.q_min = get(q_min_);
     r.q_max = get(q_max_);
+    r.peak_qd = get(peak_qd_);
     r.effort = get(effort_);
     r.final_error = get(final_error_);
     r.final_dhat = get(final_dhat_);
@@ -263,12 +266,11 @@ class Accumulator {
   T* windows_;
   int window_;
   V ise_, sum_sq_, max_abs_, ise_s_, sum_sq_s_, max_abs_s_, peak_u_, effort_;
-  V prev_e_sq_, prev_u_sq_, final_error_, final_dhat_, q_min_, q_max_;
+  V prev_e_sq_, prev_u_sq_, final_error_, final_dhat_, q_min_, q_max_, peak_qd_;
   T final_k1_ = T(0.0), final_k2_ = T(0.0), margin0_ = T(0.0), margin_min_ = T(0.0);
   T alpha_d_ = T(0.0), k1d_ = T(0.0), k2d_ = T(0.0);  // the design's, when tracking
   double gain_ = 0, bandwidth_ = 0;
   T bandwidth_min_ = T(0.0), fastest_k1_ = T(0.0), fastest_k2_ = T(0.0);
-  int delay_ = 0;
   bool learns_ = true;
   T sampled_min_ = T(0.0);
   std::array<int, L::kWidth> died_;

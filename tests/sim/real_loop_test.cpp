@@ -335,6 +335,44 @@ TEST(RealLoop, SaturationClipsTheTorque) {
   }
 }
 
+// A command past kRunawayCommand x the drive's clip diverges, in the reference rollout and the
+// fast path alike: the one joint's first command u0 (read off an unclipped trace) against a clip
+// just under and just over u0 / kRunawayCommand. Just over, the clipped arm creeps and its
+// command only falls, so it never runs away.
+TEST(RealLoop, ACommandFarPastTheClipDiverges) {
+  sim::Trace free_trace(1, 2);
+  const sim::Problem free = OneJoint("", "", 0.01, 2);
+  sim::simulate(free, free.cases[0], FixedGains(1, 1), sim::Mode::kSampled, &free_trace);
+  const double u0 = std::abs(free_trace.rows(0, 4));
+  ASSERT_GT(u0, 0);
+  using Arm = model::UrdfRobotT<1>;
+  for (const double f : {0.99, 1.01}) {
+    SCOPED_TRACE(f);
+    const double clip = f * u0 / sim::kRunawayCommand;
+    char text[64];
+    std::snprintf(text, sizeof text, "drive: {saturation: %.17g}\n", clip);
+    const sim::Problem p = OneJoint(text, "", 0.01, 2);
+    sim::Trace trace(1, p.settings.steps + 1);
+    const auto ref = sim::simulate(p, p.cases[0], FixedGains(1, 1), sim::Mode::kSampled, &trace);
+    const auto& truth = std::get<Arm>(p.truth);
+    sim::SimSettings set = p.settings;
+    set.mode = sim::Mode::kSampled;
+    set.substeps = sim::substeps(truth, p.cases[0], set, set.mode);
+    const sim::CaseGrid grid = sim::make_grid(p.cases[0], set, set.substeps);
+    const auto fast =
+        sim::rollout_fast(truth, std::get<Arm>(p.nominal), p.cases[0], grid, set, FixedGains(1, 1));
+    EXPECT_EQ(ref.diverged, f < 1);
+    EXPECT_EQ(fast.diverged, f < 1);
+    if (f < 1) {
+      EXPECT_EQ(ref.samples, 1);  // the first command already ran away
+      EXPECT_EQ(fast.samples, 1);
+    } else {
+      EXPECT_LT(trace.rows.col(4).head(trace.used).cwiseAbs().maxCoeff(),
+                sim::kRunawayCommand * clip);
+    }
+  }
+}
+
 // The fast path (a SIMD batch of Panda arms, and one arm with Jets) computes what the reference
 // rollout computes with every effect of the loop on: delay, noisy quantised positions, a
 // differenced and filtered velocity, lag, rate limit, saturation and elastic joints.
@@ -374,6 +412,7 @@ TEST(RealLoop, FastPathMatchesTheReferenceRolloutWithEveryEffect) {
     for (int i = 0; i < 7; ++i) {
       EXPECT_NEAR(out[l].whole.ise(i), oracle.whole.ise(i), 1e-9 * oracle.whole.ise(i)) << l;
       EXPECT_NEAR(out[l].peak_u(i), oracle.peak_u(i), 1e-9 * oracle.peak_u(i)) << l;
+      EXPECT_NEAR(out[l].peak_qd(i), oracle.peak_qd(i), 1e-9 * oracle.peak_qd(i)) << l;
     }
     EXPECT_NEAR(out[l].sampled_margin_min, oracle.sampled_margin_min, 1e-9);
   }

@@ -193,6 +193,19 @@ int run_verify(const Common& c, const CheckArgs& a) {
   return 0;
 }
 
+int run_crosscheck(const Common& c, const CheckArgs& a) {
+  const sim::Problem p = io::load_problem(c.problem);
+  app::refuse_to_replace(a.out, {"crosscheck.md", "crosscheck.json"}, "a crosscheck", a.overwrite);
+  if (!a.out.empty()) io::make_output_dir(a.out);
+  const app::Crosscheck x = app::crosscheck(p, a.gains.front());
+  std::printf("%s", x.summary().c_str());
+  if (!a.out.empty()) {
+    io::write_file_atomic(a.out + "/crosscheck.md", x.markdown());
+    io::write_file_atomic(a.out + "/crosscheck.json", x.json());
+  }
+  return 0;
+}
+
 /// A shipped problem: in the source tree this program was built from, else where it is installed.
 std::string shipped(const std::string& name) {
   const std::string source = std::string(SLTUNE_PROBLEMS_SOURCE) + "/" + name;
@@ -243,13 +256,14 @@ struct Commands {
   CLI::App* tune = nullptr;
   CLI::App* compare = nullptr;
   CLI::App* verify = nullptr;
+  CLI::App* crosscheck = nullptr;
   CLI::App* plot = nullptr;
   CLI::App* bench = nullptr;
   Common common;
   std::vector<std::string> case_names;
   std::string mode, out_dir, plot_dir;
   TuneArgs tune_args;
-  CheckArgs compare_args, verify_args;
+  CheckArgs compare_args, verify_args, crosscheck_args;
   cli::BenchArgs bench_args;
 };
 
@@ -344,6 +358,16 @@ void add_compare_and_verify(CLI::App& app, Commands& c) {
   v->add_option("--seed", o.seed, "seed of the search and the certificate's plants");
   v->add_option("--threads", o.threads, "parallel rollouts (default: all cores)")
       ->check(CLI::NonNegativeNumber);
+
+  CheckArgs& xa = c.crosscheck_args;
+  CLI::App* x = c.crosscheck = app.add_subcommand(
+      "crosscheck", "A gain file's controller run in MuJoCo beside sltune's run of the true plant");
+  x->add_option("problem", c.common.problem, "problem file (YAML)")->required();
+  x->add_option("--gains", xa.gains, "gain file (with its deployment metadata)")
+      ->required()
+      ->expected(1);
+  x->add_option("--out", xa.out, "also write crosscheck.md and crosscheck.json here");
+  x->add_flag("--overwrite", xa.overwrite, "replace a crosscheck already in --out");
 }
 
 void add_plot_and_bench(CLI::App& app, Commands& c) {
@@ -368,6 +392,7 @@ int dispatch(Commands& c) {
   if (c.tune->parsed()) return run_tune(c.common, c.tune_args);
   if (c.compare->parsed()) return run_compare(c.common, c.compare_args);
   if (c.verify->parsed()) return run_verify(c.common, c.verify_args);
+  if (c.crosscheck->parsed()) return run_crosscheck(c.common, c.crosscheck_args);
   if (c.plot->parsed()) return run_plot(c.plot_dir);
   if (c.bench->parsed()) {
     cli::BenchArgs& b = c.bench_args;

@@ -36,6 +36,12 @@ struct CompareCell {
   /// the set converges (Constraints::joint_excursion: < 0 inside by that much; NaN for a
   /// coordinate without limits or where it converges nowhere); empty without.
   std::vector<double> joint_excursion;
+  /// With velocity limits, per coordinate: the largest peak |q'| over its limit, minus 1, over
+  /// the plants where the set converges (Constraints::speed_excess: < 0 under it; NaN for a
+  /// coordinate without one or where it converges nowhere); empty without.
+  std::vector<double> speed_excess;
+  /// Per plant: the set converges there and leaves a joint's limits or exceeds its velocity.
+  std::vector<char> outside_limits;
   std::vector<double> ise_per_plant;  ///< every plant in order; NaN where the run diverged
   std::vector<double> rms_per_plant;  ///< settled RMS error (all coordinates) per plant; NaN ditto
   std::vector<std::vector<double>> peak_per_plant;  ///< [plant][coordinate]; NaN ditto
@@ -153,6 +159,10 @@ struct BoxCheck {
   int certificate_diverged = 0;    ///< the most certificate plants diverging in one (case, mode)
   double certificate_allowed = 0;  ///< the fraction of them allowed (constraints)
   double divergence_bound = 0;     ///< Clopper-Pearson bound on P(divergence), worst (case, mode)
+  /// With joint or velocity limits (else false and 0): the most certificate plants converging
+  /// outside them in one (case, mode), allowed as divergence is (a robot's reflex stops it).
+  bool limits = false;
+  int certificate_outside = 0;
   double beta = 1e-3;
   long long rollouts = 0;
   double seconds = 0;

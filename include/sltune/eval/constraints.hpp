@@ -61,6 +61,17 @@ struct Constraints {
     const double r = joint_upper[i] - joint_lower[i];
     return std::isfinite(r) ? r : 1.0;
   }
+  /// Per coordinate, the speed |q'_i| no scored training run may exceed (empty: none; 0: none
+  /// on i), as a URDF's <limit velocity>.
+  std::vector<double> velocity_limit;
+  bool limits_velocity(int i) const { return !velocity_limit.empty() && velocity_limit[i] > 0; }
+  /// How far a run whose coordinate i peaked at |q'_i| = peak went past its velocity limit, as
+  /// a fraction of it (< 0: under it; -inf without a limit on i).
+  template <typename S>
+  S speed_excess(int i, const S& peak) const {
+    if (!limits_velocity(i)) return S(-std::numeric_limits<double>::infinity());
+    return peak / velocity_limit[i] - 1.0;
+  }
   /// > 0: the peak ratio allowed on the held-out plants (uncertainty.holdout: the largest peak
   /// over them against the reference's largest, as compare judges a set), >= peak_u_relative:
   /// the budget plus the excess accepted on plants the optimiser never saw; 0: the budget.

@@ -27,8 +27,9 @@ struct VerifyOptions {
   double beta = 1e-3;          ///< ... at confidence 1 - beta: N = ceil(ln beta / ln(1 - eps))
   /// A certificate plant violates when the set diverges on it, when its peak |u_i| exceeds the
   /// problem's absolute limit, or when it exceeds budget x the reference set's (the last set's)
-  /// worst case over the box. 0: the problem's peak_u_relative; a problem without one has no
-  /// relative peak condition (divergence and the absolute limits alone).
+  /// worst case over the box, and when it leaves a joint's position or velocity limits
+  /// (constraints.joint_limits, velocity_limits). 0: the problem's peak_u_relative; a problem
+  /// without one has no relative peak condition (divergence and the absolute limits alone).
   double budget = 0;
   std::uint64_t seed = 1;
   int threads = 0;
@@ -46,7 +47,8 @@ struct BoxPoint {
 struct PlantMetrics {
   bool diverged = false;
   double ise = 0;
-  std::vector<double> peak_u;  ///< per coordinate (NaN where diverged)
+  std::vector<double> peak_u;   ///< per coordinate (NaN where diverged)
+  bool outside_limits = false;  ///< converged, and left a joint's limits or exceeded its velocity
 };
 
 /// The worst plant found for one target: "peak_u:<coordinate>", "ise" (both over the plants
@@ -61,7 +63,7 @@ struct WorstCase {
 /// A set on one (case, mode): the worst case per target, the certificate's count.
 struct VerifyCell {
   std::vector<WorstCase> worst;  ///< peak_u per coordinate, then ise, then divergence
-  int cert_diverged = 0, cert_over_budget = 0, cert_violations = 0;
+  int cert_diverged = 0, cert_over_budget = 0, cert_outside_limits = 0, cert_violations = 0;
   double cert_bound = 0;  ///< P(violation) <= this at confidence 1 - beta
 };
 
@@ -73,6 +75,7 @@ struct Verification : ResultAxes {
   VerifyOptions options;
   double budget = 0;               ///< the certificate's relative peak budget (0: none)
   std::vector<double> peak_limit;  ///< per coordinate, absolute (0: none)
+  bool joint_limits = false;       ///< leaving a joint's position or velocity limits violates
   int search_plants = 0;           ///< plants the worst-case search ran (per set and (case, mode))
   int corner_plants = 0;           ///< ... of them the box's corners (0 above kMaxCornerDims)
   int certificate_plants = 0;      ///< N

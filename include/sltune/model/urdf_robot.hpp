@@ -43,7 +43,8 @@ struct UrdfInertia {
 struct UrdfLimit {
   bool bounded = false;  ///< revolute and prismatic: lower and upper hold; continuous: not
   double lower = 0, upper = 0;
-  double effort = 0;  ///< 0 when the URDF gives none
+  double effort = 0;    ///< 0 when the URDF gives none
+  double velocity = 0;  ///< rad/s (m/s); 0 when the URDF gives none
 };
 
 /// Where a link is: the body (moving joint) it is fixed to, -1 for the base, and its frame in

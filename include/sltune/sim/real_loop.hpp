@@ -108,6 +108,10 @@ class LoopRun {
   /// follows (torque()). Before the first command has come through the delay, the drive applies
   /// the first one: a drive that held the arm at rest until the controller started.
   void command(const V& u) {
+    within_ = L::greater(T(1.0), T(0.0));
+    for (int i = 0; i < N; ++i)
+      if (const double s = at(loop_.saturation, i); s > 0)
+        within_ = L::both(within_, L::greater(T(kRunawayCommand * s), L::abs(u(i))));
     if (!started_)
       for (int s = 0; s < ring_size_; ++s) ring_[s] = u;
     ring_[head_] = u;
@@ -125,6 +129,9 @@ class LoopRun {
     started_ = true;
   }
 
+  /// The lanes whose last command stayed within kRunawayCommand x the drive's clip (all
+  /// without one); the others diverged.
+  typename L::Mask within() const { return within_; }
   /// The torque at grid point s of the sample (0: t_k, 2 substeps: t_{k+1}, odd: midpoints).
   V torque(int s) const {
     if (weight_.empty()) return sent_;
@@ -149,6 +156,7 @@ class LoopRun {
   int ring_size_;
   int head_ = 0;
   bool started_ = false;
+  typename L::Mask within_ = L::greater(T(1.0), T(0.0));
   V sent_, applied_;  ///< the drive's target this sample; the torque at t_k
   V qm_prev_, qdm_prev_;
 };

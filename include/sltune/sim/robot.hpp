@@ -46,6 +46,8 @@ class Robot {
   const V& q() const { return q_; }
   const V& qd() const { return qd_; }
   int sample() const { return k_; }
+  /// The last command exceeded kRunawayCommand x the drive's clip: the run diverged.
+  bool runaway() const { return !Lanes<T>::all(loop_.within()); }
 
  private:
   Plant link_;                 ///< the plant; with elastic joints its link side
@@ -80,7 +82,8 @@ class AnyRobot {
   VecX<double> q() const;
   VecX<double> qd() const;
   VecX<double> torque() const;
-  /// The true state left the divergence bound (SimSettings::max_abs_state) or is not finite.
+  /// The true state left the divergence bound (SimSettings::max_abs_state) or is not finite,
+  /// or the last command ran away (Robot::runaway).
   bool diverged() const;
 
  private:

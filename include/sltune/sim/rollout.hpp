@@ -32,6 +32,11 @@ enum class Mode {
 
 std::string_view to_string(Mode m);
 
+/// With a drive that clips (RealLoop::saturation), a run diverges when a command exceeds this x
+/// its clip: the drive keeps such an arm's state bounded, but its controller has lost it (the
+/// state bound alone called a limit cycle commanding 1e7 x the baseline's torque "converged").
+inline constexpr double kRunawayCommand = 100;
+
 /// What a real arm's loop adds around the rigid plant in the `sampled` reading (docs/real-arm.md):
 /// the delay between a reading and its torque, the sensing the controller sees through, the
 /// drive between its command and the joint, and elastic joints. Empty vectors and zeros: none
@@ -108,6 +113,7 @@ struct RolloutResult {
   ErrorStats<T> whole, settled;
   VecX<T> peak_u;        ///< max |u_i| over the samples
   VecX<T> q_min, q_max;  ///< the range of each coordinate over the samples
+  VecX<T> peak_qd;       ///< max |q'_i| of the true plant (the link side) over the samples
   VecX<T> effort;        ///< integral of u_i^2 dt (trapezoidal)
   VecX<T> final_error;
   T final_k1{}, final_k2{};

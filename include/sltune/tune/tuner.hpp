@@ -39,8 +39,10 @@ struct TuneOptions {
   double xtol_rel = 1e-4;
   double ftol_rel = 1e-6;
   /// The stall rule: a local NLopt stage ends when its best feasible objective has not fallen
-  /// by more than stall_rel (relative) over its last stall_evals evaluations (0: no rule).
-  int stall_evals = 0;
+  /// by more than stall_rel (relative) over its last stall_evals evaluations (0: no rule). The
+  /// default, measured on every shipped problem (docs/results.md): 29-68 % fewer evaluations,
+  /// objectives within +3.9 % / -17 % and no verdict lost.
+  int stall_evals = 60;
   double stall_rel = 1e-3;
   int multistart = 1;  ///< local stages: start point + (n - 1) Sobol points
   std::uint64_t seed = 1;
