@@ -156,6 +156,7 @@ add_library(sltune
   src/io/compare_report.cpp
   src/io/verify_report.cpp
   src/io/urdf_file.cpp
+  src/io/mjcf_file.cpp
   src/io/task_reference.cpp
   src/app/verdict.cpp
   src/app/run_tune.cpp
@@ -190,7 +191,8 @@ if(SLTUNE_WITH_MPI)
   target_link_libraries(sltune PRIVATE MPI::MPI_CXX)
   set_source_files_properties(src/eval/cluster.cpp PROPERTIES COMPILE_DEFINITIONS SLTUNE_WITH_MPI)
 endif()
-# MuJoCo is optional: without it `sltune crosscheck` says in one line that this build has none.
+# MuJoCo is optional: without it `sltune crosscheck` and the MJCF reader say in one line that
+# this build has none.
 # Found by hand: Debian 12's mujocoConfig.cmake names /usr/include/libqhull_r, which
 # libmujoco-dev does not depend on, and CMake refuses a target with a missing include path.
 find_library(MUJOCO_LIBRARY mujoco)
@@ -203,7 +205,8 @@ endif()
 if(SLTUNE_WITH_MUJOCO)
   target_link_libraries(sltune PRIVATE ${MUJOCO_LIBRARY})
   target_include_directories(sltune SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
-  set_source_files_properties(src/app/crosscheck.cpp PROPERTIES COMPILE_DEFINITIONS SLTUNE_WITH_MUJOCO)
+  set_source_files_properties(src/app/crosscheck.cpp src/io/mjcf_file.cpp PROPERTIES
+                              COMPILE_DEFINITIONS SLTUNE_WITH_MUJOCO)
 endif()
 if(SLTUNE_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   # Coverage for the fuzzer where it looks (the readers), not in the rollout (a 10x slower suite).

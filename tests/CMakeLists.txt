@@ -35,6 +35,7 @@ add_executable(sltune_tests
   eval/joint_limits_test.cpp
   eval/velocity_limits_test.cpp
   app/crosscheck_test.cpp
+  io/mjcf_test.cpp
   tune/verdict_test.cpp
   tune/tuner_test.cpp
   tune/stage_test.cpp
@@ -48,6 +49,12 @@ add_executable(sltune_tests
 target_link_libraries(sltune_tests PRIVATE sltune GTest::gtest_main NLopt::nlopt
                       urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES})
 target_include_directories(sltune_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+# MuJoCo itself is the oracle of the MJCF reader (MuJoCo's M(q) and bias of the same file).
+if(SLTUNE_WITH_MUJOCO)
+  target_link_libraries(sltune_tests PRIVATE ${MUJOCO_LIBRARY})
+  target_include_directories(sltune_tests SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+  set_source_files_properties(io/mjcf_test.cpp PROPERTIES COMPILE_DEFINITIONS SLTUNE_WITH_MUJOCO)
+endif()
 # Tests of internals name them from src/ ("tune/backend.hpp").
 target_include_directories(sltune_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(sltune_tests PRIVATE ${SLTUNE_WARNINGS})

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <functional>
 #include <initializer_list>
+#include <random>
 #include <set>
 #include <sstream>
 #include <string>
@@ -21,6 +22,7 @@
 
 #include "sltune/control/sl_controller.hpp"
 #include "sltune/error.hpp"
+#include "sltune/model/any_plant.hpp"
 #include "sltune/model/ppr_robot.hpp"
 #include "sltune/model/two_link_arm.hpp"
 
@@ -115,6 +117,50 @@ inline ::testing::AssertionResult ThrowsConfigErrorAt(const std::function<void()
     return ::testing::AssertionFailure() << "threw something other than ConfigError: " << e.what();
   }
   return ::testing::AssertionFailure() << file << " loaded without error";
+}
+
+// `f()` throws a one-line ConfigError naming every phrase.
+inline ::testing::AssertionResult ThrowsConfigError(const std::function<void()>& f,
+                                                    const std::vector<std::string>& phrases) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    for (const std::string& phrase : phrases)
+      if (what.find(phrase) == std::string::npos || what.find('\n') != std::string::npos)
+        return ::testing::AssertionFailure() << "\"" << what << "\" lacks \"" << phrase << "\"";
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << "no ConfigError";
+}
+
+// `check(q, qd, M, F)` at 20 random states of the tree plant `any` (positions over +-pi,
+// velocities over +-2 rad/s), with its M(q) and F(q, q') = C(q, q') q' + g(q) + friction: the
+// comparisons of sltune's dynamics with another engine's.
+template <class Check>
+void AtRandomStates(const model::AnyPlant& any, std::uint64_t seed, Check&& check) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), speed(-2, 2);
+  std::visit(
+      [&](const auto& plant) {
+        constexpr int N = std::decay_t<decltype(plant)>::kDof;
+        if constexpr (requires { plant.model->limits; }) {
+          for (int trial = 0; trial < 20; ++trial) {
+            Vec<double, N> q, qd;
+            for (int i = 0; i < N; ++i) {
+              q(i) = angle(rng);
+              qd(i) = speed(rng);
+            }
+            Mat<double, N> M;
+            Vec<double, N> F;
+            plant.dynamics(plant.config(q), qd, M, F);
+            check(VecX<double>(q), VecX<double>(qd), Eigen::MatrixXd(M), VecX<double>(F));
+          }
+        } else {
+          ADD_FAILURE() << "not a tree plant";
+        }
+      },
+      any);
 }
 
 // The lines of `text`, without their line breaks.

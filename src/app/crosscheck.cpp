@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -16,6 +19,7 @@
 #include <fstream>
 #include <functional>
 
+#include "../io/text.hpp"
 #include "sltune/control/sampled_controller.hpp"
 #include "sltune/io/controller_file.hpp"
 #include "sltune/io/gains_file.hpp"
@@ -53,11 +57,12 @@ std::string fate(bool diverged, double t) {
 std::string Crosscheck::summary() const {
   std::ostringstream s;
   for (const CrosscheckCase& c : cases)
-    s << "crosscheck " << c.name << ": MuJoCo " << fate(c.diverged_mujoco, c.t_fail_mujoco)
-      << ", largest RMS error " << num(largest(c.rms_mujoco)) << " (sltune "
-      << fate(c.diverged_sltune, c.t_fail_sltune) << ", " << num(largest(c.rms_sltune))
-      << "), peak |u| " << num(largest(c.peak_u_mujoco)) << " (sltune "
-      << num(largest(c.peak_u_sltune)) << "), max |q_MuJoCo - q_sltune| " << num(c.max_dq) << "\n";
+    s << "crosscheck " << c.name << (c.plant == "true" ? "" : " (" + c.plant + ")") << ": MuJoCo "
+      << fate(c.diverged_mujoco, c.t_fail_mujoco) << ", largest RMS error "
+      << num(largest(c.rms_mujoco)) << " (sltune " << fate(c.diverged_sltune, c.t_fail_sltune)
+      << ", " << num(largest(c.rms_sltune)) << "), peak |u| " << num(largest(c.peak_u_mujoco))
+      << " (sltune " << num(largest(c.peak_u_sltune)) << "), max |q_MuJoCo - q_sltune| "
+      << num(c.max_dq) << "\n";
   return s.str();
 }
 
@@ -65,7 +70,8 @@ std::string Crosscheck::markdown() const {
   std::ostringstream s;
   s << "# " << gains << " in MuJoCo\n\nThe gain file's controller (the deployed "
     << "SampledController) run in MuJoCo at the problem's rate on " << problem
-    << "'s true plant, beside sltune's own sampled run of the same plant (docs/mujoco.md). "
+    << "'s true plant (and the box plants named), beside sltune's own sampled run of the same "
+       "plant (docs/mujoco.md). "
        "Joints: "
     <<
       [&] {
@@ -74,14 +80,15 @@ std::string Crosscheck::markdown() const {
         return j;
       }()
     << "; errors in rad (m for a prismatic joint), torques in N m (N).\n\n"
-    << "| case | engine | run | RMS error per joint | peak \\|u\\| per joint | max \\|q_MuJoCo − "
-       "q_sltune\\| |\n|---|---|---|---|---|---|\n";
+    << "| case | plant | engine | run | RMS error per joint | peak \\|u\\| per joint | max "
+       "\\|q_MuJoCo − q_sltune\\| |\n|---|---|---|---|---|---|---|\n";
   for (const CrosscheckCase& c : cases) {
-    s << "| " << c.name << " | MuJoCo | " << fate(c.diverged_mujoco, c.t_fail_mujoco) << " | "
-      << numbers(c.rms_mujoco) << " | " << numbers(c.peak_u_mujoco) << " | " << num(c.max_dq)
-      << " |\n";
-    s << "| " << c.name << " | sltune | " << fate(c.diverged_sltune, c.t_fail_sltune) << " | "
-      << numbers(c.rms_sltune) << " | " << numbers(c.peak_u_sltune) << " | |\n";
+    s << "| " << c.name << " | " << c.plant << " | MuJoCo | "
+      << fate(c.diverged_mujoco, c.t_fail_mujoco) << " | " << numbers(c.rms_mujoco) << " | "
+      << numbers(c.peak_u_mujoco) << " | " << num(c.max_dq) << " |\n";
+    s << "| " << c.name << " | " << c.plant << " | sltune | "
+      << fate(c.diverged_sltune, c.t_fail_sltune) << " | " << numbers(c.rms_sltune) << " | "
+      << numbers(c.peak_u_sltune) << " | |\n";
   }
   return s.str();
 }
@@ -102,6 +109,7 @@ std::string Crosscheck::json() const {
     };
     rows.push_back(
         {{"case", c.name},
+         {"plant", c.plant},
          {"mujoco", engine(c.diverged_mujoco, c.t_fail_mujoco, c.rms_mujoco, c.peak_u_mujoco)},
          {"sltune", engine(c.diverged_sltune, c.t_fail_sltune, c.rms_sltune, c.peak_u_sltune)},
          {"max_abs_dq", c.max_dq}});
@@ -110,11 +118,79 @@ std::string Crosscheck::json() const {
   return j.dump(1) + "\n";
 }
 
+std::vector<BoxPlant> verify_plants(const sim::Problem& problem, const eval::Uncertainty& u,
+                                    const std::string& verify_json, const std::string& set) {
+  auto refuse = [&](const std::string& what) { throw ConfigError(verify_json, what); };
+  std::ifstream in(verify_json);
+  if (!in) refuse("cannot read the verification");
+  nlohmann::ordered_json j;  // the file's order: its targets, as verify wrote them
+  try {
+    j = nlohmann::ordered_json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    refuse(std::string("not JSON: ") + e.what());
+  }
+  if (!j.is_object() || !j.contains("box") || !j.contains("rows") || !j.contains("sets"))
+    refuse("not a verification (sltune verify's verify.json): expected box, sets and rows");
+  // The box must be this problem's: the same parameters, bounds and disturbance scale, in order.
+  std::vector<std::tuple<std::string, double, double>> box;
+  std::visit(
+      [&](const auto& plant) {
+        for (const eval::ParamRange& r : u.params)
+          box.emplace_back(std::string(plant.params()[r.index].name), r.lo, r.hi);
+      },
+      problem.nominal);
+  if (u.disturbance_hi > u.disturbance_lo)
+    box.emplace_back("disturbance", u.disturbance_lo, u.disturbance_hi);
+  const nlohmann::ordered_json& jb = j["box"];
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // (NAN is a float)
+  auto same = [](double a, double b) {
+    return std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(a));
+  };
+  bool matches = jb.is_array() && jb.size() == box.size();
+  for (size_t k = 0; matches && k < box.size(); ++k)
+    matches = jb[k].value("name", "") == std::get<0>(box[k]) &&
+              same(jb[k].value("min", kNaN), std::get<1>(box[k])) &&
+              same(jb[k].value("max", kNaN), std::get<2>(box[k]));
+  if (!matches)
+    refuse("a verification of another uncertainty box (its parameters or bounds are not " +
+           problem.source + "'s); expected the verify.json of this problem");
+  const std::string name = !set.empty()        ? set
+                           : j["sets"].empty() ? std::string()
+                                               : j["sets"][0].get<std::string>();
+  std::vector<BoxPlant> out;
+  try {
+    for (const nlohmann::ordered_json& row : j["rows"]) {
+      if (row.at("mode").get<std::string>() != "sampled") continue;
+      if (!row.at("sets").contains(name))
+        refuse("no gain set '" + name + "' in the verification; its sets: " + j["sets"].dump());
+      std::map<std::vector<double>, std::string> points;  // one run per distinct point
+      std::vector<std::vector<double>> order;
+      for (const auto& [target, w] : row["sets"][name].at("worst").items()) {
+        const std::vector<double> unit = w.at("unit").get<std::vector<double>>();
+        std::string& label = points[unit];
+        if (label.empty()) order.push_back(unit);
+        label += (label.empty() ? "worst " : ", ") + target;
+      }
+      for (const std::vector<double>& unit : order)
+        out.push_back(
+            {row.at("case").get<std::string>(), eval::box_plant(problem, u, unit, points[unit])});
+    }
+  } catch (const nlohmann::json::exception& e) {
+    refuse(std::string("not a verification: ") + e.what());
+  } catch (const ArgumentError& e) {
+    refuse(std::string("a point of another box: ") + e.what());
+  }
+  if (out.empty())
+    refuse("no rows of the sampled reading; expected a verification with mode sampled");
+  return out;
+}
+
 #ifndef SLTUNE_WITH_MUJOCO
 
 bool has_mujoco() { return false; }
 
-Crosscheck crosscheck(const sim::Problem& problem, const std::string&) {
+Crosscheck crosscheck(const sim::Problem& problem, const std::string&,
+                      const std::vector<BoxPlant>&) {
   throw ConfigError(problem.source,
                     "this build of sltune has no MuJoCo (install libmujoco-dev and rebuild)");
 }
@@ -160,6 +236,25 @@ std::string without(const std::string& text, const std::string& tag) {
   return out;
 }
 
+/// MuJoCo's model of the URDF `path`, read through its virtual file system without the URDF's
+/// visuals and collisions; nullptr and `error` when MuJoCo refuses it.
+mjModel* load_urdf(const std::string& path, char* error, int size) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) throw ConfigError(path, "cannot read the URDF for MuJoCo");
+  const std::string urdf = without(without(text.str(), "visual"), "collision");
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  const char* name = "robot.urdf";
+  if (mj_makeEmptyFileVFS(&vfs, name, static_cast<int>(urdf.size())) != 0)
+    throw ConfigError(path, "MuJoCo's virtual file system refused the URDF");
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, name)], urdf.data(), urdf.size());
+  mjModel* m = mj_loadXML(name, &vfs, error, size);
+  mj_deleteVFS(&vfs);
+  return m;
+}
+
 /// The compiled MuJoCo model of a URDF plant and its data.
 struct Engine {
   mjModel* m = nullptr;
@@ -193,21 +288,10 @@ class MujocoArm {
     mju_user_error = [](const char* msg) { throw ConfigError("MuJoCo", msg); };
     mju_user_warning = [](const char*) {};
     const model::UrdfModel& um = *truth.model;
-    std::ifstream in(um.file, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    if (!in) throw ConfigError(um.file, "cannot read the URDF for MuJoCo");
-    const std::string urdf = without(without(text.str(), "visual"), "collision");
-    mjVFS vfs;
-    mj_defaultVFS(&vfs);
-    const char* name = "robot.urdf";
-    if (mj_makeEmptyFileVFS(&vfs, name, static_cast<int>(urdf.size())) != 0)
-      throw ConfigError(um.file, "MuJoCo's virtual file system refused the URDF");
-    std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, name)], urdf.data(), urdf.size());
     char error[1000] = "";
-    e_.m = mj_loadXML(name, &vfs, error, sizeof error);
-    mj_deleteVFS(&vfs);
-    if (e_.m == nullptr) throw ConfigError(um.file, std::string("MuJoCo: ") + error);
+    e_.m = um.mjcf ? mj_loadXML(um.file.c_str(), nullptr, error, sizeof error)
+                   : load_urdf(um.file, error, sizeof error);
+    if (e_.m == nullptr) throw ConfigError(um.file, "MuJoCo: " + io::detail::one_line(error));
     mjModel* m = e_.m;
     if (m->nv != N)
       throw ConfigError(um.file, "MuJoCo compiled " + std::to_string(m->nv) +
@@ -219,13 +303,12 @@ class MujocoArm {
       qadr_[i] = m->jnt_qposadr[j];
       vadr_[i] = m->jnt_dofadr[j];
       body_[i] = m->jnt_bodyid[j];
-      m->jnt_stiffness[j] = 0;
-      m->dof_damping[vadr_[i]] = 0;
-      m->dof_frictionloss[vadr_[i]] = 0;
       m->dof_armature[vadr_[i]] = truth.armature(i);
     }
     m->opt.integrator = mjINT_RK4;
-    m->opt.disableflags |= mjDSBL_CONSTRAINT;  // no contacts, limits, friction loss
+    // sltune's friction and forces only: no contacts, limits, friction loss (constraints), no
+    // springs, damping or fluid (passive forces), no actuators (an MJCF's servos).
+    m->opt.disableflags |= mjDSBL_CONSTRAINT | mjDSBL_PASSIVE | mjDSBL_ACTUATION;
     for (int a = 0; a < 3; ++a) m->opt.gravity[a] = um.gravity(a);
     for (int b = 1; b < m->nbody; ++b) {  // the moving bodies get sltune's merged inertias
       m->body_mass[b] = 0;
@@ -256,7 +339,7 @@ class MujocoArm {
           mass * (c_body.squaredNorm() * Mat<double, 3>::Identity() - c_body * c_body.transpose());
       const Vec<double, 3> c = f.rotation.transpose() * (c_body - f.origin);
       const Mat<double, 3> I_com = f.rotation.transpose() * I_com_body * f.rotation;
-      Eigen::SelfAdjointEigenSolver<Mat<double, 3> > eig(I_com);
+      Eigen::SelfAdjointEigenSolver<Mat<double, 3>> eig(I_com);
       Mat<double, 3> R = eig.eigenvectors();
       if (R.determinant() < 0) R.col(2) = -R.col(2);
       const Eigen::Quaterniond qt(R);
@@ -418,8 +501,9 @@ void on_urdf_plant(const sim::Problem& problem, const model::AnyPlant& plant, F&
         if constexpr (requires { p.model->limits; }) {
           f(p);
         } else {
-          throw ConfigError(problem.source,
-                            "crosscheck needs a plant read from a URDF (plant.model: urdf)");
+          throw ConfigError(
+              problem.source,
+              "crosscheck needs a plant read from a URDF or MJCF (plant.model: urdf or mjcf)");
         }
       },
       plant);
@@ -427,7 +511,8 @@ void on_urdf_plant(const sim::Problem& problem, const model::AnyPlant& plant, F&
 
 }  // namespace
 
-Crosscheck crosscheck(const sim::Problem& problem, const std::string& gains_file) {
+Crosscheck crosscheck(const sim::Problem& problem, const std::string& gains_file,
+                      const std::vector<BoxPlant>& box) {
   Crosscheck out;
   out.problem = problem.source;
   out.gains = gains_file;
@@ -448,7 +533,22 @@ Crosscheck crosscheck(const sim::Problem& problem, const std::string& gains_file
         throw ConfigError(gains_file, "a controller sampled every " + num(ctl.sample_time()) +
                                           " s; the problem's step is " +
                                           num(problem.settings.step) + " s");
-      out.cases.push_back(run_case<N>(problem, sc, truth, ctl, *gains.for_case(sc.name)));
+      const control::Design<double>& design = *gains.for_case(sc.name);
+      out.cases.push_back(run_case<N>(problem, sc, truth, ctl, design));
+      for (const BoxPlant& b : box) {  // the same controller (d_hat from zero) on a box plant
+        if (b.case_name != sc.name) continue;
+        sim::Problem on = problem;
+        on.truth = b.sample.plant;
+        sim::Scenario scaled = sc;
+        scaled.disturbance.scale(b.sample.disturbance_scale);
+        ctl = io::load_controller(gains_file, sc.name);
+        on_urdf_plant(problem, on.truth, [&](const auto& plant) {
+          if constexpr (std::decay_t<decltype(plant)>::kDof == N) {
+            out.cases.push_back(run_case<N>(on, scaled, plant, ctl, design));
+            out.cases.back().plant = b.sample.label;
+          }
+        });
+      }
     }
   });
   return out;

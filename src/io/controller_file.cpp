@@ -14,6 +14,7 @@
 #include "sha256.hpp"
 #include "sltune/error.hpp"
 #include "sltune/io/gains_file.hpp"
+#include "sltune/io/mjcf_file.hpp"
 #include "sltune/io/outputs.hpp"
 #include "sltune/io/urdf_file.hpp"
 #include "sltune/io/yaml_reader.hpp"
@@ -100,8 +101,9 @@ std::map<std::string, std::string> deployment_metadata(const sim::Problem& probl
       [&](const auto& nominal) {
         if constexpr (requires { nominal.model->param_names; }) {
           const model::UrdfModel& u = *nominal.model;
-          m["urdf"] = fs::absolute(u.file).lexically_normal().string();
-          m["urdf_sha256"] = detail::file_sha256(u.file);
+          const std::string kind = u.mjcf ? "mjcf" : "urdf";  // the robot file's key
+          m[kind] = fs::absolute(u.file).lexically_normal().string();
+          m[kind + "_sha256"] = detail::file_sha256(u.file);
           m["joints"] = detail::join(u.joints, " ");  // the order step() takes them in
           m["urdf_gravity"] = format_number(u.gravity(0)) + " " + format_number(u.gravity(1)) +
                               " " + format_number(u.gravity(2));
@@ -143,22 +145,27 @@ control::AnySampledController load_controller(const std::string& gains_file,
   const double h = numbers(meta.at("sample_time", "the sample time in s"), 1)[0];
   if (!(h > 0)) meta.at("sample_time", "").fail("expected a sample time > 0 s");
 
-  const YamlNode where = meta.at("urdf", ("the robot's URDF file" + std::string(kTunedBy)).c_str());
-  // The recorded path, else a file of its name beside the gain file (a folder copied to the
-  // robot with both); the hash below decides whether it is the robot.
+  // The robot's file (`mjcf` or `urdf`): the recorded path, else a file of its name beside the
+  // gain file (a folder copied to the robot with both); the hash below decides whether it is
+  // the robot.
+  const bool mjcf = meta.find("mjcf").has_value();
+  const std::string kind = mjcf ? "mjcf" : "urdf", label = mjcf ? "MJCF" : "URDF";
+  const YamlNode where =
+      meta.at(kind.c_str(), ("the robot's URDF (or MJCF) file" + std::string(kTunedBy)).c_str());
   std::string path = urdf.empty() ? beside(where.string(), gains_file) : urdf;
   if (!fs::is_regular_file(path)) {
-    if (!urdf.empty()) throw ConfigError(urdf, "no URDF file");
+    if (!urdf.empty()) throw ConfigError(urdf, "no " + label + " file");
     const std::string near = beside(fs::path(where.string()).filename().string(), gains_file);
     if (!fs::is_regular_file(near))
-      where.fail("no URDF file " + path + " nor " + near +
+      where.fail("no " + label + " file " + path + " nor " + near +
                  "; expected the robot the gains were tuned for (or name its copy instead)");
     path = near;
   }
-  const YamlNode hash = meta.at("urdf_sha256", "the SHA-256 of the URDF file");
+  const YamlNode hash =
+      meta.at((kind + "_sha256").c_str(), ("the SHA-256 of the " + label + " file").c_str());
   const std::string actual = detail::file_sha256(path);
   if (actual != hash.string())
-    hash.fail("the URDF " + path + " has SHA-256 " + actual + ", not the recorded " +
+    hash.fail("the " + label + " " + path + " has SHA-256 " + actual + ", not the recorded " +
               hash.string() + " of " + where.string() +
               "; expected the file the gains were tuned for");
 
@@ -167,7 +174,7 @@ control::AnySampledController load_controller(const std::string& gains_file,
   set.gravity = {gravity[0], gravity[1], gravity[2]};
   set.coulomb_velocity = numbers(meta.at("urdf_coulomb_velocity", "in rad/s or m/s"), 1)[0];
   if (auto link = meta.find("urdf_payload_link")) set.payload_link = link->string();
-  const auto model = load_urdf(path, set);
+  const auto model = mjcf ? load_mjcf(path, set) : load_urdf(path, set);
   std::vector<double> p = model->nominal;
   for (const auto& [key, value] : meta.entries()) {
     if (key.rfind(kNominal, 0) != 0) continue;

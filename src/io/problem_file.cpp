@@ -10,6 +10,7 @@
 #include "design_yaml.hpp"
 #include "problem_yaml.hpp"
 #include "sltune/error.hpp"
+#include "sltune/io/mjcf_file.hpp"
 #include "sltune/io/tune_file.hpp"
 #include "sltune/io/urdf_file.hpp"
 #include "sltune/sim/substeps.hpp"
@@ -156,7 +157,9 @@ sim::RealLoop read_loop(const YamlNode& root, const Coords& c, const sim::Proble
               if constexpr (requires { plant.model->limits; })
                 for (const auto& lim : plant.model->limits) loop.saturation.push_back(lim.effort);
               else
-                s->fail("saturation: urdf needs a URDF plant; give the limits in N m instead");
+                s->fail(
+                    "saturation: urdf needs a plant read from a URDF or MJCF; give the limits in "
+                    "N m instead");
             },
             p.truth);
       } else {
@@ -224,7 +227,8 @@ sim::LinkPush read_push(const YamlNode& w, const sim::Problem& p) {
           push.frame = at->second;
         } else {
           link.fail(
-              "pushes on links need a plant read from a URDF (plant.model: urdf); a "
+              "pushes on links need a plant read from a URDF or MJCF (plant.model: urdf or "
+              "mjcf); a "
               "pulse with `torque` pushes a coordinate");
         }
       },
@@ -293,17 +297,19 @@ Vec<double, 3> read_vector3(const YamlNode& n, const char* what) {
   return {items[0].number(), items[1].number(), items[2].number()};
 }
 
-/// `model: urdf`: the tree from `file` (relative to the problem file), its URDF values the
-/// nominal model unless `nominal` overrides some, and the true plant the nominal one unless
-/// `true` does.
-void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
+/// `model: urdf` (or `mjcf`): the tree from `file` (relative to the problem file), its file's
+/// values the nominal model unless `nominal` overrides some, and the true plant the nominal one
+/// unless `true` does.
+void read_urdf_plants(const YamlNode& plant, sim::Problem& p, bool mjcf) {
   plant.expect_map(detail::keys("plant (urdf)"));
   UrdfSettings set;
-  const YamlNode file = plant.at("file", "the URDF file, relative to the problem file");
+  const char* kind = mjcf ? "MJCF" : "URDF";
+  const YamlNode file = plant.at(
+      "file", (std::string("the ") + kind + " file, relative to the problem file").c_str());
   std::filesystem::path path = file.string();
   if (path.is_relative()) path = std::filesystem::path(plant.file()).parent_path() / path;
   if (!std::filesystem::is_regular_file(path))
-    file.fail("no URDF file " + path.string() +
+    file.fail(std::string("no ") + kind + " file " + path.string() +
               (std::filesystem::path(file.string()).is_relative()
                    ? " (a relative path is taken from the problem file's folder)"
                    : ""));
@@ -327,7 +333,7 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
   set.elastic = elastic.has_value();
   std::shared_ptr<const model::UrdfModel> model;
   try {
-    model = load_urdf(path.string(), set);
+    model = mjcf ? load_mjcf(path.string(), set) : load_urdf(path.string(), set);
   } catch (const UnknownPayloadLink& e) {  // at the problem file's key, with the URDF's links
     const std::string& link = e.key == "grasp" ? set.grasp_link : set.payload_link;
     plant.at(e.key, "")
@@ -347,7 +353,7 @@ void read_urdf_plants(const YamlNode& plant, sim::Problem& p) {
         elastic->fail("joint '" + model->joints[i] + "' has no motor inertia (joints." +
                       model->joints[i] +
                       ".armature is 0); an elastic joint's motor side needs one: set it in the "
-                      "URDF (<drake:rotor_inertia>) or in plant.true");
+                      "URDF (<drake:rotor_inertia>), the MJCF (armature) or in plant.true");
     p.truth = truth;
     p.nominal = nominal;
   };
@@ -488,6 +494,7 @@ sim::Problem detail::read_problem(const YamlNode& root) {
 #define SLTUNE_PLANT_NAME(P) std::string(model::P::kName),
   std::vector<std::string> models{SLTUNE_PLANTS(SLTUNE_PLANT_NAME)};
   models.erase(std::unique(models.begin(), models.end()), models.end());  // urdf: one name
+  models.emplace_back("mjcf");  // the urdf plant, its tree read from MJCF
   const std::string name = plant.at("model", detail::join(models, " or ").c_str()).choice(models);
 #define SLTUNE_READ_PLANTS(P)                                            \
   if constexpr (model::P::kName != model::UrdfRobot1::kName) /* below */ \
@@ -495,7 +502,8 @@ sim::Problem detail::read_problem(const YamlNode& root) {
   SLTUNE_PLANTS(SLTUNE_READ_PLANTS)
 #undef SLTUNE_PLANT_NAME
 #undef SLTUNE_READ_PLANTS
-  if (name == model::UrdfRobot1::kName) read_urdf_plants(plant, p);
+  if (name == model::UrdfRobot1::kName || name == "mjcf")
+    read_urdf_plants(plant, p, name == "mjcf");
   const Coords coords{p.coordinates(), p.angular()};
 
   p.settings = read_settings(root.at("simulation", "step, horizon, ..."));

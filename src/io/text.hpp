@@ -24,4 +24,21 @@ inline std::string short_number(double x, int digits = 4) {
   return buf;
 }
 
+/// `text` on one line: its line breaks and the spaces around them one space, none at the end
+/// (another library's message in a one-line error).
+inline std::string one_line(const std::string& text) {
+  std::string out;
+  bool space = false;
+  for (const char c : text) {
+    if (c == '\n' || c == '\r' || c == ' ' || c == '\t') {
+      space = !out.empty();
+      continue;
+    }
+    if (space) out += ' ';
+    space = false;
+    out += c;
+  }
+  return out;
+}
+
 }  // namespace sltune::io::detail

@@ -282,11 +282,15 @@ std::vector<double> urdf_efforts(const YamlNode& where, const sim::Problem& p) {
             const double effort = plant.model->limits[i].effort;
             if (!(effort > 0))
               where.fail("joint '" + plant.model->joints[i] + "' of " + plant.model->file +
-                         " has no <limit effort>; expected one per joint for peak_u: urdf");
+                         (plant.model->mjcf
+                              ? " has no actuator with a forcerange (or a motor with a ctrlrange)"
+                              : " has no <limit effort>") +
+                         "; expected one per joint for peak_u: urdf");
             limit.push_back(effort);
           }
         } else {
-          where.fail("peak_u: urdf needs a plant read from a URDF (plant.model: urdf)");
+          where.fail(
+              "peak_u: urdf needs a plant read from a URDF or MJCF (plant.model: urdf or mjcf)");
         }
         return limit;
       },
@@ -304,19 +308,21 @@ void read_joint_limits(const YamlNode& where, const sim::Problem& p, eval::Const
             const model::UrdfLimit& l = plant.model->limits[i];
             if (l.bounded && !(l.lower < l.upper))
               where.fail("joint '" + plant.model->joints[i] + "' of " + plant.model->file +
-                         " has <limit lower=\"" + detail::short_number(l.lower) + "\" upper=\"" +
+                         " has the range " + detail::short_number(l.lower) + " to " +
                          detail::short_number(l.upper) +
-                         "\">; expected lower < upper for joint_limits: true");
+                         "; expected lower < upper for joint_limits: true");
             con.joint_lower.push_back(l.bounded ? l.lower : -inf);
             con.joint_upper.push_back(l.bounded ? l.upper : inf);
           }
           if (std::none_of(plant.model->limits.begin(), plant.model->limits.end(),
                            [](const model::UrdfLimit& l) { return l.bounded; }))
             where.fail("no joint of " + plant.model->file +
-                       " has <limit lower upper> (all are continuous); expected at least one "
-                       "for joint_limits: true");
+                       (plant.model->mjcf ? " is limited (a range)" : " has <limit lower upper>") +
+                       " (all are continuous); expected at least one for joint_limits: true");
         } else {
-          where.fail("joint_limits: true needs a plant read from a URDF (plant.model: urdf)");
+          where.fail(
+              "joint_limits: true needs a plant read from a URDF or MJCF (plant.model: urdf or "
+              "mjcf)");
         }
       },
       p.truth);
@@ -332,10 +338,16 @@ void read_velocity_limits(const YamlNode& where, const sim::Problem& p, eval::Co
             con.velocity_limit.push_back(std::max(l.velocity, 0.0));
           if (std::none_of(con.velocity_limit.begin(), con.velocity_limit.end(),
                            [](double v) { return v > 0; }))
-            where.fail("no joint of " + plant.model->file +
-                       " has <limit velocity>; expected at least one for velocity_limits: true");
+            where.fail(plant.model->mjcf
+                           ? "MJCF gives no joint velocity limits (" + plant.model->file +
+                                 "); velocity_limits: true needs a URDF's <limit velocity>"
+                           : "no joint of " + plant.model->file +
+                                 " has <limit velocity>; expected at least one for "
+                                 "velocity_limits: true");
         } else {
-          where.fail("velocity_limits: true needs a plant read from a URDF (plant.model: urdf)");
+          where.fail(
+              "velocity_limits: true needs a plant read from a URDF or MJCF (plant.model: urdf or "
+              "mjcf)");
         }
       },
       p.truth);

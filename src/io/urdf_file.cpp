@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -20,6 +21,7 @@
 #include "sltune/io/yaml_reader.hpp"
 #include "sltune/model/any_plant.hpp"
 #include "text.hpp"
+#include "tree.hpp"
 
 namespace sltune::io {
 namespace {
@@ -59,7 +61,7 @@ class Reader {
     const urdf::ModelInterfaceSharedPtr urdf = parse();
     auto m = std::make_shared<model::UrdfModel>();
     m->file = path_;
-    m->gravity = settings_.gravity;
+    m->gravity = settings_.gravity.value_or(V3{0.0, 0.0, -9.81});
     m->coulomb_velocity = settings_.coulomb_velocity;
     model_ = m.get();
     urdf_ = urdf.get();
@@ -78,33 +80,10 @@ class Reader {
     check_bodies();
     read_armature();
     read_sigmoid_friction();
-    if (!settings_.payload_link.empty() && m->payload_body < 0) {
-      std::vector<std::string> links;
-      for (const auto& [name, link] : urdf->links_) links.push_back(name);
-      throw UnknownPayloadLink(path_,
-                               "no link '" + settings_.payload_link +
-                                   "' for the payload; its links: " + detail::join(links, ", ") +
-                                   suggestion(settings_.payload_link, links),
-                               links);
-    }
-    if (!settings_.grasp_link.empty()) {
-      const auto at = m->frames.find(settings_.grasp_link);
-      std::vector<std::string> links;
-      for (const auto& [name, frame] : m->frames) links.push_back(name);
-      if (at == m->frames.end())
-        throw UnknownPayloadLink(
-            path_,
-            "no link '" + settings_.grasp_link + "' for the grasped part; its links: " +
-                detail::join(links, ", ") + suggestion(settings_.grasp_link, links),
-            links, "grasp");
-      if (at->second.body < 0)
-        fail_at("link", settings_.grasp_link,
-                "the grasping link '" + settings_.grasp_link +
-                    "' is fixed to the base; expected a link that moves");
-      m->grasp_link = settings_.grasp_link;
-      m->grasp = at->second;
-    }
-    name_params();
+    detail::place_parts(
+        *m, settings_, path_,
+        [&](const std::string& link, const std::string& what) { fail_at("link", link, what); });
+    detail::name_params(*m, settings_, values_);
     return m;
   }
 
@@ -186,16 +165,6 @@ class Reader {
     seen_.push_back(link->name);
     model_->frames[link->name] = {frame.body, frame.R, frame.p};
     add_inertia(*link, frame);
-    if (link->name == settings_.payload_link) {
-      if (frame.body < 0)
-        fail_at("link", link->name,
-                "the payload link '" + link->name +
-                    "' is fixed to the base; expected a link that moves");
-      model_->payload_link = link->name;
-      model_->payload_body = frame.body;
-      model_->payload_rotation = frame.R;
-      model_->payload_origin = frame.p;
-    }
     std::vector<urdf::JointSharedPtr> children = link->child_joints;
     std::sort(children.begin(), children.end(),
               [](const auto& a, const auto& b) { return a->name < b->name; });
@@ -237,9 +206,9 @@ class Reader {
         lim.effort = j->limits->effort;
         lim.velocity = j->limits->velocity;
       }
-      friction_.push_back(j->dynamics
-                              ? std::array<double, 2>{j->dynamics->damping, j->dynamics->friction}
-                              : std::array<double, 2>{0.0, 0.0});
+      values_.friction.push_back(
+          j->dynamics ? std::array<double, 2>{j->dynamics->damping, j->dynamics->friction}
+                      : std::array<double, 2>{0.0, 0.0});
       model_->joints.push_back(j->name);
       model_->bodies.push_back(b);
       model_->limits.push_back(lim);
@@ -271,8 +240,8 @@ class Reader {
     li.origin = frame.p;
     li.inertia = frame.R * Rin * I * Rin.transpose() * frame.R.transpose();
     model_->links.push_back(li);
-    mass_.push_back(in.mass);
-    com_.push_back(vec(in.origin.position));
+    values_.mass.push_back(in.mass);
+    values_.com.push_back(vec(in.origin.position));
   }
 
   /// A link's <inertial> holds a mass in [0, 1e6] kg, inertia components of magnitude at most
@@ -335,42 +304,27 @@ class Reader {
   /// Every moving body needs a positive mass and a positive definite rotational inertia about
   /// its centre of mass, or some motion has no kinetic energy and M(q) is singular.
   void check_bodies() const {
-    for (int b = 0; b < model_->dof(); ++b) {
-      double m = 0;
-      V3 h = V3::Zero();
-      M3 I = M3::Zero();
-      for (size_t l = 0; l < model_->links.size(); ++l) {
-        const model::UrdfInertia& li = model_->links[l];
-        if (li.body != b) continue;
-        const V3 c = li.rotation * com_[l] + li.origin;
-        m += mass_[l];
-        h += mass_[l] * c;
-        I += li.inertia + mass_[l] * (c.dot(c) * M3::Identity() - c * c.transpose());
-      }
-      const std::string what = "the body moved by joint '" + model_->joints[b] + "'";
-      if (!(m > 0))
-        fail_at("joint", model_->joints[b],
-                what +
-                    " has no mass (its links have no <inertial>); expected every moving link "
-                    "to have inertia");
-      const V3 c = h / m;
-      const M3 Ic = I - m * (c.dot(c) * M3::Identity() - c * c.transpose());
-      const double lowest =
-          Eigen::SelfAdjointEigenSolver<M3>(Ic, Eigen::EigenvaluesOnly).eigenvalues()(0);
-      if (!(lowest > 1e-12 * std::max(1.0, Ic.norm())))
-        fail_at("joint", model_->joints[b],
-                what +
-                    " has a rotational inertia that is not positive definite (smallest "
-                    "principal moment " +
-                    format_number(lowest) + "); expected every moving link to have inertia");
-    }
+    const detail::Inertialess bad = detail::body_without_inertia(*model_, values_);
+    if (bad.joint < 0) return;
+    const std::string& joint = model_->joints[static_cast<size_t>(bad.joint)];
+    const std::string what = "the body moved by joint '" + joint + "'";
+    if (!(bad.mass > 0))
+      fail_at("joint", joint,
+              what +
+                  " has no mass (its links have no <inertial>); expected every moving link "
+                  "to have inertia");
+    fail_at("joint", joint,
+            what +
+                " has a rotational inertia that is not positive definite (smallest principal "
+                "moment " +
+                format_number(bad.lowest) + "); expected every moving link to have inertia");
   }
 
   /// Drake's reflected rotor inertia: <transmission><actuator> with <drake:rotor_inertia
   /// value=.../> and <drake:gear_ratio value=.../> (1 when absent), armature = rotor inertia x
   /// ratio^2 on the transmission's <joint>.
   void read_armature() {
-    armature_.assign(model_->dof(), 0.0);
+    values_.armature.assign(model_->dof(), 0.0);
     std::vector<bool> given(model_->dof(), false);
     const TiXmlElement* robot = doc_.RootElement();
     for (const TiXmlElement* t = robot->FirstChildElement("transmission"); t != nullptr;
@@ -411,7 +365,7 @@ class Reader {
         return x;
       };
       const double ratio = value(gear, 1.0);
-      armature_[j] = value(rotor, 0.0) * ratio * ratio;
+      values_.armature[j] = value(rotor, 0.0) * ratio * ratio;
     }
   }
 
@@ -419,7 +373,7 @@ class Reader {
   /// slope="phi2" offset="phi3"/>; every joint of a URDF with one gets the law's parameters
   /// (0 where it has none).
   void read_sigmoid_friction() {
-    sigmoid_.assign(model_->dof(), {0.0, 0.0, 0.0});
+    values_.sigmoid.assign(model_->dof(), {0.0, 0.0, 0.0});
     for (const TiXmlElement* j = doc_.RootElement()->FirstChildElement("joint"); j != nullptr;
          j = j->NextSiblingElement("joint")) {
       const TiXmlElement* e = j->FirstChildElement("sltune:sigmoid_friction");
@@ -432,7 +386,8 @@ class Reader {
                           "<sltune:sigmoid_friction> on a joint that is not a coordinate; "
                           "expected it on a revolute, continuous or prismatic joint");
       model_->sigmoid_friction = true;
-      std::array<double, 3>& phi = sigmoid_[static_cast<size_t>(at - model_->joints.begin())];
+      std::array<double, 3>& phi =
+          values_.sigmoid[static_cast<size_t>(at - model_->joints.begin())];
       const char* keys[] = {"amplitude", "slope", "offset"};
       for (int k = 0; k < 3; ++k) {
         const char* v = e->Attribute(keys[k]);
@@ -449,89 +404,138 @@ class Reader {
     }
   }
 
-  void name_params() {
-    model::UrdfModel& m = *model_;
-    auto add = [&](std::string name, double value) {
-      m.param_names.push_back(std::move(name));
-      m.nominal.push_back(value);
-    };
-    std::vector<std::pair<std::string_view, model::Domain>> kinds;
-    for (size_t l = 0; l < m.links.size(); ++l) {
-      const std::string base = "links." + m.links[l].link + ".";
-      add(base + "mass", mass_[l]);
-      for (int i = 0; i < 3; ++i) add(base + "com." + "xyz"[i], com_[l](i));
-      add(base + "inertia", 1.0);
-      kinds.insert(kinds.end(), {{"kg", model::Domain::kPositive},
-                                 {"m", model::Domain::kAny},
-                                 {"m", model::Domain::kAny},
-                                 {"m", model::Domain::kAny},
-                                 {"1", model::Domain::kPositive}});
-    }
-    if (m.payload_body >= 0) {
-      add("payload.mass", settings_.payload_mass);
-      for (int i = 0; i < 3; ++i)
-        add(std::string("payload.com.") + "xyz"[i], settings_.payload_com(i));
-      kinds.insert(kinds.end(), {{"kg", model::Domain::kNonNegative},
-                                 {"m", model::Domain::kAny},
-                                 {"m", model::Domain::kAny},
-                                 {"m", model::Domain::kAny}});
-    }
-    if (m.grasp.body >= 0) {
-      add("grasp.mass", settings_.grasp_mass);
-      for (int i = 0; i < 3; ++i) add(std::string("grasp.com.") + "xyz"[i], settings_.grasp_com(i));
-      kinds.insert(kinds.end(), {{"kg", model::Domain::kNonNegative},
-                                 {"m", model::Domain::kAny},
-                                 {"m", model::Domain::kAny},
-                                 {"m", model::Domain::kAny}});
-    }
-    for (int j = 0; j < m.dof(); ++j) {
-      const bool pr = m.bodies[j].prismatic;
-      add("joints." + m.joints[j] + ".viscous", friction_[j][0]);
-      add("joints." + m.joints[j] + ".coulomb", friction_[j][1]);
-      kinds.insert(kinds.end(), {{pr ? "N s/m" : "N m s/rad", model::Domain::kNonNegative},
-                                 {pr ? "N" : "N m", model::Domain::kNonNegative}});
-    }
-    for (int j = 0; j < m.dof(); ++j) {
-      add("joints." + m.joints[j] + ".armature", armature_[j]);
-      kinds.push_back({m.bodies[j].prismatic ? "kg" : "kg m^2", model::Domain::kNonNegative});
-    }
-    for (int j = 0; m.sigmoid_friction && j < m.dof(); ++j) {
-      const bool pr = m.bodies[j].prismatic;
-      const std::array<double, 3>& phi = sigmoid_[static_cast<size_t>(j)];
-      add("joints." + m.joints[j] + ".sigmoid_amplitude", phi[0]);
-      add("joints." + m.joints[j] + ".sigmoid_slope", phi[1]);
-      add("joints." + m.joints[j] + ".sigmoid_offset", phi[2]);
-      kinds.insert(kinds.end(), {{pr ? "N" : "N m", model::Domain::kNonNegative},
-                                 {pr ? "s/m" : "s/rad", model::Domain::kNonNegative},
-                                 {pr ? "m/s" : "rad/s", model::Domain::kAny}});
-    }
-    m.elastic = settings_.elastic;
-    for (int j = 0; m.elastic && j < m.dof(); ++j) {  // values: the problem file's plant.elastic
-      const bool pr = m.bodies[j].prismatic;
-      add("joints." + m.joints[j] + ".stiffness", 0.0);
-      add("joints." + m.joints[j] + ".transmission_damping", 0.0);
-      kinds.insert(kinds.end(), {{pr ? "N/m" : "N m/rad", model::Domain::kPositive},
-                                 {pr ? "N s/m" : "N m s/rad", model::Domain::kNonNegative}});
-    }
-    for (size_t i = 0; i < m.param_names.size(); ++i)
-      m.params.push_back({m.param_names[i], kinds[i].first, kinds[i].second});
-  }
-
   std::string path_;
   UrdfSettings settings_;
   model::UrdfModel* model_ = nullptr;
   std::vector<std::string> seen_;
   const urdf::ModelInterface* urdf_ = nullptr;
   TiXmlDocument doc_;
-  std::vector<double> mass_;
-  std::vector<V3> com_;
-  std::vector<std::array<double, 2>> friction_;
-  std::vector<double> armature_;
-  std::vector<std::array<double, 3>> sigmoid_;
+  detail::TreeValues values_;
   std::string recovered_;  ///< urdfdom's first error on a model it still returned
 };
 
 }  // namespace
+
+detail::Inertialess detail::body_without_inertia(const model::UrdfModel& m, const TreeValues& v) {
+  for (int b = 0; b < m.dof(); ++b) {
+    double mass = 0;
+    V3 h = V3::Zero();
+    M3 I = M3::Zero();
+    for (size_t l = 0; l < m.links.size(); ++l) {
+      const model::UrdfInertia& li = m.links[l];
+      if (li.body != b) continue;
+      const V3 c = li.rotation * v.com[l] + li.origin;
+      mass += v.mass[l];
+      h += v.mass[l] * c;
+      I += li.inertia + v.mass[l] * (c.dot(c) * M3::Identity() - c * c.transpose());
+    }
+    if (!(mass > 0)) return {b, mass, 0};
+    const V3 c = h / mass;
+    const M3 Ic = I - mass * (c.dot(c) * M3::Identity() - c * c.transpose());
+    const double lowest =
+        Eigen::SelfAdjointEigenSolver<M3>(Ic, Eigen::EigenvaluesOnly).eigenvalues()(0);
+    if (!(lowest > 1e-12 * std::max(1.0, Ic.norm()))) return {b, mass, lowest};
+  }
+  return {};
+}
+
+void detail::place_parts(model::UrdfModel& m, const UrdfSettings& s, const std::string& file,
+                         const std::function<void(const std::string&, const std::string&)>& fixed) {
+  std::vector<std::string> links;
+  for (const auto& [name, frame] : m.frames) links.push_back(name);
+  auto find = [&](const std::string& link, const char* what, const char* key) {
+    const auto at = m.frames.find(link);
+    if (at == m.frames.end())
+      throw UnknownPayloadLink(file,
+                               "no link '" + link + "' for the " + what + "; its links: " +
+                                   detail::join(links, ", ") + suggestion(link, links),
+                               links, key);
+    return at->second;
+  };
+  if (!s.payload_link.empty()) {
+    const model::UrdfLinkFrame f = find(s.payload_link, "payload", "payload");
+    if (f.body < 0)
+      fixed(s.payload_link, "the payload link '" + s.payload_link +
+                                "' is fixed to the base; expected a link that moves");
+    m.payload_link = s.payload_link;
+    m.payload_body = f.body;
+    m.payload_rotation = f.rotation;
+    m.payload_origin = f.origin;
+  }
+  if (!s.grasp_link.empty()) {
+    m.grasp = find(s.grasp_link, "grasped part", "grasp");
+    if (m.grasp.body < 0)
+      fixed(s.grasp_link, "the grasping link '" + s.grasp_link +
+                              "' is fixed to the base; expected a link that moves");
+    m.grasp_link = s.grasp_link;
+  }
+}
+
+void detail::name_params(model::UrdfModel& m, const UrdfSettings& s, const TreeValues& v) {
+  auto add = [&](std::string name, double value) {
+    m.param_names.push_back(std::move(name));
+    m.nominal.push_back(value);
+  };
+  std::vector<std::pair<std::string_view, model::Domain>> kinds;
+  for (size_t l = 0; l < m.links.size(); ++l) {
+    const std::string base = "links." + m.links[l].link + ".";
+    add(base + "mass", v.mass[l]);
+    for (int i = 0; i < 3; ++i) add(base + "com." + "xyz"[i], v.com[l](i));
+    add(base + "inertia", 1.0);
+    kinds.insert(kinds.end(), {{"kg", model::Domain::kPositive},
+                               {"m", model::Domain::kAny},
+                               {"m", model::Domain::kAny},
+                               {"m", model::Domain::kAny},
+                               {"1", model::Domain::kPositive}});
+  }
+  if (m.payload_body >= 0) {
+    add("payload.mass", s.payload_mass);
+    for (int i = 0; i < 3; ++i) add(std::string("payload.com.") + "xyz"[i], s.payload_com(i));
+    kinds.insert(kinds.end(), {{"kg", model::Domain::kNonNegative},
+                               {"m", model::Domain::kAny},
+                               {"m", model::Domain::kAny},
+                               {"m", model::Domain::kAny}});
+  }
+  if (m.grasp.body >= 0) {
+    add("grasp.mass", s.grasp_mass);
+    for (int i = 0; i < 3; ++i) add(std::string("grasp.com.") + "xyz"[i], s.grasp_com(i));
+    kinds.insert(kinds.end(), {{"kg", model::Domain::kNonNegative},
+                               {"m", model::Domain::kAny},
+                               {"m", model::Domain::kAny},
+                               {"m", model::Domain::kAny}});
+  }
+  for (int j = 0; j < m.dof(); ++j) {
+    const bool pr = m.bodies[j].prismatic;
+    add("joints." + m.joints[j] + ".viscous", v.friction[j][0]);
+    add("joints." + m.joints[j] + ".coulomb", v.friction[j][1]);
+    kinds.insert(kinds.end(), {{pr ? "N s/m" : "N m s/rad", model::Domain::kNonNegative},
+                               {pr ? "N" : "N m", model::Domain::kNonNegative}});
+  }
+  for (int j = 0; j < m.dof(); ++j) {
+    add("joints." + m.joints[j] + ".armature", v.armature[j]);
+    kinds.push_back({m.bodies[j].prismatic ? "kg" : "kg m^2", model::Domain::kNonNegative});
+  }
+  for (int j = 0; m.sigmoid_friction && j < m.dof(); ++j) {
+    const bool pr = m.bodies[j].prismatic;
+    const std::array<double, 3>& phi = v.sigmoid[static_cast<size_t>(j)];
+    add("joints." + m.joints[j] + ".sigmoid_amplitude", phi[0]);
+    add("joints." + m.joints[j] + ".sigmoid_slope", phi[1]);
+    add("joints." + m.joints[j] + ".sigmoid_offset", phi[2]);
+    kinds.insert(kinds.end(), {{pr ? "N" : "N m", model::Domain::kNonNegative},
+                               {pr ? "s/m" : "s/rad", model::Domain::kNonNegative},
+                               {pr ? "m/s" : "rad/s", model::Domain::kAny}});
+  }
+  m.elastic = s.elastic;
+  for (int j = 0; m.elastic && j < m.dof(); ++j) {  // values: the problem file's plant.elastic
+    const bool pr = m.bodies[j].prismatic;
+    add("joints." + m.joints[j] + ".stiffness", 0.0);
+    add("joints." + m.joints[j] + ".transmission_damping", 0.0);
+    kinds.insert(kinds.end(), {{pr ? "N/m" : "N m/rad", model::Domain::kPositive},
+                               {pr ? "N s/m" : "N m s/rad", model::Domain::kNonNegative}});
+  }
+  for (size_t i = 0; i < m.param_names.size(); ++i)
+    m.params.push_back({m.param_names[i], kinds[i].first, kinds[i].second});
+}
 
 std::shared_ptr<const model::UrdfModel> load_urdf(const std::string& path,
                                                   const UrdfSettings& settings) {

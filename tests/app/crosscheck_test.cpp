@@ -7,32 +7,20 @@
 
 #include <gtest/gtest.h>
 
-#include <random>
 
 #include "../test_util.hpp"
 #include "sltune/error.hpp"
+#include "sltune/eval/compare.hpp"
+#include "sltune/eval/verify.hpp"
 #include "sltune/io/controller_file.hpp"
 #include "sltune/io/gains_file.hpp"
 #include "sltune/io/problem_file.hpp"
+#include "sltune/io/tune_file.hpp"
+#include "sltune/io/verify_report.hpp"
 #include "sltune/sim/problem.hpp"
 
 namespace sltune::test {
 namespace {
-
-// `f()` throws a one-line ConfigError naming every phrase.
-::testing::AssertionResult ThrowsConfigError(const std::function<void()>& f,
-                                             const std::vector<std::string>& phrases) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    const std::string what = e.what();
-    for (const std::string& phrase : phrases)
-      if (what.find(phrase) == std::string::npos || what.find('\n') != std::string::npos)
-        return ::testing::AssertionFailure() << "\"" << what << "\" lacks \"" << phrase << "\"";
-    return ::testing::AssertionSuccess();
-  }
-  return ::testing::AssertionFailure() << "no ConfigError";
-}
 
 class Crosscheck : public TempDirTest {
  protected:
@@ -57,52 +45,36 @@ class Crosscheck : public TempDirTest {
 // M(q) and C q' + G (plus sltune's friction) equal sltune's M(q) and F(q, q') to 1e-10 of
 // their size: the URDF compiled by MuJoCo, with sltune's mass properties per moving body,
 // against sltune's CRBA and Newton-Euler. The PPR robot has prismatic joints; the arms carry a
-// payload, armature and friction.
+// payload, armature and friction; the last UR5e is read from MJCF (the MJCF compiled by MuJoCo).
 TEST_F(Crosscheck, MujocosDynamicsAreSltunes) {
-  for (const char* name : {"problems/ppr_paper_urdf.yaml", "problems/ur5e_task.yaml",
-                           "problems/panda_robust.yaml", "problems/iiwa_pick.yaml"}) {
+  for (const char* name :
+       {"problems/ppr_paper_urdf.yaml", "problems/ur5e_task.yaml", "problems/panda_robust.yaml",
+        "problems/iiwa_pick.yaml", "problems/ur5e_mjcf.yaml"}) {
     SCOPED_TRACE(name);
     const sim::Problem p = io::load_problem(source_path(name));
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> angle(-M_PI, M_PI), speed(-2, 2);
-    std::visit(
-        [&](const auto& plant) {
-          constexpr int N = std::decay_t<decltype(plant)>::kDof;
-          if constexpr (requires { plant.model->limits; }) {
-            for (int trial = 0; trial < 20; ++trial) {
-              Vec<double, N> q, qd;
-              for (int i = 0; i < N; ++i) {
-                q(i) = angle(rng);
-                qd(i) = speed(rng);
-              }
-              Eigen::MatrixXd M_mj;
-              VecX<double> bias_mj;
-              app::mujoco_dynamics(p, p.truth, q, qd, M_mj, bias_mj);
-              Mat<double, N> M;
-              Vec<double, N> F;
-              plant.dynamics(plant.config(q), qd, M, F);
-              EXPECT_LE((M_mj - M).cwiseAbs().maxCoeff(), 1e-10 * M.cwiseAbs().maxCoeff());
-              EXPECT_LE((bias_mj - F).cwiseAbs().maxCoeff(),
-                        1e-10 * std::max(1.0, F.cwiseAbs().maxCoeff()));
-            }
-          } else {
-            ADD_FAILURE() << "not a URDF plant";
-          }
-        },
-        p.truth);
+    AtRandomStates(p.truth, 7, [&](const auto& q, const auto& qd, const auto& M, const auto& F) {
+      Eigen::MatrixXd M_mj;
+      VecX<double> bias_mj;
+      app::mujoco_dynamics(p, p.truth, q, qd, M_mj, bias_mj);
+      EXPECT_LE((M_mj - M).cwiseAbs().maxCoeff(), 1e-10 * M.cwiseAbs().maxCoeff());
+      EXPECT_LE((bias_mj - F).cwiseAbs().maxCoeff(),
+                1e-10 * std::max(1.0, F.cwiseAbs().maxCoeff()));
+    });
   }
 }
 
 // The shipped arms' own gains in MuJoCo and in sltune, on their true plants with their
 // disturbances (a constant and a pulse through MuJoCo's M(q); the iiwa's torque push through
 // J^T), payloads and the iiwa's grasp: the UR5e on the ideal loop, and the real loops of
-// ur5e_task, the Panda and the iiwa (one sample of delay, a differenced and filtered velocity,
+// ur5e_task, ur5e_mjcf (the arm read from MJCF, its gain file recording the MJCF), the Panda
+// and the iiwa (one sample of delay, a differenced and filtered velocity,
 // the drive) on their rigid arms, without the encoders' rounding (a difference in the last bit
 // would move a reading by a whole step). Both engines hold, and their trajectories agree to
 // 1e-9 rad.
 TEST_F(Crosscheck, TheSameControllerTracksTheSameInMujoco) {
-  for (const char* name : {"problems/ur5e_robust.yaml", "problems/ur5e_task.yaml",
-                           "problems/panda_robust.yaml", "problems/iiwa_pick.yaml"}) {
+  for (const char* name :
+       {"problems/ur5e_robust.yaml", "problems/ur5e_task.yaml", "problems/panda_robust.yaml",
+        "problems/iiwa_pick.yaml", "problems/ur5e_mjcf.yaml"}) {
     SCOPED_TRACE(name);
     sim::Problem p = io::load_problem(source_path(name));
     p.settings.loop.elastic = false;
@@ -125,6 +97,61 @@ TEST_F(Crosscheck, TheSameControllerTracksTheSameInMujoco) {
               std::string::npos)
         << x.summary();
   }
+}
+
+// The worst plants verify finds run in MuJoCo too. A verification of ur5e_robust's own gains (a
+// small search, no certificate) is written as verify.json and read back as box plants: one per
+// distinct worst point of each case's sampled row, each the plant verify reported there. Each
+// runs in MuJoCo and in sltune, and the trajectories agree to 1e-9 rad. A verify.json of another
+// box, or without the set named, is refused.
+TEST_F(Crosscheck, RunsTheWorstPlantsVerifyFound) {
+  const tune::TuneProblem tp = io::load_tune_problem(source_path("problems/ur5e_robust.yaml"));
+  eval::VerifyOptions o;
+  o.search_points = 8;
+  o.polish_iterations = 0;
+  o.certificate = false;
+  const eval::Verification v = eval::verify(tp.sim, tp.eval, {eval::problem_gains(tp.sim)}, o);
+  const std::string json = (dir_ / "verify.json").string();
+  WriteFile(json, io::verification_json(v));
+  const std::vector<app::BoxPlant> box = app::verify_plants(tp.sim, tp.eval.uncertainty, json);
+  std::vector<std::pair<std::string, std::vector<double>>> expected;  // (case, values)
+  for (size_t c = 0; c < v.cases.size(); ++c)
+    for (size_t m = 0; m < v.modes.size(); ++m) {
+      if (v.modes[m] != "sampled") continue;
+      std::set<std::vector<double>> seen;
+      for (const eval::WorstCase& w : v.at(0, c, m).worst)
+        if (seen.insert(w.plant.unit).second) expected.emplace_back(v.cases[c], w.plant.values);
+    }
+  ASSERT_EQ(box.size(), expected.size());
+  for (size_t k = 0; k < box.size(); ++k) {
+    EXPECT_EQ(box[k].case_name, expected[k].first);
+    EXPECT_EQ(box[k].sample.label.rfind("worst ", 0), 0u) << box[k].sample.label;
+    std::visit(
+        [&](const auto& plant) {
+          for (size_t j = 0; j < tp.eval.uncertainty.params.size(); ++j)
+            EXPECT_EQ(plant.p[tp.eval.uncertainty.params[j].index], expected[k].second[j]);
+        },
+        box[k].sample.plant);
+  }
+  const app::Crosscheck x = app::crosscheck(tp.sim, OwnGains(tp.sim), box);
+  ASSERT_EQ(x.cases.size(), tp.sim.cases.size() + box.size());
+  for (const app::CrosscheckCase& c : x.cases) {
+    SCOPED_TRACE(c.name + " " + c.plant);
+    EXPECT_EQ(c.diverged_mujoco, c.diverged_sltune);
+    EXPECT_LE(c.max_dq, 1e-9);
+  }
+  EXPECT_EQ(x.cases[1].plant, box.front().sample.label);
+  EXPECT_NE(x.summary().find("(" + box.front().sample.label + "): MuJoCo"), std::string::npos);
+
+  eval::Uncertainty wider = tp.eval.uncertainty;
+  wider.params[0].hi *= 2;
+  EXPECT_TRUE(ThrowsConfigError([&] { app::verify_plants(tp.sim, wider, json); },
+                                {"verify.json", "another uncertainty box"}));
+  EXPECT_TRUE(ThrowsConfigError([&] { app::verify_plants(tp.sim, tp.eval.uncertainty, json, "x"); },
+                                {"no gain set 'x'"}));
+  WriteFile(json, "{\"rows\": [");
+  EXPECT_TRUE(ThrowsConfigError([&] { app::verify_plants(tp.sim, tp.eval.uncertainty, json); },
+                                {"not JSON"}));
 }
 
 // What MuJoCo cannot run here is refused in one line: a plant not read from a URDF, elastic

@@ -616,7 +616,7 @@ TEST(ProblemFile, RealLoopRefusals) {
       {"sensing: {velocity: {noise: 0.1}}\n", "{noise", {"missing key 'from'"}},
       {"drive: {lag: 0}\n", "0}", {"expected a positive number"}},
       {"drive: {rate_limit: {x: -5}}\n", "-5", {"expected a rate limit in N m/s >= 0"}},
-      {"drive: {saturation: urdf}\n", "urdf", {"saturation: urdf needs a URDF plant"}},
+      {"drive: {saturation: urdf}\n", "urdf", {"saturation: urdf needs a plant read from a URDF or MJCF"}},
   };
   for (const Bad& b : cases) {
     SCOPED_TRACE(b.add);

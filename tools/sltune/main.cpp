@@ -148,11 +148,12 @@ std::vector<eval::LabelledGains> load_sets(const tune::TuneProblem& tp,
   return app::gain_sets(std::move(sets), tp.sim, paper);
 }
 
-struct CheckArgs {  ///< compare's and verify's
+struct CheckArgs {  ///< compare's, verify's and crosscheck's
   std::vector<std::string> gains;
   bool paper = false, overwrite = false, tables = false;
   int threads = 0;
   std::string out;
+  std::string plants, set;      ///< crosscheck's: a verify.json whose worst plants run too, its set
   eval::VerifyOptions options;  ///< verify's
 };
 
@@ -194,10 +195,18 @@ int run_verify(const Common& c, const CheckArgs& a) {
 }
 
 int run_crosscheck(const Common& c, const CheckArgs& a) {
-  const sim::Problem p = io::load_problem(c.problem);
+  std::vector<app::BoxPlant> box;
+  sim::Problem p;
+  if (a.plants.empty()) {
+    p = io::load_problem(c.problem);
+  } else {  // the box's plants need the tuning sections
+    const tune::TuneProblem tp = load_tune(c.problem);
+    p = tp.sim;
+    box = app::verify_plants(p, tp.eval.uncertainty, a.plants, a.set);
+  }
   app::refuse_to_replace(a.out, {"crosscheck.md", "crosscheck.json"}, "a crosscheck", a.overwrite);
   if (!a.out.empty()) io::make_output_dir(a.out);
-  const app::Crosscheck x = app::crosscheck(p, a.gains.front());
+  const app::Crosscheck x = app::crosscheck(p, a.gains.front(), box);
   std::printf("%s", x.summary().c_str());
   if (!a.out.empty()) {
     io::write_file_atomic(a.out + "/crosscheck.md", x.markdown());
@@ -366,6 +375,10 @@ void add_compare_and_verify(CLI::App& app, Commands& c) {
   x->add_option("--gains", xa.gains, "gain file (with its deployment metadata)")
       ->required()
       ->expected(1);
+  x->add_option("--plants", xa.plants,
+                "verify.json of this problem: its worst plants (sampled) run in MuJoCo too");
+  x->add_option("--set", xa.set,
+                "the gain set of --plants whose worst plants run (default: its first)");
   x->add_option("--out", xa.out, "also write crosscheck.md and crosscheck.json here");
   x->add_flag("--overwrite", xa.overwrite, "replace a crosscheck already in --out");
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sltune/eval/sampling.hpp"
 #include "sltune/model/any_plant.hpp"
 #include "sltune/scalar.hpp"
 #include "sltune/sim/problem.hpp"
@@ -18,6 +19,7 @@ bool has_mujoco();
 /// One case: the gain file's controller in MuJoCo and sltune's sampled run of the same plant.
 struct CrosscheckCase {
   std::string name;
+  std::string plant = "true";  ///< which: the true plant, or a box plant's label
   bool diverged_mujoco = false, diverged_sltune = false;
   double t_fail_mujoco = 0, t_fail_sltune = 0;       ///< s, when diverged
   std::vector<double> rms_mujoco, rms_sltune;        ///< per joint: RMS of r - q over the samples
@@ -45,7 +47,24 @@ struct Crosscheck {
 /// through MuJoCo's own M(q)), MuJoCo's damping, limits and contacts off. ConfigError (naming
 /// the problem or the gain file): no MuJoCo in this build, a plant not read from a URDF,
 /// elastic joints, a gain file of another sample time or size.
-Crosscheck crosscheck(const sim::Problem& problem, const std::string& gains_file);
+/// A plant of the uncertainty box for one case (its label and disturbance scale in `sample`).
+struct BoxPlant {
+  std::string case_name;
+  eval::PlantSample sample;
+};
+
+/// With `box`, each case runs again on each of its box plants after the true plant.
+Crosscheck crosscheck(const sim::Problem& problem, const std::string& gains_file,
+                      const std::vector<BoxPlant>& box = {});
+
+/// The worst plants a verification found (`sltune verify`'s verify.json) for each case in the
+/// sampled reading, for gain set `set` (empty: the file's first), as plants of `u`'s box
+/// (eval::box_plant at each one's unit point), one per distinct point, labelled "worst TARGET"
+/// (targets ise, divergence, peak_u:JOINT; those of one point joined by ", "). ConfigError
+/// naming the file: not JSON, not a verification, no sampled rows, no set `set`, or a box that
+/// is not `u`'s (other parameters or bounds).
+std::vector<BoxPlant> verify_plants(const sim::Problem& problem, const eval::Uncertainty& u,
+                                    const std::string& verify_json, const std::string& set = "");
 
 /// MuJoCo's M(q) (the armature included) and its bias force C(q, q') q' + G(q) plus sltune's
 /// friction at (q, qd), of `plant` (a URDF plant of `problem`) as crosscheck builds it: for tests

@@ -14,7 +14,8 @@
 namespace sltune::io {
 
 /// The metadata of the controller of `problem` tuned in `modes`: sample_time, modes and, for a
-/// URDF plant, urdf (the file's absolute path), urdf_sha256, joints (the coordinates' names,
+/// URDF plant, urdf (the file's absolute path), urdf_sha256 (for a plant read from MJCF: mjcf
+/// and mjcf_sha256), joints (the coordinates' names,
 /// in the order step() takes them), urdf_gravity, urdf_coulomb_velocity, urdf_payload_link and
 /// nominal.NAME for every parameter of the nominal model that differs from the URDF's own value
 /// (the payload's counted from zero).
@@ -26,8 +27,8 @@ model::AnyPlant urdf_plant(std::shared_ptr<const model::UrdfModel> model, std::v
 
 /// The controller a gain file of a URDF problem describes (as `sltune tune` writes it): its
 /// design for `case_name` (the file's one design when empty, or its only case), its sample
-/// time, and the URDF it records (a relative path beside the gain file; when the path is gone,
-/// a file of its name beside the gain file; or `urdf` instead) with the recorded nominal
+/// time, and the URDF (or MJCF) it records (a relative path beside the gain file; when the path
+/// is gone, a file of its name beside the gain file; or `urdf` instead) with the recorded nominal
 /// overrides; d_hat starts at zero. ConfigError naming the gain file: no deployment metadata,
 /// an unknown case, a URDF that cannot be read, or one whose SHA-256 is not the recorded one
 /// (both files and both hashes named).

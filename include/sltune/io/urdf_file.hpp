@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,7 +14,8 @@ namespace sltune::io {
 
 /// What a problem file adds to the URDF.
 struct UrdfSettings {
-  Vec<double, 3> gravity{0.0, 0.0, -9.81};  ///< in the root link's frame
+  /// In the root link's frame; unset: (0, 0, -9.81) for a URDF, the MJCF's own <option gravity>.
+  std::optional<Vec<double, 3>> gravity;
   std::string payload_link;                 ///< empty: no payload parameters
   double payload_mass = 0;
   Vec<double, 3> payload_com = Vec<double, 3>::Zero();  ///< in the payload link's frame

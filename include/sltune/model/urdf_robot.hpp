@@ -72,6 +72,7 @@ struct UrdfLinkFrame {
 /// does (src/sim/real_loop.hpp), with the armature as the motor's inertia behind the spring.
 struct UrdfModel {
   std::string file;
+  bool mjcf = false;                ///< `file` is MJCF (io::load_mjcf), not a URDF
   std::vector<std::string> joints;  ///< coordinate names, in tree order (parents first)
   std::vector<UrdfBody> bodies;     ///< one per coordinate, same order
   std::vector<UrdfLimit> limits;    ///< one per coordinate
