@@ -58,6 +58,7 @@ std::string Crosscheck::summary() const {
   std::ostringstream s;
   for (const CrosscheckCase& c : cases)
     s << "crosscheck " << c.name << (c.plant == "true" ? "" : " (" + c.plant + ")") << ": MuJoCo "
+      << (c.integrator.empty() ? "" : "(" + c.integrator + ") ")
       << fate(c.diverged_mujoco, c.t_fail_mujoco) << ", largest RMS error "
       << num(largest(c.rms_mujoco)) << " (sltune " << fate(c.diverged_sltune, c.t_fail_sltune)
       << ", " << num(largest(c.rms_sltune)) << "), peak |u| " << num(largest(c.peak_u_mujoco))
@@ -83,7 +84,8 @@ std::string Crosscheck::markdown() const {
     << "| case | plant | engine | run | RMS error per joint | peak \\|u\\| per joint | max "
        "\\|q_MuJoCo − q_sltune\\| |\n|---|---|---|---|---|---|---|\n";
   for (const CrosscheckCase& c : cases) {
-    s << "| " << c.name << " | " << c.plant << " | MuJoCo | "
+    s << "| " << c.name << " | " << c.plant << " | MuJoCo"
+      << (c.integrator.empty() ? "" : " (" + c.integrator + ")") << " | "
       << fate(c.diverged_mujoco, c.t_fail_mujoco) << " | " << numbers(c.rms_mujoco) << " | "
       << numbers(c.peak_u_mujoco) << " | " << num(c.max_dq) << " |\n";
     s << "| " << c.name << " | " << c.plant << " | sltune | "
@@ -110,6 +112,7 @@ std::string Crosscheck::json() const {
     rows.push_back(
         {{"case", c.name},
          {"plant", c.plant},
+         {"mujoco_integrator", c.integrator.empty() ? "RK4, the rollout's substeps" : c.integrator},
          {"mujoco", engine(c.diverged_mujoco, c.t_fail_mujoco, c.rms_mujoco, c.peak_u_mujoco)},
          {"sltune", engine(c.diverged_sltune, c.t_fail_sltune, c.rms_sltune, c.peak_u_sltune)},
          {"max_abs_dq", c.max_dq}});
@@ -189,8 +192,7 @@ std::vector<BoxPlant> verify_plants(const sim::Problem& problem, const eval::Unc
 
 bool has_mujoco() { return false; }
 
-Crosscheck crosscheck(const sim::Problem& problem, const std::string&,
-                      const std::vector<BoxPlant>&) {
+Crosscheck crosscheck(const sim::Problem& problem, const std::string&, const CrosscheckOptions&) {
   throw ConfigError(problem.source,
                     "this build of sltune has no MuJoCo (install libmujoco-dev and rebuild)");
 }
@@ -400,15 +402,22 @@ class MujocoArm {
 template <int N>
 CrosscheckCase run_case(const sim::Problem& problem, const sim::Scenario& sc,
                         const model::UrdfRobotT<N>& truth, control::AnySampledController& ctl,
-                        const control::Design<double>& design) {
+                        const control::Design<double>& design, bool default_integrator) {
   using V = Vec<double, N>;
   CrosscheckCase out;
   out.name = sc.name;
   sim::SimSettings set = problem.settings;
   set.mode = sim::Mode::kSampled;
-  const int n_sub = sim::substeps(truth, sc, set, set.mode);
-  const double h = set.step, hs = h / n_sub;
+  const double h = set.step;
   const int K = set.steps;
+  MujocoArm<N> arm(truth);
+  int n_sub = sim::substeps(truth, sc, set, set.mode);
+  if (default_integrator) {  // MuJoCo's semi-implicit Euler at the model's own timestep
+    arm.model()->opt.integrator = mjINT_EULER;
+    n_sub = std::max(1, static_cast<int>(std::lround(h / arm.model()->opt.timestep)));
+    out.integrator = "Euler, " + num(h / n_sub) + " s";
+  }
+  const double hs = h / n_sub;
 
   sim::Trace trace(N, K + 1);
   const sim::RolloutResult<double> own = sim::simulate(problem, sc, design, set.mode, &trace);
@@ -419,7 +428,6 @@ CrosscheckCase run_case(const sim::Problem& problem, const sim::Scenario& sc,
     out.peak_u_sltune.push_back(own.peak_u(i));
   }
 
-  MujocoArm<N> arm(truth);
   arm.model()->opt.timestep = hs;
   const model::UrdfRobotT<N> held = truth.holding_part();
   V q0, qd0;
@@ -512,7 +520,7 @@ void on_urdf_plant(const sim::Problem& problem, const model::AnyPlant& plant, F&
 }  // namespace
 
 Crosscheck crosscheck(const sim::Problem& problem, const std::string& gains_file,
-                      const std::vector<BoxPlant>& box) {
+                      const CrosscheckOptions& options) {
   Crosscheck out;
   out.problem = problem.source;
   out.gains = gains_file;
@@ -534,20 +542,27 @@ Crosscheck crosscheck(const sim::Problem& problem, const std::string& gains_file
                                           " s; the problem's step is " +
                                           num(problem.settings.step) + " s");
       const control::Design<double>& design = *gains.for_case(sc.name);
-      out.cases.push_back(run_case<N>(problem, sc, truth, ctl, design));
-      for (const BoxPlant& b : box) {  // the same controller (d_hat from zero) on a box plant
+      // The controller anew (d_hat from zero) on each plant, with each integrator.
+      auto run = [&](const sim::Problem& on, const sim::Scenario& scaled, const auto& plant,
+                     const std::string& label) {
+        if constexpr (std::decay_t<decltype(plant)>::kDof == N) {
+          for (const bool own : {false, true}) {
+            if (own && !options.default_integrator) break;
+            ctl = io::load_controller(gains_file, sc.name);
+            out.cases.push_back(run_case<N>(on, scaled, plant, ctl, design, own));
+            out.cases.back().plant = label;
+          }
+        }
+      };
+      run(problem, sc, truth, "true");
+      for (const BoxPlant& b : options.box) {
         if (b.case_name != sc.name) continue;
         sim::Problem on = problem;
         on.truth = b.sample.plant;
         sim::Scenario scaled = sc;
         scaled.disturbance.scale(b.sample.disturbance_scale);
-        ctl = io::load_controller(gains_file, sc.name);
-        on_urdf_plant(problem, on.truth, [&](const auto& plant) {
-          if constexpr (std::decay_t<decltype(plant)>::kDof == N) {
-            out.cases.push_back(run_case<N>(on, scaled, plant, ctl, design));
-            out.cases.back().plant = b.sample.label;
-          }
-        });
+        on_urdf_plant(problem, on.truth,
+                      [&](const auto& plant) { run(on, scaled, plant, b.sample.label); });
       }
     }
   });

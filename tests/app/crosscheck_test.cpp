@@ -7,7 +7,6 @@
 
 #include <gtest/gtest.h>
 
-
 #include "../test_util.hpp"
 #include "sltune/error.hpp"
 #include "sltune/eval/compare.hpp"
@@ -99,6 +98,33 @@ TEST_F(Crosscheck, TheSameControllerTracksTheSameInMujoco) {
   }
 }
 
+// MuJoCo's own integrator, semi-implicit Euler at its default 2 ms step (the UR5e MJCF sets
+// none; here also the loop's period, so one step a sample), is another method than the RK4 both
+// engines run otherwise: its trajectory leaves sltune's by more than rounding, yet by less than a
+// tenth of the tracking error, and it tracks the same to 10 %. That difference is the
+// integrator's share, which the RK4 run beside it (1e-9) shows is all of it.
+TEST_F(Crosscheck, MujocosOwnIntegratorIsTheIntegratorsShare) {
+  sim::Problem p = io::load_problem(source_path("problems/ur5e_mjcf.yaml"));
+  p.settings.loop.velocity_noise.clear();
+  app::CrosscheckOptions o;
+  o.default_integrator = true;
+  const app::Crosscheck x = app::crosscheck(p, OwnGains(p), o);
+  ASSERT_EQ(x.cases.size(), 2 * p.cases.size());
+  for (size_t k = 0; k < x.cases.size(); k += 2) {
+    const app::CrosscheckCase &rk4 = x.cases[k], &euler = x.cases[k + 1];
+    SCOPED_TRACE(rk4.name);
+    EXPECT_TRUE(rk4.integrator.empty());
+    EXPECT_EQ(euler.integrator, "Euler, 0.002 s");
+    EXPECT_FALSE(euler.diverged_mujoco);
+    EXPECT_LE(rk4.max_dq, 1e-9);
+    const double error = *std::max_element(rk4.rms_sltune.begin(), rk4.rms_sltune.end());
+    EXPECT_GT(euler.max_dq, 1e-9);
+    EXPECT_LT(euler.max_dq, 0.1 * error);
+    for (size_t i = 0; i < euler.rms_mujoco.size(); ++i)
+      EXPECT_NEAR(euler.rms_mujoco[i], rk4.rms_sltune[i], 0.1 * rk4.rms_sltune[i]);
+  }
+}
+
 // The worst plants verify finds run in MuJoCo too. A verification of ur5e_robust's own gains (a
 // small search, no certificate) is written as verify.json and read back as box plants: one per
 // distinct worst point of each case's sampled row, each the plant verify reported there. Each
@@ -133,7 +159,7 @@ TEST_F(Crosscheck, RunsTheWorstPlantsVerifyFound) {
         },
         box[k].sample.plant);
   }
-  const app::Crosscheck x = app::crosscheck(tp.sim, OwnGains(tp.sim), box);
+  const app::Crosscheck x = app::crosscheck(tp.sim, OwnGains(tp.sim), {box});
   ASSERT_EQ(x.cases.size(), tp.sim.cases.size() + box.size());
   for (const app::CrosscheckCase& c : x.cases) {
     SCOPED_TRACE(c.name + " " + c.plant);

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "../test_util.hpp"
+#include "panda_paths.hpp"
 #include "sltune/eval/sampling.hpp"
 #include "sltune/io/problem_file.hpp"
 #include "sltune/io/tune_file.hpp"
@@ -111,50 +112,14 @@ TEST_F(Grasp, EveryRolloutPathHoldsThePart) {
                  "  file: ../robots/panda.urdf\n"
                  "  grasp: {link: panda_link8, mass: 1.5, com: [0, 0, 0.12]}\n");
   const tune::TuneProblem p = io::load_tune_problem_text(text, source_path("problems/x.yaml"));
-  using Panda = model::UrdfRobotT<7>;
-  const auto plants = eval::validation_plants(p.sim, p.eval.uncertainty);
-  const int w = sim::batch_width();
-  const Panda* truths[sim::kMaxBatchWidth];
-  for (int l = 0; l < w; ++l) truths[l] = &std::get<Panda>(plants[l].plant);
-  const auto& nominal = std::get<Panda>(p.sim.nominal);
   sim::Scenario c = p.sim.cases[0];
   const sim::Scenario plain = c;
   c.grasp.from = 0.1;
-  for (bool real : {false, true})
-    for (sim::Mode mode : {sim::Mode::kContinuous, sim::Mode::kSampled}) {
-      if (real && mode == sim::Mode::kContinuous) continue;  // the real loop is sampled
-      SCOPED_TRACE(std::string(sim::to_string(mode)) + (real ? ", real loop" : ""));
-      sim::SimSettings set = p.sim.settings;
-      set.steps = 400;
-      set.mode = mode;
-      if (!real) set.loop = {};
-      const sim::CaseGrid grid = sim::make_grid(c, set);
-      const sim::Scenario* scenarios[sim::kMaxBatchWidth];
-      for (int l = 0; l < w; ++l) scenarios[l] = &c;
-      sim::RolloutResult<double> out[sim::kMaxBatchWidth];
-      sim::rollout_batch(truths, scenarios, w, nominal, grid, set, c.design, false, out);
-      for (int l = 0; l < w; ++l) {
-        const auto oracle = sim::rollout(*truths[l], nominal, c, set, c.design);
-        const auto alone = sim::rollout(*truths[l], nominal, plain, set, c.design);
-        ASSERT_FALSE(oracle.diverged);
-        for (int i = 0; i < 7; ++i) {
-          EXPECT_NEAR(out[l].whole.ise(i), oracle.whole.ise(i), 1e-9 * oracle.whole.ise(i) + 1e-18)
-              << "joint " << i << ", arm " << l;
-          EXPECT_NE(oracle.whole.ise(i), alone.whole.ise(i)) << "joint " << i << ", arm " << l;
-        }
-      }
-      if (real) continue;
-      control::Design<sim::Jet8> dj = c.design.cast<sim::Jet8>();
-      dj.k1d.v[0] = dj.alpha_d.v[1] = 1;
-      const auto jet = sim::rollout_fast(*truths[0], nominal, c, grid, set, dj);
-      const auto oracle = sim::rollout(*truths[0], nominal, c, set, dj);
-      for (int i = 0; i < 7; ++i) {
-        EXPECT_NEAR(jet.whole.ise(i).a, oracle.whole.ise(i).a, 1e-9 * oracle.whole.ise(i).a);
-        for (int k = 0; k < 2; ++k)
-          EXPECT_NEAR(jet.whole.ise(i).v[k], oracle.whole.ise(i).v[k],
-                      1e-7 * std::abs(oracle.whole.ise(i).v[k]) + 1e-15);
-      }
-    }
+  ExpectEveryPathAgreesOnThePanda(
+      p, c, plain, [](const auto& oracle, const auto& alone, int i, int l) {
+        EXPECT_NE(oracle.whole.ise(i), alone.whole.ise(i)) << "joint " << i << ", arm " << l;
+      });
+  const auto& nominal = std::get<model::UrdfRobotT<7>>(p.sim.nominal);
   // The part's mass is a parameter like any other: uncertain, and the training plants differ.
   EXPECT_NE(
       std::find(nominal.model->param_names.begin(), nominal.model->param_names.end(), "grasp.mass"),

@@ -153,8 +153,9 @@ struct CheckArgs {  ///< compare's, verify's and crosscheck's
   bool paper = false, overwrite = false, tables = false;
   int threads = 0;
   std::string out;
-  std::string plants, set;      ///< crosscheck's: a verify.json whose worst plants run too, its set
-  eval::VerifyOptions options;  ///< verify's
+  std::string plants, set;  ///< crosscheck's: a verify.json whose worst plants run too, its set
+  bool default_integrator = false;  ///< crosscheck's
+  eval::VerifyOptions options;      ///< verify's
 };
 
 int run_compare(const Common& c, const CheckArgs& a) {
@@ -195,18 +196,19 @@ int run_verify(const Common& c, const CheckArgs& a) {
 }
 
 int run_crosscheck(const Common& c, const CheckArgs& a) {
-  std::vector<app::BoxPlant> box;
+  app::CrosscheckOptions o;
+  o.default_integrator = a.default_integrator;
   sim::Problem p;
   if (a.plants.empty()) {
     p = io::load_problem(c.problem);
   } else {  // the box's plants need the tuning sections
     const tune::TuneProblem tp = load_tune(c.problem);
     p = tp.sim;
-    box = app::verify_plants(p, tp.eval.uncertainty, a.plants, a.set);
+    o.box = app::verify_plants(p, tp.eval.uncertainty, a.plants, a.set);
   }
   app::refuse_to_replace(a.out, {"crosscheck.md", "crosscheck.json"}, "a crosscheck", a.overwrite);
   if (!a.out.empty()) io::make_output_dir(a.out);
-  const app::Crosscheck x = app::crosscheck(p, a.gains.front(), box);
+  const app::Crosscheck x = app::crosscheck(p, a.gains.front(), o);
   std::printf("%s", x.summary().c_str());
   if (!a.out.empty()) {
     io::write_file_atomic(a.out + "/crosscheck.md", x.markdown());
@@ -379,6 +381,8 @@ void add_compare_and_verify(CLI::App& app, Commands& c) {
                 "verify.json of this problem: its worst plants (sampled) run in MuJoCo too");
   x->add_option("--set", xa.set,
                 "the gain set of --plants whose worst plants run (default: its first)");
+  x->add_flag("--default-integrator", xa.default_integrator,
+              "also run MuJoCo's default integrator (Euler) at the model's own timestep");
   x->add_option("--out", xa.out, "also write crosscheck.md and crosscheck.json here");
   x->add_flag("--overwrite", xa.overwrite, "replace a crosscheck already in --out");
 }

@@ -20,6 +20,9 @@ bool has_mujoco();
 struct CrosscheckCase {
   std::string name;
   std::string plant = "true";  ///< which: the true plant, or a box plant's label
+  /// MuJoCo's integrator: empty for sltune's (RK4 at the rollout's substeps), else MuJoCo's own
+  /// ("Euler, 0.002 s"), whose difference from sltune's run is the integrator's share.
+  std::string integrator;
   bool diverged_mujoco = false, diverged_sltune = false;
   double t_fail_mujoco = 0, t_fail_sltune = 0;       ///< s, when diverged
   std::vector<double> rms_mujoco, rms_sltune;        ///< per joint: RMS of r - q over the samples
@@ -53,9 +56,16 @@ struct BoxPlant {
   eval::PlantSample sample;
 };
 
-/// With `box`, each case runs again on each of its box plants after the true plant.
+struct CrosscheckOptions {
+  std::vector<BoxPlant> box;  ///< each case runs again on each of its box plants
+  /// Each run again with MuJoCo's default integrator, semi-implicit Euler, at the model's own
+  /// timestep (<option timestep>, MuJoCo's 2 ms for a URDF; as many as fit a sample), as a
+  /// user's MuJoCo scene runs it.
+  bool default_integrator = false;
+};
+
 Crosscheck crosscheck(const sim::Problem& problem, const std::string& gains_file,
-                      const std::vector<BoxPlant>& box = {});
+                      const CrosscheckOptions& options = {});
 
 /// The worst plants a verification found (`sltune verify`'s verify.json) for each case in the
 /// sampled reading, for gain set `set` (empty: the file's first), as plants of `u`'s box
